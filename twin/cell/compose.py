@@ -1,0 +1,216 @@
+"""Compose the whole cell with `mujoco.MjSpec` from a scenario and its layout.
+
+Each part's MJCF under models/mjcf/ describes the part alone with the default numbers.
+Here every number that the scenario sets is written into the part's spec, and the parts
+are attached into the cell with a prefix per part (``hexapod/``, ``part/``, ``fixture/``,
+``igps<k>/``): the hexapod at its as-built parked base pose, the wing part rigidly on the
+platform's `part_mount` site, the fork fixture at the docked target pose.
+
+Nothing here moves anything once a run starts; the returned spec compiles into the
+model whose initial state (qpos0) is the hexapod at home with the part at its parked pose.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from twin.cell import meshes
+from twin.cell.layout import CellLayout
+from twin.errors import ModelError
+from twin.hexapod.geometry import leg_vectors
+from twin.transforms import make_T, quat_wxyz_from_matrix, rotation_aligning_z
+
+
+def models_dir() -> Path:
+    """models/mjcf: `TWIN_MODELS` if set, else beside the package in the source tree."""
+    env = os.environ.get("TWIN_MODELS")
+    path = Path(env) if env else Path(__file__).resolve().parents[2] / "models" / "mjcf"
+    if not (path / "cell" / "cell.xml").is_file():
+        raise ModelError(f"MJCF models not found at {path} (install with `pip install -e .` "
+                         "from the repository, or set TWIN_MODELS)")
+    return path
+
+
+def _load(relative: str) -> mujoco.MjSpec:
+    return mujoco.MjSpec.from_file(str(models_dir() / relative))
+
+
+def _set_pose(element, T: np.ndarray) -> None:
+    element.pos = T[:3, 3]
+    element.quat = quat_wxyz_from_matrix(T[:3, :3])
+
+
+def _replace_mesh(spec: mujoco.MjSpec, name: str, vertices: np.ndarray, faces: np.ndarray) -> None:
+    mesh = spec.mesh(name)
+    mesh.file = ""
+    mesh.uservert = vertices.ravel().tolist()
+    mesh.userface = faces.ravel().tolist()
+
+
+# --------------------------------------------------------------------------- parts
+
+
+def hexapod_spec(s, layout: CellLayout) -> mujoco.MjSpec:
+    """The as-built hexapod: legs placed on the *true* anchors (geometric errors included)."""
+    hx = s.hexapod
+    spec = _load("hexapod/hexapod.xml")
+    true = layout.hexapod_true
+    v = leg_vectors(true, true.T_base_home)
+    lengths = np.linalg.norm(v, axis=1)
+    half = hx.stroke_mm / 2e3
+    for k in range(6):
+        n = k + 1
+        leg = spec.body(f"leg{n}")
+        leg.pos = true.base_anchors[k]
+        # Leg +z along the leg at home, so the slide reads 0 at the home length.
+        leg.quat = quat_wxyz_from_matrix(rotation_aligning_z(v[k]))
+        spec.site(f"leg{n}_top").pos = [0.0, 0.0, lengths[k]]
+        spec.geom(f"leg{n}_rod").pos = [0.0, 0.0, lengths[k] - 0.3]
+        spec.site(f"platform_anchor{n}").pos = true.platform_anchors[k]
+        spec.joint(f"leg{n}_slide").range = [-half, half]
+        spec.joint(f"leg{n}_slide").armature = hx.leg_armature_kg
+        act = spec.actuator(f"leg{n}")
+        act.set_to_pid(kp=hx.servo_stiffness_n_per_m, kv=hx.servo_damping_n_s_per_m,
+                       ki=hx.servo_integral_n_per_m_s, imax=hx.leg_force_limit_n)
+        act.forcelimited = True
+        act.forcerange = [-hx.leg_force_limit_n, hx.leg_force_limit_n]
+        spec.geom(f"leg{n}_housing").mass = 0.6 * hx.leg_mass_kg
+        spec.geom(f"leg{n}_rod").mass = 0.4 * hx.leg_mass_kg
+    spec.body("platform").pos = true.T_base_home[:3, 3]
+    spec.geom("platform_plate").mass = hx.platform_mass_kg
+    spec.site("part_mount").pos = layout.T_platform_part[:3, 3]
+    # The carrier AGV fills the space from the floor to the base plane.
+    deck = layout.T_world_base_true[2, 3]
+    carrier = spec.geom("carrier")
+    carrier.size = [carrier.size[0], carrier.size[1], deck / 2.0]
+    carrier.pos = [0.0, 0.0, -deck / 2.0]
+    return spec
+
+
+def wing_part_spec(s) -> mujoco.MjSpec:
+    """The wing part with the scenario's sizes, masses, lugs and feature points."""
+    from twin.cell.layout import feature_points
+
+    p = s.part
+    spec = _load("wing_part/wing_part.xml")
+    fixture_h = p.height_m - p.wing_thickness_m
+    fixture = spec.geom("fixture")
+    fixture.size = [0.45, 0.45, fixture_h / 2.0]
+    fixture.pos = [0.0, 0.0, fixture_h / 2.0]
+    fixture.mass = (1.0 - p.wing_mass_fraction) * p.mass_kg
+    wing = spec.geom("wing_box")
+    wing.size = [p.span_m / 2.0, p.chord_m / 2.0, p.wing_thickness_m / 2.0]
+    wing.pos = [0.0, 0.0, p.height_m - p.wing_thickness_m / 2.0]
+    wing.mass = p.wing_mass_fraction * p.mass_kg
+    _replace_mesh(spec, "lug", *meshes.lug_plate(p))
+    hw, reach, t = p.lug_width_mm / 2e3, p.lug_reach_mm * 1e-3, p.lug_thickness_mm * 1e-3
+    steel = 7850.0  # kg/m³
+    features = feature_points(p)
+    for k, centre in enumerate(features.lug_holes, start=1):
+        spec.body(f"lug{k}").pos = centre
+        box = spec.geom(f"lug{k}_collision")
+        box.size = [(reach + hw) / 2.0, t / 2.0, hw]
+        box.pos = [(reach - hw) / 2.0, 0.0, 0.0]
+        box.mass = steel * (reach + hw) * t * 2.0 * hw
+    for name, point in features.named().items():
+        if not name.startswith("P_R"):  # P_R sites sit at their lug body's origin
+            spec.site(name).pos = point
+    return spec
+
+
+def fork_fixture_spec(s, layout: CellLayout) -> mujoco.MjSpec:
+    """The fork fixture, forks at the lug positions; plungers, sleeves, cameras placed."""
+    p, f, cam = s.part, s.forks, s.camera
+    spec = _load("fork_fixture/fork_fixture.xml")
+    _replace_mesh(spec, "ear", *meshes.ear_plate(p, f))
+    gap = (p.lug_thickness_mm + f.clearance_mm) * 1e-3
+    t = f.ear_thickness_mm * 1e-3
+    hw = p.lug_width_mm / 2e3
+    y_ear = gap / 2.0 + t / 2.0
+    y_out = gap / 2.0 + t
+    back = meshes.EAR_BACK
+    r = f.plunger_radius_mm * 1e-3
+    sensor = (cam.width_px * cam.pixel_um * 1e-6, cam.height_px * cam.pixel_um * 1e-6)
+    for k, centre in enumerate(layout.features.lug_holes, start=1):
+        spec.body(f"fork{k}").pos = centre
+        for side, sign in (("near", 1.0), ("far", -1.0)):
+            spec.geom(f"fork{k}_ear_{side}_visual").pos = [0.0, sign * y_ear, 0.0]
+            ear = spec.geom(f"fork{k}_ear_{side}")
+            ear.size = [(back + hw) / 2.0, t / 2.0, hw]
+            ear.pos = [(hw - back) / 2.0, sign * y_ear, 0.0]
+        bottom = spec.geom(f"fork{k}_bottom")
+        bottom.size = [0.015, gap / 2.0, hw]
+        bottom.pos = [-back + 0.015, 0.0, 0.0]
+        clevis = spec.geom(f"fork{k}_clevis")
+        clevis.size = [0.05, y_out, hw]
+        for j in range(4):
+            a = np.pi / 4.0 + j * np.pi / 2.0
+            pos = [r * np.cos(a), -y_out, r * np.sin(a)]
+            spec.site(f"fork{k}_plunger{j + 1}").pos = pos
+            spec.geom(f"fork{k}_sleeve{j + 1}").pos = pos
+        measure = spec.camera(f"fork{k}_measure")
+        measure.pos = [0.0, f.camera_distance_mm * 1e-3, 0.0]
+        measure.resolution = [cam.width_px, cam.height_px]
+        measure.sensor_size = sensor
+        measure.focal_length = [cam.focal_mm * 1e-3, cam.focal_mm * 1e-3]
+        spec.geom(f"fork{k}_camera_housing").pos = [0.0, f.camera_distance_mm * 1e-3 + 0.025, 0.0]
+    return spec
+
+
+def transmitter_spec(height: float) -> mujoco.MjSpec:
+    """One iGPS transmitter whose mast reaches the floor from `height` [m]."""
+    spec = _load("cell/transmitter.xml")
+    mast = spec.geom("mast")
+    length = max(height - 0.12, 0.05)
+    mast.size = [mast.size[0], length / 2.0, 0.0]
+    mast.pos = [0.0, 0.0, -0.12 - length / 2.0]
+    return spec
+
+
+# --------------------------------------------------------------------------- the cell
+
+
+def compose_cell(s, layout: CellLayout) -> mujoco.MjSpec:
+    """The docking cell for scenario `s`, as an MjSpec (compile with `.compile()`)."""
+    spec = _load("cell/cell.xml")
+    spec.option.timestep = s.sim.timestep_s
+    floor = spec.geom("floor")
+    floor.size = [s.site.size_m[0] / 2.0, s.site.size_m[1] / 2.0, 0.05]
+    spec.body("tracker").pos = s.tracker.position_m
+    tripod = spec.geom("tracker_tripod")
+    tz = s.tracker.position_m[2]
+    tripod.size = [tripod.size[0], max(tz - 0.15, 0.05) / 2.0, 0.0]
+    tripod.pos = [0.0, 0.0, -0.15 - max(tz - 0.15, 0.05) / 2.0]
+    # The off-screen buffer must hold a full measurement frame.
+    spec.visual.global_.offwidth = max(s.camera.width_px, 640)
+    spec.visual.global_.offheight = max(s.camera.height_px, 480)
+
+    for k, tx in enumerate(s.igps.transmitters, start=1):
+        T = make_T(p=tx.position_m)
+        c, sn = np.cos(np.radians(tx.yaw_deg)), np.sin(np.radians(tx.yaw_deg))
+        T[:3, :3] = [[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]]
+        frame = spec.worldbody.add_frame()
+        _set_pose(frame, T)
+        spec.attach(transmitter_spec(tx.position_m[2]), frame=frame, prefix=f"igps{k}/")
+
+    base_frame = spec.worldbody.add_frame()
+    _set_pose(base_frame, layout.T_world_base_true)
+    spec.attach(hexapod_spec(s, layout), frame=base_frame, prefix="hexapod/")
+    spec.attach(wing_part_spec(s), site=spec.site("hexapod/part_mount"), prefix="part/")
+
+    fixture_frame = spec.worldbody.add_frame()
+    _set_pose(fixture_frame, layout.T_world_part_target)
+    spec.attach(fork_fixture_spec(s, layout), frame=fixture_frame, prefix="fixture/")
+    return spec
+
+
+def compile_spec(spec: mujoco.MjSpec, what: str) -> mujoco.MjModel:
+    """Compile, turning MuJoCo's compiler errors into one-line `ModelError`s."""
+    try:
+        return spec.compile()
+    except ValueError as exc:
+        raise ModelError(f"{what}: MuJoCo could not compile the model: {exc}".replace("\n", " ")) from None

@@ -1,0 +1,283 @@
+"""Scenario files: TOML → frozen dataclasses, validated strictly.
+
+A scenario is data. Every table of the file maps onto one dataclass below and every key
+onto one field; the field's type and `metadata` (unit bounds, lengths, choices) are the
+schema. Anything unexpected — an unknown key, a wrong type, a missing key, a number out
+of range, a pose the hexapod cannot reach — is a `ScenarioError` whose one-line message
+names the file, the key and what is valid. There are no silent defaults for physical
+quantities: a field has a default only where the paper or the vendor fixes the number.
+
+Units are SI unless the key says otherwise (`clearance_mm`, `angles_deg`); conversion to
+SI happens in the properties and builders that read these objects, never in the file.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+import types
+import typing
+from pathlib import Path
+
+from twin.errors import ScenarioError
+
+
+def _f(*, lo=None, hi=None, lo_open=False, length=None, choices=None, default=dataclasses.MISSING,
+       doc=""):
+    """A schema field: bounds, fixed length for vectors, or allowed choices."""
+    meta = {"lo": lo, "hi": hi, "lo_open": lo_open, "length": length, "choices": choices, "doc": doc}
+    if default is dataclasses.MISSING:
+        return dataclasses.field(metadata=meta)
+    return dataclasses.field(default=default, metadata=meta)
+
+
+# --------------------------------------------------------------------------- sections
+
+
+@dataclasses.dataclass(frozen=True)
+class SimConfig:
+    timestep_s: float = _f(lo=1e-5, hi=0.01, doc="physics step")
+    settle_s: float = _f(lo=0.0, hi=60.0, doc="time allowed to settle after a move")
+
+
+@dataclasses.dataclass(frozen=True)
+class SiteConfig:
+    size_m: tuple[float, ...] = _f(length=2, lo=1.0, hi=200.0, doc="floor extent x, y")
+
+
+@dataclasses.dataclass(frozen=True)
+class PartConfig:
+    mass_kg: float = _f(lo=1.0, hi=50000.0, doc="wing part with its fixture")
+    wing_mass_fraction: float = _f(lo=0.05, hi=0.95, doc="share of the mass in the wing box")
+    span_m: float = _f(lo=0.5, hi=20.0)
+    chord_m: float = _f(lo=0.2, hi=10.0)
+    height_m: float = _f(lo=0.2, hi=5.0, doc="platform top to wing top, fixture included")
+    wing_thickness_m: float = _f(lo=0.05, hi=2.0)
+    lug_thickness_mm: float = _f(lo=2.0, hi=200.0)
+    lug_width_mm: float = _f(lo=10.0, hi=500.0)
+    lug_reach_mm: float = _f(lo=10.0, hi=1000.0, doc="root face to hole centre")
+    hole_diameter_mm: float = _f(lo=2.0, hi=300.0)
+    lug_yz_m: tuple[tuple[float, ...], ...] = _f(length=3, doc="(y, z) of the 3 lug hole centres")
+
+
+@dataclasses.dataclass(frozen=True)
+class ForkConfig:
+    clearance_mm: float = _f(lo=0.0, hi=20.0, lo_open=True, doc="fork gap minus lug thickness")
+    ear_thickness_mm: float = _f(lo=2.0, hi=200.0)
+    hole_diameter_mm: float = _f(lo=2.0, hi=300.0)
+    stand_off_mm: float = _f(lo=0.0, hi=1000.0, doc="pre-insertion distance along the fork axis")
+    plunger_radius_mm: float = _f(lo=1.0, hi=500.0, doc="radius of the 4 plunger tips about the hole")
+    plunger_stroke_mm: float = _f(lo=0.1, hi=100.0)
+    camera_distance_mm: float = _f(lo=20.0, hi=2000.0, doc="measurement camera to fork hole")
+
+
+@dataclasses.dataclass(frozen=True)
+class HexapodConfig:
+    base_radius_m: float = _f(lo=0.05, hi=10.0)
+    platform_radius_m: float = _f(lo=0.05, hi=10.0)
+    base_half_angle_deg: float = _f(lo=0.5, hi=59.0, doc="half the angle between a base pair")
+    platform_half_angle_deg: float = _f(lo=0.5, hi=59.0)
+    home_height_m: float = _f(lo=0.1, hi=10.0)
+    stroke_mm: float = _f(lo=1.0, hi=5000.0, lo_open=True, doc="total leg stroke")
+    max_joint_angle_deg: float = _f(lo=1.0, hi=89.0)
+    platform_mass_kg: float = _f(lo=1.0, hi=10000.0)
+    leg_mass_kg: float = _f(lo=0.1, hi=1000.0)
+    leg_armature_kg: float = _f(lo=0.0, hi=1e5, doc="reflected inertia of the ball screw")
+    leg_force_limit_n: float = _f(lo=1.0, hi=1e7, lo_open=True)
+    servo_stiffness_n_per_m: float = _f(lo=1.0, hi=1e12, lo_open=True)
+    servo_damping_n_s_per_m: float = _f(lo=0.0, hi=1e10)
+    servo_integral_n_per_m_s: float = _f(lo=0.0, hi=1e14)
+    anchor_error_mm: float = _f(lo=0.0, hi=10.0, doc="1σ per coordinate of the as-built anchors")
+    controller_geometry: str = _f(choices=("nominal", "true"),
+                                  doc="geometry the leg controller's IK uses")
+    max_velocity_mm_s: float = _f(lo=0.0, hi=1e4, lo_open=True)
+    max_acceleration_mm_s2: float = _f(lo=0.0, hi=1e5, lo_open=True)
+    max_jerk_mm_s3: float = _f(lo=0.0, hi=1e7, lo_open=True)
+
+
+@dataclasses.dataclass(frozen=True)
+class AgvConfig:
+    parking_error_mm: tuple[float, ...] = _f(length=3, lo=-100.0, hi=100.0)
+    parking_error_deg: tuple[float, ...] = _f(length=3, lo=-5.0, hi=5.0, doc="extrinsic X-Y-Z")
+
+
+@dataclasses.dataclass(frozen=True)
+class TargetConfig:
+    position_m: tuple[float, ...] = _f(length=3, lo=-100.0, hi=100.0,
+                                       doc="docked pose of the part frame in world")
+    angles_deg: tuple[float, ...] = _f(length=3, lo=-180.0, hi=180.0, doc="extrinsic X-Y-Z")
+
+
+@dataclasses.dataclass(frozen=True)
+class TransmitterConfig:
+    position_m: tuple[float, ...] = _f(length=3, lo=-100.0, hi=100.0)
+    yaw_deg: float = _f(lo=-360.0, hi=360.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class IgpsConfig:
+    transmitters: tuple[TransmitterConfig, ...] = _f(doc="array of tables [[igps.transmitters]]")
+
+
+@dataclasses.dataclass(frozen=True)
+class TrackerConfig:
+    position_m: tuple[float, ...] = _f(length=3, lo=-100.0, hi=100.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class CameraConfig:
+    width_px: int = _f(lo=16, hi=20000)
+    height_px: int = _f(lo=16, hi=20000)
+    pixel_um: float = _f(lo=0.1, hi=100.0, lo_open=True)
+    focal_mm: float = _f(lo=0.1, hi=1000.0, lo_open=True)
+
+
+@dataclasses.dataclass(frozen=True)
+class Scenario:
+    """One scenario file, parsed. `path` is where it came from (for messages)."""
+
+    name: str
+    job: str = _f(choices=("dock",))
+    seed: int = _f(lo=0, hi=2**63 - 1)
+    sim: SimConfig = _f()
+    site: SiteConfig = _f()
+    part: PartConfig = _f()
+    forks: ForkConfig = _f()
+    hexapod: HexapodConfig = _f()
+    agv: AgvConfig = _f()
+    target: TargetConfig = _f()
+    igps: IgpsConfig = _f()
+    tracker: TrackerConfig = _f()
+    camera: CameraConfig = _f()
+    path: str = dataclasses.field(default="<memory>", compare=False)
+
+
+# --------------------------------------------------------------------------- parsing
+
+
+def _describe(tp) -> str:
+    if dataclasses.is_dataclass(tp):
+        return "table"
+    origin = typing.get_origin(tp)
+    if origin is tuple:
+        inner = typing.get_args(tp)[0]
+        return f"array of {_describe(inner)}"
+    return {float: "number", int: "integer", str: "string", bool: "boolean"}.get(tp, str(tp))
+
+
+def _check_number(value, tp, meta, where: str, src: str):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ScenarioError(f"{src}: {where} must be a {_describe(tp)}, got {value!r}")
+    if tp is int and not isinstance(value, int):
+        raise ScenarioError(f"{src}: {where} must be an integer, got {value!r}")
+    lo, hi = meta.get("lo"), meta.get("hi")
+    if lo is not None and (value < lo or (meta.get("lo_open") and value == lo)):
+        op = ">" if meta.get("lo_open") else "≥"
+        raise ScenarioError(f"{src}: {where} = {value!r} is out of range (valid: {op} {lo}"
+                            + (f" and ≤ {hi})" if hi is not None else ")"))
+    if hi is not None and value > hi:
+        raise ScenarioError(f"{src}: {where} = {value!r} is out of range (valid: ≤ {hi})")
+    return float(value) if tp is float else int(value)
+
+
+def _parse_value(value, tp, meta, where: str, src: str):
+    if dataclasses.is_dataclass(tp):
+        if not isinstance(value, dict):
+            raise ScenarioError(f"{src}: {where} must be a table, got {value!r}")
+        return _parse_table(value, tp, where, src)
+    origin = typing.get_origin(tp)
+    if origin is tuple:
+        inner = typing.get_args(tp)[0]
+        if not isinstance(value, list):
+            raise ScenarioError(f"{src}: {where} must be an {_describe(tp)}, got {value!r}")
+        n = meta.get("length")
+        if n is not None and len(value) != n:
+            raise ScenarioError(f"{src}: {where} must have {n} entries, got {len(value)}")
+        if typing.get_origin(inner) is tuple:
+            return tuple(_parse_value(v, inner, {}, f"{where}[{i}]", src) for i, v in enumerate(value))
+        inner_meta = {k: v for k, v in meta.items() if k != "length"}
+        return tuple(_parse_value(v, inner, inner_meta, f"{where}[{i}]", src)
+                     for i, v in enumerate(value))
+    if tp in (float, int):
+        return _check_number(value, tp, meta, where, src)
+    if tp is str:
+        if not isinstance(value, str):
+            raise ScenarioError(f"{src}: {where} must be a string, got {value!r}")
+        choices = meta.get("choices")
+        if choices and value not in choices:
+            raise ScenarioError(f"{src}: {where} = {value!r} is not valid (valid: {', '.join(choices)})")
+        return value
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise ScenarioError(f"{src}: {where} must be true or false, got {value!r}")
+        return value
+    raise TypeError(f"unsupported schema type {tp!r}")  # a bug in this module, not user error
+
+
+def _parse_table(table: dict, cls, prefix: str, src: str):
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.name != "path"}
+    for key in table:
+        if key not in fields:
+            where = f"{prefix}.{key}" if prefix else key
+            raise ScenarioError(f"{src}: unknown key '{where}' (valid: {', '.join(fields)})")
+    kwargs = {}
+    for name, f in fields.items():
+        where = f"{prefix}.{name}" if prefix else name
+        if name not in table:
+            if f.default is not dataclasses.MISSING:
+                continue
+            raise ScenarioError(f"{src}: missing required key '{where}' ({_describe(hints[name])})")
+        kwargs[name] = _parse_value(table[name], hints[name], dict(f.metadata), where, src)
+    return cls(**kwargs)
+
+
+def parse_scenario(text: str, *, source: str = "<memory>") -> Scenario:
+    """Parse scenario TOML text; `source` names the file in error messages."""
+    try:
+        table = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{source}: not valid TOML: {exc}") from None
+    scenario = _parse_table(table, Scenario, "", source)
+    scenario = dataclasses.replace(scenario, path=source)
+    _check_consistency(scenario)
+    return scenario
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such scenario file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{path}: cannot read scenario file ({exc})") from None
+    return parse_scenario(text, source=str(path))
+
+
+def _check_consistency(s: Scenario) -> None:
+    """Cross-field checks that no single key's range can express."""
+    src = s.path
+    if len(s.igps.transmitters) < 2:
+        raise ScenarioError(f"{src}: igps.transmitters needs at least 2 entries, got "
+                            f"{len(s.igps.transmitters)}")
+    for i, yz in enumerate(s.part.lug_yz_m):
+        if len(yz) != 2:
+            raise ScenarioError(f"{src}: part.lug_yz_m[{i}] must be [y, z], got {list(yz)}")
+    if s.forks.hole_diameter_mm < s.part.hole_diameter_mm:
+        raise ScenarioError(f"{src}: forks.hole_diameter_mm ({s.forks.hole_diameter_mm}) is smaller "
+                            f"than part.hole_diameter_mm ({s.part.hole_diameter_mm}); the camera "
+                            "must see the lug hole through the ear hole")
+    if s.part.hole_diameter_mm >= s.part.lug_width_mm:
+        raise ScenarioError(f"{src}: part.hole_diameter_mm must be smaller than part.lug_width_mm")
+    if s.forks.plunger_radius_mm * 2 <= s.forks.hole_diameter_mm:
+        raise ScenarioError(f"{src}: forks.plunger_radius_mm must put the tips outside the ear hole "
+                            f"(> {s.forks.hole_diameter_mm / 2} mm)")
+    if s.hexapod.platform_radius_m >= s.hexapod.base_radius_m * 1.5:
+        raise ScenarioError(f"{src}: hexapod.platform_radius_m must be < 1.5 × base_radius_m")
+    # Reachability: the stand-off (home) and the docked target, under the stated parking
+    # error, must be inside the nominal workspace. Imported here to keep parsing light.
+    from twin.cell.layout import check_reachable
+
+    check_reachable(s)
