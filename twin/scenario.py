@@ -88,6 +88,7 @@ class HexapodConfig:
     servo_damping_n_s_per_m: float = _f(lo=0.0, hi=1e10)
     servo_integral_n_per_m_s: float = _f(lo=0.0, hi=1e14)
     anchor_error_mm: float = _f(lo=0.0, hi=10.0, doc="1σ per coordinate of the as-built anchors")
+    leg_zero_error_mm: float = _f(lo=0.0, hi=10.0, doc="1σ of each leg's homing (encoder zero) error")
     controller_geometry: str = _f(choices=("nominal", "true"),
                                   doc="geometry the leg controller's IK uses")
     max_velocity_mm_s: float = _f(lo=0.0, hi=1e4, lo_open=True)

@@ -18,6 +18,7 @@ CONSUMERS = (
     "cameras",
     "encoders",
     "agv",
+    "check_poses",  # random poses of `twin hexapod-check`
 )
 
 

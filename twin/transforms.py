@@ -58,6 +58,17 @@ def pose_vector_from_T(T: np.ndarray) -> np.ndarray:
     return np.concatenate([T[:3, 3], Rotation.from_matrix(T[:3, :3]).as_euler("xyz")])
 
 
+def rotvec_to_matrix(w: np.ndarray) -> np.ndarray:
+    """Rotation vector → 3×3 matrix (Rodrigues). A plain-numpy twin of scipy's
+    `Rotation.from_rotvec(w).as_matrix()`, ~20× cheaper per call, for control loops."""
+    theta = float(np.sqrt(w @ w))
+    if theta < 1e-300:
+        return np.eye(3)
+    k = w / theta
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + np.sin(theta) * K + (1.0 - np.cos(theta)) * (K @ K)
+
+
 def quat_wxyz_from_matrix(R: np.ndarray) -> np.ndarray:
     """3×3 rotation → MuJoCo quaternion (w, x, y, z)."""
     x, y, z, w = Rotation.from_matrix(R).as_quat()

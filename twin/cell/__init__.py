@@ -48,8 +48,8 @@ class Cell:
         self.raise_on_warning()
 
     def raise_on_warning(self) -> None:
-        counts = [w.number for w in self.data.warning]
-        if any(counts):
+        counts = self.data.warning.number
+        if counts.any():
             names = [mujoco.mjtWarning(i).name for i, c in enumerate(counts) if c]
             raise ModelError(f"MuJoCo warning at t = {self.data.time:.3f} s: {', '.join(names)}")
 

@@ -59,14 +59,16 @@ def hexapod_spec(s, layout: CellLayout) -> mujoco.MjSpec:
     hx = s.hexapod
     spec = _load("hexapod/hexapod.xml")
     true = layout.hexapod_true
-    v = leg_vectors(true, true.T_base_home)
+    # Built in the state where every encoder reads 0 (`T_base_platform_initial`).
+    T0 = layout.T_base_platform_initial
+    v = leg_vectors(true, T0)
     lengths = np.linalg.norm(v, axis=1)
     half = hx.stroke_mm / 2e3
     for k in range(6):
         n = k + 1
         leg = spec.body(f"leg{n}")
         leg.pos = true.base_anchors[k]
-        # Leg +z along the leg at home, so the slide reads 0 at the home length.
+        # Leg +z along the leg, so that the slide reads 0 at the encoder-zero length.
         leg.quat = quat_wxyz_from_matrix(rotation_aligning_z(v[k]))
         spec.site(f"leg{n}_top").pos = [0.0, 0.0, lengths[k]]
         spec.geom(f"leg{n}_rod").pos = [0.0, 0.0, lengths[k] - 0.3]
@@ -80,7 +82,7 @@ def hexapod_spec(s, layout: CellLayout) -> mujoco.MjSpec:
         act.forcerange = [-hx.leg_force_limit_n, hx.leg_force_limit_n]
         spec.geom(f"leg{n}_housing").mass = 0.6 * hx.leg_mass_kg
         spec.geom(f"leg{n}_rod").mass = 0.4 * hx.leg_mass_kg
-    spec.body("platform").pos = true.T_base_home[:3, 3]
+    _set_pose(spec.body("platform"), T0)
     spec.geom("platform_plate").mass = hx.platform_mass_kg
     spec.site("part_mount").pos = layout.T_platform_part[:3, 3]
     # The carrier AGV fills the space from the floor to the base plane.

@@ -23,7 +23,8 @@ import dataclasses
 import numpy as np
 
 from twin.errors import ScenarioError, WorkspaceError
-from twin.hexapod.geometry import HexapodGeometry, check_workspace, nominal_geometry
+from twin.hexapod.geometry import (HexapodGeometry, check_workspace, forward_kinematics,
+                                   nominal_geometry)
 from twin.transforms import T_from_pose_vector, inv_T, make_T
 
 #: Ball-joint plane to the part's mounting face [m] (platform plate 40 mm, joint housings
@@ -93,13 +94,15 @@ def hexapod_nominal(cfg) -> HexapodGeometry:
 
 
 def hexapod_as_built(cfg, rng: np.random.Generator) -> HexapodGeometry:
-    """The hexapod as built: every anchor coordinate off by N(0, anchor_error_mm²).
+    """The hexapod as built: every anchor coordinate off by N(0, anchor_error_mm²) and
+    every leg's encoder zero off by N(0, leg_zero_error_mm²).
 
     Drawn from the run's `hexapod_geometry` stream so the machine is fixed by the seed.
     """
     nominal = hexapod_nominal(cfg)
     sigma = cfg.anchor_error_mm * 1e-3
-    return nominal.with_anchor_errors(rng.normal(0.0, sigma, (6, 3)), rng.normal(0.0, sigma, (6, 3)))
+    base, platform = rng.normal(0.0, sigma, (6, 3)), rng.normal(0.0, sigma, (6, 3))
+    return nominal.with_errors(base, platform, rng.normal(0.0, cfg.leg_zero_error_mm * 1e-3, 6))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -116,6 +119,8 @@ class CellLayout:
     T_world_base_nominal: np.ndarray
     T_world_base_true: np.ndarray
     T_world_forks: tuple[np.ndarray, ...]
+    T_base_platform_initial: np.ndarray
+
 
     @property
     def T_base_platform_home(self) -> np.ndarray:
@@ -160,6 +165,9 @@ def build_layout(s, rng: np.random.Generator) -> CellLayout:
         T_world_base_nominal=base_nominal,
         T_world_base_true=base_nominal @ _parking(s),
         T_world_forks=forks,
+        # With every encoder at 0 the true machine sits at FK_true(L0_true): the state
+        # the model is built in (qpos0), not the nominal home.
+        T_base_platform_initial=forward_kinematics(true, true.encoder_zero),
     )
 
 

@@ -3,7 +3,9 @@
 A 6-UPS hexapod: leg k runs from base anchor ``b_k`` (universal joint, in the `base`
 frame) to platform anchor ``a_k`` (ball joint, in the `platform` frame). With the platform
 at ``T_base_platform = (R, p)`` the leg length is ``L_k = |p + R a_k − b_k|``. The slide
-encoder reads ``q_k = L_k − L0_k``, where ``L0_k`` is the leg length at the home pose.
+encoder reads ``q_k = L_k − L0_k``: ``L0_k`` (`encoder_zero`) is the leg length at the home
+pose plus the leg's zero offset — on the drawing the offset is 0, on the built machine it
+is the error of the homing reference, a dominant hexapod error.
 
 These are plain functions of a `HexapodGeometry`; the same code serves the nominal
 geometry (the drawing), the true one (the built machine, with anchor errors) and a
@@ -17,7 +19,7 @@ import dataclasses
 import numpy as np
 
 from twin.errors import KinematicsError, WorkspaceError
-from twin.transforms import make_T
+from twin.transforms import make_T, rotvec_to_matrix
 
 
 @dataclasses.dataclass(frozen=True)
@@ -37,18 +39,22 @@ class HexapodGeometry:
     T_base_home: np.ndarray
     stroke: float
     max_joint_angle: float
+    zero_offsets: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(6))
 
     @property
-    def home_lengths(self) -> np.ndarray:
-        """(6,) [m] leg lengths at home: the encoders' zero."""
-        return leg_lengths(self, self.T_base_home)
+    def encoder_zero(self) -> np.ndarray:
+        """(6,) [m] leg lengths at which the encoders read 0."""
+        return leg_lengths(self, self.T_base_home) + self.zero_offsets
 
-    def with_anchor_errors(self, base_error: np.ndarray, platform_error: np.ndarray):
-        """The same machine built with anchor errors (each (6, 3) [m])."""
+    def with_errors(self, base_error: np.ndarray, platform_error: np.ndarray,
+                    zero_offsets: np.ndarray):
+        """The same machine as built: anchor errors (each (6, 3) [m]) and leg zero
+        offsets (6,) [m]."""
         return dataclasses.replace(
             self,
             base_anchors=self.base_anchors + base_error,
             platform_anchors=self.platform_anchors + platform_error,
+            zero_offsets=self.zero_offsets + zero_offsets,
         )
 
 
@@ -111,15 +117,6 @@ def leg_jacobian(geometry: HexapodGeometry, T_base_platform: np.ndarray) -> np.n
     return np.hstack([n, np.cross(Ra, n)])
 
 
-def _rotvec_to_matrix(w: np.ndarray) -> np.ndarray:
-    theta = np.linalg.norm(w)
-    if theta < 1e-300:
-        return np.eye(3)
-    k = w / theta
-    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return np.eye(3) + np.sin(theta) * K + (1.0 - np.cos(theta)) * (K @ K)
-
-
 def forward_kinematics(
     geometry: HexapodGeometry,
     lengths: np.ndarray,
@@ -144,7 +141,7 @@ def forward_kinematics(
         if np.linalg.cond(J) > 1e12:
             raise KinematicsError("forward kinematics: the hexapod is at a singular pose")
         dx = np.linalg.solve(J, -r)
-        T = make_T(_rotvec_to_matrix(dx[3:]) @ T[:3, :3], T[:3, 3] + dx[:3])
+        T = make_T(rotvec_to_matrix(dx[3:]) @ T[:3, :3], T[:3, 3] + dx[:3])
     raise KinematicsError(
         f"forward kinematics did not converge in {max_iter} iterations "
         f"(residual {np.max(np.abs(r)):.3g} m)"
@@ -158,12 +155,12 @@ def workspace_violations(geometry: HexapodGeometry, T_base_platform: np.ndarray)
     """
     v = leg_vectors(geometry, T_base_platform)
     lengths = np.linalg.norm(v, axis=1)
-    q = lengths - geometry.home_lengths
+    q = lengths - geometry.encoder_zero
     half = geometry.stroke / 2.0
     problems = []
     for k in np.flatnonzero(np.abs(q) > half):
         problems.append(
-            f"leg {k + 1} needs {q[k] * 1e3:+.2f} mm from home, stroke is ±{half * 1e3:.1f} mm"
+            f"leg {k + 1} needs {q[k] * 1e3:+.2f} mm from its zero, stroke is ±{half * 1e3:.1f} mm"
         )
     home_dirs = leg_vectors(geometry, geometry.T_base_home)
     home_dirs /= np.linalg.norm(home_dirs, axis=1, keepdims=True)

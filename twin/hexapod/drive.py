@@ -1,0 +1,54 @@
+"""Driving the simulated hexapod: a planned path executed by the legs in physics.
+
+One control cycle per physics step: the path gives the platform pose and twist, the
+controller turns them into slide set-points and velocity feed-forward, MuJoCo moves the
+legs, and the legs move the part. Nothing is written into the state.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from twin.hexapod.controller import LegController
+from twin.hexapod.motion import leg_velocity, quintic_path
+
+
+@dataclasses.dataclass
+class DriveLog:
+    """What the legs did: worst constraint residual [m] and simulated time spent [s]."""
+
+    max_joint_residual: float = 0.0
+    sim_time: float = 0.0
+
+
+def move_to(cell, controller: LegController, T_from: np.ndarray, T_to: np.ndarray, *,
+            log: DriveLog, monitor_every: int = 10) -> float:
+    """Move the platform from pose `T_from` to `T_to` (both in `base`) on the quintic path
+    within the scenario's leg limits; returns the path duration [s]."""
+    hx = cell.scenario.hexapod
+    path = quintic_path(controller.geometry, T_from, T_to,
+                        max_velocity=hx.max_velocity_mm_s * 1e-3,
+                        max_acceleration=hx.max_acceleration_mm_s2 * 1e-3,
+                        max_jerk=hx.max_jerk_mm_s3 * 1e-3)
+    dt = cell.model.opt.timestep
+    n = int(np.ceil(path.duration / dt))
+    for i in range(1, n + 1):
+        T, twist = path.at(i * dt)
+        controller.command(T, leg_velocity(controller.geometry, T, twist))
+        cell.step()
+        if i % monitor_every == 0:
+            log.max_joint_residual = max(log.max_joint_residual, cell.leg_joint_residual())
+    controller.command(T_to)
+    log.sim_time += n * dt
+    return path.duration
+
+
+def settle(cell, seconds: float, *, log: DriveLog, monitor_every: int = 10) -> None:
+    """Hold the current set-points for `seconds` of simulated time."""
+    n = int(round(seconds / cell.model.opt.timestep))
+    for i in range(0, n, monitor_every):
+        cell.step(min(monitor_every, n - i))
+        log.max_joint_residual = max(log.max_joint_residual, cell.leg_joint_residual())
+    log.sim_time += n * cell.model.opt.timestep

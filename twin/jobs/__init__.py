@@ -1,0 +1,1 @@
+"""Jobs: whole runs of the cell that produce a report. The CLI is a thin layer over these."""
