@@ -10,6 +10,9 @@
     <global offwidth="2588" offheight="1940"/>
     <quality shadowsize="0" offsamples="0"/>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5"/>
+    <!-- Clip planes are fractions of the model extent (~10 m): the default near plane
+         (0.01 × extent) would cut away the fork ear 130 mm in front of the camera. -->
+    <map znear="0.001" zfar="5"/>
   </visual>
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.78 0.78 0.76" rgb2="0.7 0.7 0.68"

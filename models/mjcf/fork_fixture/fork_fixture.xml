@@ -50,7 +50,7 @@
         <geom name="fork1_camera_housing" class="visual" type="box" size="0.03 0.025 0.025" pos="0 0.175 0" rgba="0.1 0.1 0.1 1"/>
         <camera name="fork1_measure" pos="0 0.15 0" xyaxes="-1 0 0 0 0 1"
                 sensorsize="0.0056936 0.004268" focal="0.008 0.008" resolution="2588 1940"/>
-        <camera name="fork1_monitor" pos="0.25 0 0.3" xyaxes="0 1 0 -0.3 0 0.23" fovy="45"/>
+        <camera name="fork1_monitor" pos="0.25 0 0.3" xyaxes="0 1 0 -0.3 0 0.23" fovy="45" resolution="1280 960"/>
       </body>
       <body name="fork2" pos="-2.1 0.0 1.4">
         <site name="fork2_hole"/>
@@ -71,7 +71,7 @@
         <geom name="fork2_camera_housing" class="visual" type="box" size="0.03 0.025 0.025" pos="0 0.175 0" rgba="0.1 0.1 0.1 1"/>
         <camera name="fork2_measure" pos="0 0.15 0" xyaxes="-1 0 0 0 0 1"
                 sensorsize="0.0056936 0.004268" focal="0.008 0.008" resolution="2588 1940"/>
-        <camera name="fork2_monitor" pos="0.25 0 0.3" xyaxes="0 1 0 -0.3 0 0.23" fovy="45"/>
+        <camera name="fork2_monitor" pos="0.25 0 0.3" xyaxes="0 1 0 -0.3 0 0.23" fovy="45" resolution="1280 960"/>
       </body>
       <body name="fork3" pos="-2.1 0.7 1.2">
         <site name="fork3_hole"/>
@@ -92,7 +92,7 @@
         <geom name="fork3_camera_housing" class="visual" type="box" size="0.03 0.025 0.025" pos="0 0.175 0" rgba="0.1 0.1 0.1 1"/>
         <camera name="fork3_measure" pos="0 0.15 0" xyaxes="-1 0 0 0 0 1"
                 sensorsize="0.0056936 0.004268" focal="0.008 0.008" resolution="2588 1940"/>
-        <camera name="fork3_monitor" pos="0.25 0 0.3" xyaxes="0 1 0 -0.3 0 0.23" fovy="45"/>
+        <camera name="fork3_monitor" pos="0.25 0 0.3" xyaxes="0 1 0 -0.3 0 0.23" fovy="45" resolution="1280 960"/>
       </body>
     </body>
   </worldbody>

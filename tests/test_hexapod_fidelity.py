@@ -1,0 +1,48 @@
+"""The simulated hexapod against MuJoCo's ground truth (issue: the cell in MuJoCo).
+
+With the true geometry the settled platform must sit within 1 µm / 1 µrad of the
+commanded pose; with the nominal geometry on the as-built machine, the error must be the
+one kinematics predicts from the geometric errors."""
+
+import numpy as np
+import pytest
+
+from twin.jobs.hexapod_check import run_hexapod_check
+
+
+@pytest.fixture(scope="module")
+def true_run(default_scenario):
+    return run_hexapod_check(default_scenario, poses=20, geometry="true")
+
+
+def test_true_geometry_holds_1um_1urad(true_run):
+    pe = np.array([p.position_error for p in true_run.poses])
+    ae = np.array([p.angle_error for p in true_run.poses])
+    assert len(pe) == 20
+    assert pe.max() < 1e-6, pe.max()
+    assert ae.max() < 1e-6, ae.max()
+    assert true_run.max_joint_residual < 1e-6
+
+
+def test_poses_span_the_requested_box(true_run):
+    cmd = np.array([p.commanded for p in true_run.poses])
+    dz = cmd[:, 2] - np.median(cmd[:, 2])
+    assert np.ptp(cmd[:, 0]) > 0.05 and np.ptp(dz) > 0.05 and np.ptp(cmd[:, 3]) > np.radians(2.0)
+
+
+def test_nominal_geometry_error_is_the_predicted_one(default_scenario):
+    run = run_hexapod_check(default_scenario, poses=4, geometry="nominal")
+    for p in run.poses:
+        # Anchor errors of 50 µm and zero errors of 30 µm misplace the platform by tens of µm...
+        assert 5e-6 < p.position_error < 1e-3
+        # ...and the simulation agrees with FK_true(IK_nominal) to well under a micron.
+        assert abs(p.position_error - p.predicted_position_error) < 0.5e-6
+        assert abs(p.angle_error - p.predicted_angle_error) < 0.5e-6
+
+
+def test_same_seed_same_trajectory(default_scenario):
+    a = run_hexapod_check(default_scenario, poses=1, geometry="nominal", seed=5)
+    b = run_hexapod_check(default_scenario, poses=1, geometry="nominal", seed=5)
+    c = run_hexapod_check(default_scenario, poses=1, geometry="nominal", seed=6)
+    assert np.array_equal(a.poses[0].true, b.poses[0].true)
+    assert not np.array_equal(a.poses[0].true, c.poses[0].true)

@@ -1,0 +1,104 @@
+"""Every MJCF scene and every scenario compiles and steps without warnings; the cell's
+element counts are pinned; scenario numbers reach the compiled model."""
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from conftest import DEFAULT, ROOT, SCENARIOS
+from twin.cell import build_cell
+from twin.cell.counts import model_counts
+from twin.cell.layout import feature_points, hexapod_nominal
+from twin.scenario import parse_scenario
+
+SCENES = sorted((ROOT / "models" / "mjcf").glob("*/scene.xml"))
+
+
+def _step_without_warnings(model, data, seconds=1.0):
+    mujoco.mj_step(model, data, nstep=int(round(seconds / model.opt.timestep)))
+    assert not data.warning.number.any(), data.warning.number
+    assert np.all(np.isfinite(data.qpos))
+
+
+@pytest.mark.parametrize("scene", SCENES, ids=lambda p: p.parent.name)
+def test_scene_compiles_and_steps(scene):
+    model = mujoco.MjModel.from_xml_path(str(scene))
+    data = mujoco.MjData(model)
+    _step_without_warnings(model, data)
+    names = [model.body(i).name for i in range(1, model.nbody)]
+    assert all(names), "every body is named"
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.name)
+def test_scenario_cell_steps_and_holds(path):
+    from twin.scenario import load_scenario
+
+    cell = build_cell(load_scenario(path))
+    T0 = cell.T_world_part_true()
+    _step_without_warnings(cell.model, cell.data)
+    # With every set-point at 0 the loaded hexapod holds its initial pose.
+    assert np.linalg.norm(cell.T_world_part_true()[:3, 3] - T0[:3, 3]) < 1e-6
+    assert cell.leg_joint_residual() < 1e-6
+
+
+def test_cell_counts_pinned(default_scenario):
+    counts = model_counts(build_cell(default_scenario).model)
+    assert counts == {
+        # world, 6 transmitters, tracker, hexapod base + 6 × (leg, rod) + platform,
+        # part + 3 lugs, fixture + 3 forks
+        "bodies": 30,
+        "joints": 19,      # 6 × (2 universal hinges + slide) + platform free joint
+        "dofs": 24,
+        "actuators": 6,    # leg servos (pid)
+        "controls": 12,    # position + velocity set-point per pid
+        "equalities": 6,   # leg-to-platform ball joints
+        "cameras": 6,      # 3 measurement + 3 monitoring
+        "sensors": 6,      # leg encoders
+        "sites": 52,
+        "geoms": 73,
+        "meshes": 2,
+    }
+
+
+def test_standalone_hexapod_is_the_default_machine(default_scenario):
+    """models/mjcf/hexapod/hexapod.xml carries the default nominal geometry."""
+    model = mujoco.MjModel.from_xml_path(str(ROOT / "models/mjcf/hexapod/hexapod.xml"))
+    g = hexapod_nominal(default_scenario.hexapod)
+    for k in range(6):
+        np.testing.assert_allclose(model.body_pos[model.body(f"leg{k + 1}").id], g.base_anchors[k], atol=1e-8)
+        np.testing.assert_allclose(model.site_pos[model.site(f"platform_anchor{k + 1}").id],
+                                   g.platform_anchors[k], atol=1e-8)
+
+
+def test_scenario_numbers_reach_the_model():
+    text = DEFAULT.read_text()
+    base = build_cell(parse_scenario(text))
+    changed = build_cell(parse_scenario(
+        text.replace("mass_kg = 400.0", "mass_kg = 550.0")
+            .replace("hole_diameter_mm = 30.0", "hole_diameter_mm = 26.0")
+            .replace("camera_distance_mm = 150.0", "camera_distance_mm = 120.0")))
+    part = lambda c: c.model.body("part/part").id
+    assert np.isclose(changed.model.body_subtreemass[part(changed)] - base.model.body_subtreemass[part(base)], 150.0)
+    # The lug mesh's bore radius follows the scenario: the closest vertex to the hole
+    # axis (through P_R1 along the part's y) sits at the new hole radius.
+    m, d = changed.model, changed.data
+    mid, geom = m.mesh("part/lug").id, m.geom("part/lug1_visual").id
+    verts = m.mesh_vert[m.mesh_vertadr[mid]: m.mesh_vertadr[mid] + m.mesh_vertnum[mid]]
+    world = verts @ d.geom_xmat[geom].reshape(3, 3).T + d.geom_xpos[geom]
+    axis = changed.T_world_part_true()[:3, 1]
+    rel = world - d.site_xpos[m.site("part/P_R1").id]
+    radii = np.linalg.norm(rel - np.outer(rel @ axis, axis), axis=1)
+    assert np.isclose(radii.min(), 0.013, atol=1e-6)
+    cam = lambda c: c.model.cam_pos[c.model.camera("fixture/fork1_measure").id]
+    assert np.isclose(np.linalg.norm(cam(changed)), 0.120) and np.isclose(np.linalg.norm(cam(base)), 0.150)
+
+
+def test_feature_sites_match_layout(default_scenario):
+    cell = build_cell(default_scenario)
+    f = feature_points(default_scenario.part)
+    T = cell.T_world_part_true()
+    for name, p in f.named().items():
+        x = cell.data.site_xpos[cell.model.site(f"part/{name}").id]
+        np.testing.assert_allclose(x, T[:3, :3] @ p + T[:3, 3], atol=1e-12)

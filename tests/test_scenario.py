@@ -1,0 +1,76 @@
+"""Scenario parsing: every file loads; every kind of bad input is one clear line."""
+
+import re
+
+import pytest
+
+from conftest import DEFAULT, SCENARIOS
+from twin.cli import main
+from twin.errors import ScenarioError
+from twin.scenario import load_scenario, parse_scenario
+
+TEXT = DEFAULT.read_text()
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.name)
+def test_every_scenario_loads(path):
+    s = load_scenario(path)
+    assert s.seed >= 0 and s.path == str(path)
+
+
+def _error(text):
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(text, source="bad.toml")
+    msg = str(info.value)
+    assert "\n" not in msg and msg.startswith("bad.toml: ")
+    return msg
+
+
+def test_unknown_key_names_key_and_valid_choices():
+    msg = _error(TEXT.replace("clearance_mm", "clearence_mm"))
+    assert "'forks.clearence_mm'" in msg and "clearance_mm" in msg.split("valid:")[1]
+
+
+def test_wrong_type():
+    msg = _error(TEXT.replace("mass_kg = 400.0", 'mass_kg = "heavy"'))
+    assert "part.mass_kg" in msg and "number" in msg
+
+
+def test_missing_required_key():
+    msg = _error(re.sub(r"\nstroke_mm = .*\n", "\n", TEXT))
+    assert "missing required key 'hexapod.stroke_mm'" in msg
+
+
+def test_negative_mass():
+    msg = _error(TEXT.replace("mass_kg = 400.0", "mass_kg = -400.0"))
+    assert "part.mass_kg" in msg and "out of range" in msg
+
+
+def test_bad_choice_lists_valid_ones():
+    msg = _error(TEXT.replace('controller_geometry = "nominal"', 'controller_geometry = "perfect"'))
+    assert "nominal, true" in msg
+
+
+def test_wrong_vector_length():
+    msg = _error(TEXT.replace("parking_error_mm = [2.5, -1.8, 0.6]", "parking_error_mm = [2.5, -1.8]"))
+    assert "agv.parking_error_mm must have 3 entries" in msg
+
+
+def test_pose_outside_workspace():
+    # 200 mm of stand-off on top of the ±125 mm stroke cannot be reached.
+    msg = _error(TEXT.replace("stand_off_mm = 150.0", "stand_off_mm = 400.0"))
+    assert "outside the hexapod workspace" in msg and "stroke" in msg
+
+
+def test_not_toml():
+    assert "not valid TOML" in _error(TEXT + "\n[[[")
+
+
+def test_cli_reports_one_line_and_exit_2(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(TEXT.replace("seed = 20201204", "seed = -1"))
+    assert main(["info", str(bad)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "seed" in err and "Traceback" not in err
+    assert main(["info", str(tmp_path / "missing.toml")]) == 2
+    assert "no such scenario file" in capsys.readouterr().err
