@@ -40,7 +40,7 @@ def _cmd_hexapod_check(args) -> int:
         print(json.dumps(summary, indent=2))
     else:
         print(f"hexapod check: {summary['poses']} poses within ±{args.translation_mm:g} mm / "
-              f"±{args.rotation_deg:g}° of home, controller geometry '{args.geometry}', "
+              f"±{args.rotation_deg:g}° of home, controller geometry '{report.geometry}', "
               f"seed {summary['seed']}")
         print(f"{'':28s}{'simulated (truth)':>20s}{'predicted by kinematics':>26s}")
         print(f"{'max position error':28s}{summary['max_position_error_um']:17.3f} µm"
@@ -93,8 +93,9 @@ def build_parser() -> argparse.ArgumentParser:
                        "compare the true settled pose with the commanded one")
     p.add_argument("scenario")
     p.add_argument("--poses", type=int, default=20)
-    p.add_argument("--geometry", choices=("true", "nominal"), default="true",
-                   help="geometry the leg controller is given (default: true = calibrated)")
+    p.add_argument("--geometry", choices=("true", "nominal"),
+                   help="geometry the leg controller is given: true (calibrated) or nominal "
+                        "(default: the scenario's hexapod.controller_geometry)")
     p.add_argument("--translation-mm", type=float, default=50.0)
     p.add_argument("--rotation-deg", type=float, default=2.0)
     p.add_argument("--seed", type=int)

@@ -67,7 +67,6 @@ class ForkConfig:
     hole_diameter_mm: float = _f(lo=2.0, hi=300.0)
     stand_off_mm: float = _f(lo=0.0, hi=1000.0, doc="pre-insertion distance along the fork axis")
     plunger_radius_mm: float = _f(lo=1.0, hi=500.0, doc="radius of the 4 plunger tips about the hole")
-    plunger_stroke_mm: float = _f(lo=0.1, hi=100.0)
     camera_distance_mm: float = _f(lo=20.0, hi=2000.0, doc="measurement camera to fork hole")
 
 

@@ -34,8 +34,6 @@ class Cell:
         # Names resolved to ids once, never inside the loop.
         self.platform_body = m.body("hexapod/platform").id
         self.part_body = m.body("part/part").id
-        self.leg_slide_qpos = np.array([m.joint(f"hexapod/leg{k}_slide").qposadr[0] for k in range(1, 7)])
-        self.leg_equalities = np.array([m.equality(f"hexapod/leg{k}_ball").id for k in range(1, 7)])
         self.leg_top_sites = np.array([m.site(f"hexapod/leg{k}_top").id for k in range(1, 7)])
         self.platform_anchor_sites = np.array(
             [m.site(f"hexapod/platform_anchor{k}").id for k in range(1, 7)])
@@ -72,10 +70,6 @@ class Cell:
         x = self.data.site_xpos
         return float(np.max(np.linalg.norm(x[self.leg_top_sites] - x[self.platform_anchor_sites], axis=1)))
 
-    def leg_positions(self) -> np.ndarray:
-        """(6,) [m] true slide displacements (what an ideal encoder would read)."""
-        return self.data.qpos[self.leg_slide_qpos].copy()
-
 
 def build_cell(scenario, *, seed: int | None = None) -> Cell:
     """Compose and compile the cell for `scenario` (its seed unless `seed` is given)."""
@@ -93,4 +87,4 @@ def build_cell(scenario, *, seed: int | None = None) -> Cell:
     return cell
 
 
-__all__ = ["Cell", "build_cell", "ModelError"]
+__all__ = ["Cell", "build_cell"]

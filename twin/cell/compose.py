@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 
 from twin.cell import meshes
-from twin.cell.layout import CellLayout
+from twin.cell.layout import CellLayout, feature_points
 from twin.errors import ModelError
 from twin.hexapod.geometry import leg_vectors
 from twin.transforms import make_T, quat_wxyz_from_matrix, rotation_aligning_z
@@ -95,8 +95,6 @@ def hexapod_spec(s, layout: CellLayout) -> mujoco.MjSpec:
 
 def wing_part_spec(s) -> mujoco.MjSpec:
     """The wing part with the scenario's sizes, masses, lugs and feature points."""
-    from twin.cell.layout import feature_points
-
     p = s.part
     spec = _load("wing_part/wing_part.xml")
     fixture_h = p.height_m - p.wing_thickness_m

@@ -76,11 +76,13 @@ def random_poses(rng: np.random.Generator, n: int, *, translation: float, rotati
     return out
 
 
-def run_hexapod_check(scenario, *, poses: int = 20, geometry: str = "true", seed: int | None = None,
+def run_hexapod_check(scenario, *, poses: int = 20, geometry: str | None = None, seed: int | None = None,
                       translation: float = 0.05, rotation: float = np.radians(2.0),
                       progress=None) -> HexapodCheckReport:
-    """Run the check; `geometry` is what the controller is given: "true" or "nominal"."""
+    """Run the check; `geometry` is what the controller is given: "true" (calibrated) or
+    "nominal"; by default the scenario's `hexapod.controller_geometry`."""
     t_wall = time.perf_counter()
+    geometry = geometry or scenario.hexapod.controller_geometry
     cell = build_cell(scenario, seed=seed)
     true, nominal = cell.layout.hexapod_true, cell.layout.hexapod_nominal
     given = true if geometry == "true" else nominal
