@@ -6,7 +6,7 @@ import pytest
 from twin.cell.layout import hexapod_as_built, hexapod_nominal
 from twin.errors import WorkspaceError
 from twin.hexapod.geometry import (check_workspace, forward_kinematics, leg_jacobian, leg_lengths,
-                                   workspace_violations)
+                                   leg_rates, workspace_violations)
 from twin.transforms import T_from_pose_vector, make_T, rotvec_to_matrix
 
 
@@ -36,6 +36,14 @@ def test_jacobian_matches_finite_differences(default_scenario):
         Tp = make_T(rotvec_to_matrix(dx[3:]) @ T[:3, :3], T[:3, 3] + dx[:3])
         Tm = make_T(rotvec_to_matrix(-dx[3:]) @ T[:3, :3], T[:3, 3] - dx[:3])
         np.testing.assert_allclose((leg_lengths(g, Tp) - leg_lengths(g, Tm)) / (2 * h), J[:, i], atol=1e-7)
+
+
+def test_leg_rates_equal_jacobian_times_twist(default_scenario):
+    g = hexapod_nominal(default_scenario.hexapod)
+    rng = np.random.default_rng(4)
+    T = _random_pose(rng, g.T_base_home)
+    twist = rng.normal(size=6)
+    np.testing.assert_allclose(leg_rates(g, T, twist), leg_jacobian(g, T) @ twist, rtol=1e-12, atol=1e-15)
 
 
 def test_workspace_limits(default_scenario):

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from twin.errors import WorkspaceError
-from twin.hexapod.geometry import HexapodGeometry, leg_lengths
+from twin.hexapod.geometry import HexapodGeometry, leg_rates, leg_vectors
 
 
 class LegController:
@@ -27,9 +27,11 @@ class LegController:
         self._vel = adr + 1    # pid ctrl[1]: velocity target (feed-forward)
         self.half_stroke = geometry.stroke / 2.0
 
-    def set_points(self, T_base_platform: np.ndarray) -> np.ndarray:
+    def set_points(self, T_base_platform: np.ndarray, v: np.ndarray | None = None) -> np.ndarray:
         """(6,) [m] slide set-points for a platform pose; raises if out of stroke."""
-        q = leg_lengths(self.geometry, T_base_platform) - self.L0
+        if v is None:
+            v = leg_vectors(self.geometry, T_base_platform)
+        q = np.sqrt(np.einsum("ij,ij->i", v, v)) - self.L0
         over = np.flatnonzero(np.abs(q) > self.half_stroke)
         if over.size:
             k = over[0]
@@ -37,9 +39,11 @@ class LegController:
                                  f"±{self.half_stroke * 1e3:.1f} mm")
         return q
 
-    def command(self, T_base_platform: np.ndarray, leg_velocity: np.ndarray | None = None) -> np.ndarray:
-        """Send the set-points for `T_base_platform` (and a leg-velocity feed-forward)."""
-        q = self.set_points(T_base_platform)
+    def command(self, T_base_platform: np.ndarray, twist: np.ndarray | None = None) -> np.ndarray:
+        """Send the set-points for `T_base_platform`; with the platform `twist` [v, ω]
+        (in `base`) also the legs' velocity feed-forward."""
+        v = leg_vectors(self.geometry, T_base_platform)
+        q = self.set_points(T_base_platform, v)
         self.data.ctrl[self._pos] = q
-        self.data.ctrl[self._vel] = 0.0 if leg_velocity is None else leg_velocity
+        self.data.ctrl[self._vel] = 0.0 if twist is None else leg_rates(self.geometry, T_base_platform, twist, v)
         return q

@@ -12,7 +12,7 @@ import dataclasses
 import numpy as np
 
 from twin.hexapod.controller import LegController
-from twin.hexapod.motion import leg_velocity, quintic_path
+from twin.hexapod.motion import quintic_path
 
 
 @dataclasses.dataclass
@@ -36,7 +36,7 @@ def move_to(cell, controller: LegController, T_from: np.ndarray, T_to: np.ndarra
     n = int(np.ceil(path.duration / dt))
     for i in range(1, n + 1):
         T, twist = path.at(i * dt)
-        controller.command(T, leg_velocity(controller.geometry, T, twist))
+        controller.command(T, twist)
         cell.step()
         if i % monitor_every == 0:
             log.max_joint_residual = max(log.max_joint_residual, cell.leg_joint_residual())

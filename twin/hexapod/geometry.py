@@ -148,6 +148,18 @@ def forward_kinematics(
     )
 
 
+def leg_rates(geometry: HexapodGeometry, T_base_platform: np.ndarray, twist: np.ndarray,
+              v: np.ndarray | None = None) -> np.ndarray:
+    """(6,) [m/s] leg rates for a platform twist [v, ω] in `base`: ``J @ twist`` without
+    forming J (the control loop's velocity feed-forward). `v`: leg vectors, if known."""
+    if v is None:
+        v = leg_vectors(geometry, T_base_platform)
+    Ra = geometry.platform_anchors @ T_base_platform[:3, :3].T
+    w = twist[3:]
+    point_velocity = twist[:3] + np.cross(w, Ra)
+    return np.einsum("ij,ij->i", v, point_velocity) / np.sqrt(np.einsum("ij,ij->i", v, v))
+
+
 def workspace_violations(geometry: HexapodGeometry, T_base_platform: np.ndarray) -> list[str]:
     """Why a pose is unreachable: leg stroke and joint-angle limits, one line per breach.
 

@@ -13,7 +13,7 @@ import dataclasses
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from twin.hexapod.geometry import HexapodGeometry, leg_jacobian, leg_lengths
+from twin.hexapod.geometry import HexapodGeometry, leg_lengths
 from twin.transforms import make_T, rotvec_to_matrix
 
 # Peaks of s(τ)'s derivatives over τ ∈ [0, 1]: 15/8, 10/√3, 60.
@@ -57,7 +57,3 @@ def quintic_path(geometry: HexapodGeometry, T0: np.ndarray, T1: np.ndarray, *,
                    np.cbrt(_S3 * travel / max_jerk))
     return QuinticPosePath(T0, T1, float(duration))
 
-
-def leg_velocity(geometry: HexapodGeometry, T: np.ndarray, twist: np.ndarray) -> np.ndarray:
-    """(6,) [m/s] leg rates for a platform twist (velocity feed-forward)."""
-    return leg_jacobian(geometry, T) @ twist
