@@ -18,7 +18,6 @@ import time
 from pathlib import Path
 
 import mujoco
-import numpy as np
 
 from twin.cell import build_cell
 from twin.cell.compose import models_dir

@@ -5,14 +5,14 @@ import pytest
 
 from twin.cell.layout import hexapod_as_built, hexapod_nominal
 from twin.errors import WorkspaceError
+from twin.jobs.hexapod_check import random_poses
 from twin.hexapod.geometry import (check_workspace, forward_kinematics, leg_jacobian, leg_lengths,
-                                   leg_rates, workspace_violations)
+                                   leg_rates_along, leg_vectors_along, workspace_violations)
 from twin.transforms import T_from_pose_vector, make_T, rotvec_to_matrix
 
 
-def _random_pose(rng, home, t=0.05, r=np.radians(2.0)):
-    D = T_from_pose_vector(np.r_[rng.uniform(-t, t, 3), rng.uniform(-r, r, 3)])
-    return make_T(D[:3, :3] @ home[:3, :3], home[:3, 3] + D[:3, 3])
+def _random_pose(rng, home):
+    return random_poses(rng, 1, translation=0.05, rotation=np.radians(2.0), T_home=home)[0]
 
 
 def test_fk_inverts_ik_to_1e9(default_scenario):
@@ -38,12 +38,17 @@ def test_jacobian_matches_finite_differences(default_scenario):
         np.testing.assert_allclose((leg_lengths(g, Tp) - leg_lengths(g, Tm)) / (2 * h), J[:, i], atol=1e-7)
 
 
-def test_leg_rates_equal_jacobian_times_twist(default_scenario):
+def test_batched_ik_and_rates_equal_single_pose_ones(default_scenario):
     g = hexapod_nominal(default_scenario.hexapod)
     rng = np.random.default_rng(4)
-    T = _random_pose(rng, g.T_base_home)
-    twist = rng.normal(size=6)
-    np.testing.assert_allclose(leg_rates(g, T, twist), leg_jacobian(g, T) @ twist, rtol=1e-12, atol=1e-15)
+    Ts = [_random_pose(rng, g.T_base_home) for _ in range(5)]
+    R, p = np.array([T[:3, :3] for T in Ts]), np.array([T[:3, 3] for T in Ts])
+    twist = rng.normal(size=(5, 6))
+    v = leg_vectors_along(g, R, p)
+    rates = leg_rates_along(g, R, v, twist)
+    for i, T in enumerate(Ts):
+        np.testing.assert_allclose(np.linalg.norm(v[i], axis=1), leg_lengths(g, T), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(rates[i], leg_jacobian(g, T) @ twist[i], rtol=1e-12, atol=1e-15)
 
 
 def test_workspace_limits(default_scenario):

@@ -1,7 +1,6 @@
 """Every MJCF scene and every scenario compiles and steps without warnings; the cell's
 element counts are pinned; scenario numbers reach the compiled model."""
 
-from pathlib import Path
 
 import mujoco
 import numpy as np

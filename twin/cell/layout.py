@@ -118,17 +118,7 @@ class CellLayout:
     T_world_part_standoff: np.ndarray
     T_world_base_nominal: np.ndarray
     T_world_base_true: np.ndarray
-    T_world_forks: tuple[np.ndarray, ...]
     T_base_platform_initial: np.ndarray
-
-
-    @property
-    def T_base_platform_home(self) -> np.ndarray:
-        return self.hexapod_nominal.T_base_home
-
-    def T_base_platform_for(self, T_world_part: np.ndarray, *, T_world_base: np.ndarray) -> np.ndarray:
-        """Platform pose in `base` that puts the part at `T_world_part`."""
-        return inv_T(T_world_base) @ T_world_part @ inv_T(self.T_platform_part)
 
 
 def _target(s) -> np.ndarray:
@@ -141,30 +131,34 @@ def _parking(s) -> np.ndarray:
     )
 
 
-def _nominal_base(s, nominal: HexapodGeometry, T_platform_part, T_world_part_target):
-    standoff = T_world_part_target @ make_T(p=[s.forks.stand_off_mm * 1e-3, 0.0, 0.0])
-    return standoff, standoff @ inv_T(nominal.T_base_home @ T_platform_part)
+@dataclasses.dataclass(frozen=True)
+class _Frames:
+    T_platform_part: np.ndarray
+    T_world_part_target: np.ndarray
+    T_world_part_standoff: np.ndarray
+    T_world_base_nominal: np.ndarray
+    T_world_base_true: np.ndarray
+
+
+def _frames(s, nominal: HexapodGeometry) -> _Frames:
+    """Target, stand-off and base frames: the nominal park holds the part at home
+    `stand_off_mm` back along +x; the true base is off by the parking error."""
+    T_platform_part = make_T(p=[0.0, 0.0, PLATFORM_TO_PART])
+    T_target = _target(s)
+    standoff = T_target @ make_T(p=[s.forks.stand_off_mm * 1e-3, 0.0, 0.0])
+    base_nominal = standoff @ inv_T(nominal.T_base_home @ T_platform_part)
+    return _Frames(T_platform_part, T_target, standoff, base_nominal, base_nominal @ _parking(s))
 
 
 def build_layout(s, rng: np.random.Generator) -> CellLayout:
     """All frames of the cell; `rng` is the run's `hexapod_geometry` stream."""
     nominal = hexapod_nominal(s.hexapod)
     true = hexapod_as_built(s.hexapod, rng)
-    T_platform_part = make_T(p=[0.0, 0.0, PLATFORM_TO_PART])
-    T_target = _target(s)
-    standoff, base_nominal = _nominal_base(s, nominal, T_platform_part, T_target)
-    features = feature_points(s.part)
-    forks = tuple(T_target @ make_T(p=p) for p in features.lug_holes)
     return CellLayout(
-        features=features,
+        features=feature_points(s.part),
         hexapod_nominal=nominal,
         hexapod_true=true,
-        T_platform_part=T_platform_part,
-        T_world_part_target=T_target,
-        T_world_part_standoff=standoff,
-        T_world_base_nominal=base_nominal,
-        T_world_base_true=base_nominal @ _parking(s),
-        T_world_forks=forks,
+        **dataclasses.asdict(_frames(s, nominal)),
         # With every encoder at 0 the true machine sits at FK_true(L0_true): the state
         # the model is built in (qpos0), not the nominal home.
         T_base_platform_initial=forward_kinematics(true, true.encoder_zero),
@@ -178,10 +172,8 @@ def check_reachable(s) -> None:
     `ScenarioError` naming the keys that put the pose out of reach.
     """
     nominal = hexapod_nominal(s.hexapod)
-    T_platform_part = make_T(p=[0.0, 0.0, PLATFORM_TO_PART])
-    T_target = _target(s)
-    standoff, base_nominal = _nominal_base(s, nominal, T_platform_part, T_target)
-    base_true = base_nominal @ _parking(s)
+    f = _frames(s, nominal)
+    base_true = f.T_world_base_true
     if base_true[2, 3] < 0.1:
         raise ScenarioError(
             f"{s.path}: target.position_m puts the hexapod base {base_true[2, 3]:.3f} m above the "
@@ -189,11 +181,11 @@ def check_reachable(s) -> None:
             "hexapod.home_height_m)"
         )
     checks = (
-        (standoff, "the stand-off pose (forks.stand_off_mm with agv.parking_error_*)"),
-        (T_target, "the target pose (target.* with agv.parking_error_*)"),
+        (f.T_world_part_standoff, "the stand-off pose (forks.stand_off_mm with agv.parking_error_*)"),
+        (f.T_world_part_target, "the target pose (target.* with agv.parking_error_*)"),
     )
     for T_world_part, what in checks:
-        T_base_platform = inv_T(base_true) @ T_world_part @ inv_T(T_platform_part)
+        T_base_platform = inv_T(base_true) @ T_world_part @ inv_T(f.T_platform_part)
         try:
             check_workspace(nominal, T_base_platform, what)
         except WorkspaceError as exc:

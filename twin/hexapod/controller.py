@@ -1,10 +1,14 @@
-"""Leg control: a platform pose in `base` → six slide set-points for the legs' servos.
+"""Leg control: platform poses in `base` → slide set-points for the legs' servos.
 
 The servos are MuJoCo `pid` actuators on the slide joints (models/mjcf/hexapod): the
 set-point is a position and a velocity feed-forward. The controller computes them by
 inverse kinematics with *its* geometry — nominal, or calibrated — and the encoder zero
 `L0` of that geometry. On a machine built with anchor and zero errors, the nominal geometry
 places the platform wrong by exactly what those errors imply; that is the point.
+
+A path is turned into set-points for all its control cycles at once (`plan`), so a path
+that would leave the stroke is refused before the legs move, and the control loop itself
+only writes precomputed rows.
 """
 
 from __future__ import annotations
@@ -12,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from twin.errors import WorkspaceError
-from twin.hexapod.geometry import HexapodGeometry, leg_rates, leg_vectors
+from twin.hexapod.geometry import HexapodGeometry, leg_rates_along, leg_vectors_along
 
 
 class LegController:
@@ -27,23 +31,28 @@ class LegController:
         self._vel = adr + 1    # pid ctrl[1]: velocity target (feed-forward)
         self.half_stroke = geometry.stroke / 2.0
 
-    def set_points(self, T_base_platform: np.ndarray, v: np.ndarray | None = None) -> np.ndarray:
-        """(6,) [m] slide set-points for a platform pose; raises if out of stroke."""
-        if v is None:
-            v = leg_vectors(self.geometry, T_base_platform)
-        q = np.sqrt(np.einsum("ij,ij->i", v, v)) - self.L0
-        over = np.flatnonzero(np.abs(q) > self.half_stroke)
+    def plan(self, R: np.ndarray, p: np.ndarray, twist: np.ndarray | None = None
+             ) -> tuple[np.ndarray, np.ndarray]:
+        """Set-points (N, 6) [m] and leg-rate feed-forward (N, 6) [m/s] for N platform
+        poses (rotations (N, 3, 3), positions (N, 3)) and twists (N, 6); raises
+        `WorkspaceError` if any sample needs more than the stroke."""
+        v = leg_vectors_along(self.geometry, R, p)
+        q = np.linalg.norm(v, axis=2) - self.L0
+        over = np.argwhere(np.abs(q) > self.half_stroke)
         if over.size:
-            k = over[0]
-            raise WorkspaceError(f"leg {k + 1} would need {q[k] * 1e3:+.2f} mm, stroke is "
+            i, k = over[0]
+            raise WorkspaceError(f"leg {k + 1} would need {q[i, k] * 1e3:+.2f} mm, stroke is "
                                  f"±{self.half_stroke * 1e3:.1f} mm")
-        return q
+        qd = np.zeros_like(q) if twist is None else leg_rates_along(self.geometry, R, v, twist)
+        return q, qd
 
-    def command(self, T_base_platform: np.ndarray, twist: np.ndarray | None = None) -> np.ndarray:
-        """Send the set-points for `T_base_platform`; with the platform `twist` [v, ω]
-        (in `base`) also the legs' velocity feed-forward."""
-        v = leg_vectors(self.geometry, T_base_platform)
-        q = self.set_points(T_base_platform, v)
+    def write(self, q: np.ndarray, qd: np.ndarray) -> None:
+        """Send one control cycle's set-points (6,) and feed-forward (6,)."""
         self.data.ctrl[self._pos] = q
-        self.data.ctrl[self._vel] = 0.0 if twist is None else leg_rates(self.geometry, T_base_platform, twist, v)
-        return q
+        self.data.ctrl[self._vel] = qd
+
+    def hold(self, T_base_platform: np.ndarray) -> np.ndarray:
+        """Command a standstill at `T_base_platform`; returns the set-points."""
+        q, qd = self.plan(T_base_platform[None, :3, :3], T_base_platform[None, :3, 3])
+        self.write(q[0], qd[0])
+        return q[0]

@@ -1,8 +1,9 @@
 """Driving the simulated hexapod: a planned path executed by the legs in physics.
 
 One control cycle per physics step: the path gives the platform pose and twist, the
-controller turns them into slide set-points and velocity feed-forward, MuJoCo moves the
-legs, and the legs move the part. Nothing is written into the state.
+controller turns them into slide set-points and velocity feed-forward (all cycles of a
+path at once), MuJoCo moves the legs, and the legs move the part. Nothing is written into
+the state.
 """
 
 from __future__ import annotations
@@ -34,13 +35,15 @@ def move_to(cell, controller: LegController, T_from: np.ndarray, T_to: np.ndarra
                         max_jerk=hx.max_jerk_mm_s3 * 1e-3)
     dt = cell.model.opt.timestep
     n = int(np.ceil(path.duration / dt))
-    for i in range(1, n + 1):
-        T, twist = path.at(i * dt)
-        controller.command(T, twist)
+    # IK for every control cycle up front: a path leaving the stroke is refused before
+    # anything moves, and the loop below only writes rows and steps the physics.
+    q, qd = controller.plan(*path.sample(np.arange(1, n + 1) * dt))
+    for i in range(n):
+        controller.write(q[i], qd[i])
         cell.step()
-        if i % monitor_every == 0:
+        if (i + 1) % monitor_every == 0:
             log.max_joint_residual = max(log.max_joint_residual, cell.leg_joint_residual())
-    controller.command(T_to)
+    controller.hold(T_to)
     log.sim_time += n * dt
     return path.duration
 

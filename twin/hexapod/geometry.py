@@ -103,6 +103,12 @@ def leg_vectors(geometry: HexapodGeometry, T_base_platform: np.ndarray) -> np.nd
     return geometry.platform_anchors @ R.T + p - geometry.base_anchors
 
 
+def leg_vectors_along(geometry: HexapodGeometry, R: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """(N, 6, 3) leg vectors for N platform poses given as rotations (N, 3, 3) and
+    positions (N, 3): inverse kinematics for a whole sampled path at once."""
+    return np.einsum("nij,kj->nki", R, geometry.platform_anchors) + p[:, None, :] - geometry.base_anchors
+
+
 def leg_lengths(geometry: HexapodGeometry, T_base_platform: np.ndarray) -> np.ndarray:
     """Inverse kinematics: (6,) [m] leg lengths for a platform pose."""
     return np.linalg.norm(leg_vectors(geometry, T_base_platform), axis=1)
@@ -148,16 +154,14 @@ def forward_kinematics(
     )
 
 
-def leg_rates(geometry: HexapodGeometry, T_base_platform: np.ndarray, twist: np.ndarray,
-              v: np.ndarray | None = None) -> np.ndarray:
-    """(6,) [m/s] leg rates for a platform twist [v, ω] in `base`: ``J @ twist`` without
-    forming J (the control loop's velocity feed-forward). `v`: leg vectors, if known."""
-    if v is None:
-        v = leg_vectors(geometry, T_base_platform)
-    Ra = geometry.platform_anchors @ T_base_platform[:3, :3].T
-    w = twist[3:]
-    point_velocity = twist[:3] + np.cross(w, Ra)
-    return np.einsum("ij,ij->i", v, point_velocity) / np.sqrt(np.einsum("ij,ij->i", v, v))
+def leg_rates_along(geometry: HexapodGeometry, R: np.ndarray, v: np.ndarray,
+                    twist: np.ndarray) -> np.ndarray:
+    """(N, 6) [m/s] leg rates along a sampled path: rotations (N, 3, 3), leg vectors
+    (N, 6, 3) from `leg_vectors_along`, platform twists (N, 6) [v, ω] in `base`.
+    Equal to ``leg_jacobian(T) @ twist`` per sample, without forming J."""
+    Ra = np.einsum("nij,kj->nki", R, geometry.platform_anchors)
+    point_velocity = twist[:, None, :3] + np.cross(twist[:, None, 3:], Ra)
+    return np.einsum("nki,nki->nk", v, point_velocity) / np.linalg.norm(v, axis=2)
 
 
 def workspace_violations(geometry: HexapodGeometry, T_base_platform: np.ndarray) -> list[str]:

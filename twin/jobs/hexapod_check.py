@@ -19,7 +19,7 @@ from twin.cell import build_cell
 from twin.hexapod.controller import LegController
 from twin.hexapod.drive import DriveLog, move_to, settle
 from twin.hexapod.geometry import check_workspace, forward_kinematics, leg_lengths
-from twin.transforms import T_from_pose_vector, pose_error, pose_vector_from_T
+from twin.transforms import T_from_pose_vector, make_T, pose_error, pose_vector_from_T
 
 
 @dataclasses.dataclass(frozen=True)
@@ -67,12 +67,9 @@ def random_poses(rng: np.random.Generator, n: int, *, translation: float, rotati
     """n poses uniformly within ±translation [m] and ±rotation [rad] per axis of home."""
     out = []
     for _ in range(n):
-        d = np.r_[rng.uniform(-translation, translation, 3), rng.uniform(-rotation, rotation, 3)]
-        T = T_home.copy()
-        D = T_from_pose_vector(d)
-        T[:3, :3] = D[:3, :3] @ T_home[:3, :3]
-        T[:3, 3] = T_home[:3, 3] + D[:3, 3]
-        out.append(T)
+        D = T_from_pose_vector(np.r_[rng.uniform(-translation, translation, 3),
+                                     rng.uniform(-rotation, rotation, 3)])
+        out.append(make_T(D[:3, :3] @ T_home[:3, :3], T_home[:3, 3] + D[:3, 3]))
     return out
 
 
@@ -89,7 +86,7 @@ def run_hexapod_check(scenario, *, poses: int = 20, geometry: str | None = None,
     controller = LegController(cell.model, cell.data, given)
     log = DriveLog()
     T_home = given.T_base_home
-    controller.command(T_home)
+    controller.hold(T_home)
     settle(cell, cell.scenario.sim.settle_s, log=log)
     results = []
     T_prev = T_home
