@@ -85,6 +85,125 @@ def _cmd_info(args) -> int:
     return 0
 
 
+def _fit_summary(fit, names) -> dict:
+    from twin.transforms import make_T, pose_vector_from_T
+
+    angles = np.degrees(pose_vector_from_T(make_T(fit.R))[3:])
+    out = {"rotation": fit.R.tolist(), "translation_mm": (fit.t * 1e3).tolist(),
+           "angles_xyz_deg": angles.tolist(), "points_used": int(fit.used.sum()),
+           "rms_mm": fit.rms * 1e3}
+    out["scale_ppm"] = (fit.scale - 1.0) * 1e6
+    out["residuals"] = [{"name": n, "residual_mm": (r * 1e3).tolist(), "norm_mm": float(d * 1e3),
+                         "used": bool(u)}
+                        for n, r, d, u in zip(names, fit.residuals, fit.norms, fit.used)]
+    return out
+
+
+def _print_fit(title, s, model):
+    print(f"{title}: {s['points_used']} points, RMS {s['rms_mm']:.4f} mm")
+    for row in s["rotation"]:
+        print("  R  " + "  ".join(f"{v:+.9f}" for v in row))
+    print("  t  " + "  ".join(f"{v:+.4f}" for v in s["translation_mm"]) + "  mm")
+    print("  extrinsic X-Y-Z angles  " + "  ".join(f"{v:+.6f}" for v in s["angles_xyz_deg"]) + "  deg")
+    if model == "similarity":
+        print(f"  scale  {s['scale_ppm']:+.3f} ppm")
+    print(f"  {'point':12s}{'dx mm':>10s}{'dy mm':>10s}{'dz mm':>10s}{'|d| mm':>10s}")
+    for r in s["residuals"]:
+        flag = "" if r["used"] else "  (not used)"
+        print(f"  {r['name']:12s}" + "".join(f"{v:10.4f}" for v in r["residual_mm"])
+              + f"{r['norm_mm']:10.4f}{flag}")
+
+
+def _cmd_fit(args) -> int:
+    from twin.errors import SolverError
+    from twin.pointsio import match, read_points
+    from twin.solvers.registration import robust_fit
+
+    names_a, a = read_points(args.from_csv)
+    names_b, b = read_points(args.to_csv)
+    names, pa, pb = match(names_a, a, names_b, b)
+    if len(names) < 3:
+        raise SolverError(f"only {len(names)} point name(s) appear in both {args.from_csv} and "
+                          f"{args.to_csv}; a fit needs at least 3")
+    sigma = args.sigma_mm * 1e-3 if args.sigma_mm is not None else None
+    result = robust_fit(pa, pb, args.model, sigma=sigma)
+    gross = [names[i] for i in result.gross_errors]
+    out = {"model": args.model, "matched_points": names,
+           "unmatched": sorted(set(names_a) ^ set(names_b)),
+           "all_points": _fit_summary(result.fit_all, names),
+           "gross_errors": gross,
+           "noise_sigma_mm": result.sigma * 1e3, "gross_error_threshold_mm": result.threshold * 1e3,
+           "without_gross_errors": _fit_summary(result.fit, names) if gross else None}
+    if args.model == "rigid":
+        for k in ("all_points", "without_gross_errors"):
+            if out[k]:
+                out[k].pop("scale_ppm")
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    print(f"best fit {args.from_csv} → {args.to_csv} ({args.model}), {len(names)} matched points"
+          + (f"; unmatched: {', '.join(out['unmatched'])}" if out["unmatched"] else ""))
+    _print_fit("all points", out["all_points"], args.model)
+    print(f"gross-error test: σ = {out['noise_sigma_mm']:.4f} mm per axis, threshold "
+          f"{out['gross_error_threshold_mm']:.4f} mm")
+    if gross:
+        print(f"gross errors: {', '.join(gross)}")
+        _print_fit("without gross errors", out["without_gross_errors"], args.model)
+    else:
+        print("gross errors: none")
+    return 0
+
+
+def _cmd_circle(args) -> int:
+    import cv2
+
+    from twin.errors import DataError
+    from twin.solvers.circle import find_circle
+
+    image = cv2.imread(args.image, cv2.IMREAD_UNCHANGED)
+    if image is None:
+        raise DataError(f"{args.image}: cannot read as an image")
+    if image.ndim == 3:
+        image = cv2.cvtColor(image, cv2.COLOR_BGRA2RGB if image.shape[2] == 4 else cv2.COLOR_BGR2RGB)
+    method = args.method or ("paper" if args.radius_px else "geometric")
+    try:
+        fit = find_circle(image, radius_px=args.radius_px, method=method)
+    except TwinError as exc:
+        raise type(exc)(f"{args.image}: {exc}") from None
+    out = {"image": args.image, "method": fit.method, "centre_u_px": float(fit.centre[0]),
+           "centre_v_px": float(fit.centre[1]), "radius_px": fit.radius, "inliers": fit.inliers,
+           "rms_px": fit.rms, "coverage_deg": float(np.degrees(fit.coverage))}
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"{args.image}: centre (u, v) = ({fit.centre[0]:.4f}, {fit.centre[1]:.4f}) px, "
+              f"radius {fit.radius:.4f} px ({fit.method}); {fit.inliers} edge points, "
+              f"RMS {fit.rms:.4f} px, rim covered {out['coverage_deg']:.0f}°")
+    return 0
+
+
+def _cmd_tour(args) -> int:
+    import time
+
+    from twin.pointsio import read_points
+    from twin.solvers import tour
+
+    names, pts = read_points(args.points)
+    t0 = time.perf_counter()
+    result = tour.solve(tour.distance_matrix(pts), args.method, np.random.default_rng(args.seed))
+    wall = time.perf_counter() - t0
+    out = {"points": args.points, "method": result.method, "seed": args.seed,
+           "length_mm": result.length * 1e3, "order": [names[i] for i in result.order],
+           "wall_time_s": wall}
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"{args.points}: closed tour through {len(names)} points, {out['length_mm']:.3f} mm "
+              f"({result.method}, seed {args.seed}, {wall:.2f} s)")
+        print(" → ".join(out["order"]) + f" → {out['order'][0]}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="twin", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -116,6 +235,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_info)
+
+    p = sub.add_parser("fit", help="best-fit transform mapping FROM points onto TO points "
+                       "(CSV name,x,y,z in mm), with residuals and gross errors")
+    p.add_argument("from_csv", metavar="FROM.csv")
+    p.add_argument("to_csv", metavar="TO.csv")
+    p.add_argument("--model", choices=("rigid", "similarity"), default="rigid")
+    p.add_argument("--sigma-mm", type=float,
+                   help="known per-axis measurement noise for the gross-error test "
+                        "(default: estimated from the points)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_fit)
+
+    p = sub.add_parser("circle", help="centre and radius of the hole edge in an image (pixels)")
+    p.add_argument("image")
+    p.add_argument("--radius-px", type=float, help="expected radius (enables the paper's fit)")
+    p.add_argument("--method", choices=("geometric", "paper"),
+                   help="final fit: free-radius geometric, or the paper's radius-constrained "
+                        "(default: paper with --radius-px, geometric without)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_circle)
+
+    p = sub.add_parser("tour", help="shortest closed tour through points (CSV name,x,y,z in mm)")
+    p.add_argument("points", metavar="POINTS.csv")
+    p.add_argument("--method", choices=("ga-aco+ls", "ga-aco", "nn+ls", "nn"), default="ga-aco+ls")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_tour)
     return parser
 
 

@@ -25,3 +25,11 @@ class WorkspaceError(TwinError):
 
 class KinematicsError(TwinError):
     """Forward kinematics did not converge or the geometry is degenerate."""
+
+
+class DataError(TwinError):
+    """An input data file (CSV, image) is malformed: the message names the file, row and column."""
+
+
+class SolverError(TwinError):
+    """Measurements cannot be solved: too few or degenerate points, no circle in an image."""

@@ -56,8 +56,9 @@ def feature_points(part) -> FeaturePoints:
     """The paper's feature points on the wing part (layout in models/mjcf/wing_part/README.md).
 
     P_E pairs are chosen for the angle metrics of SPEC §4.7: P_E1/P_E3 span the chord at
-    mid-span (installation angle λ), P_E2–P_E4 and P_E5–P_E7 run along the span (dihedral
-    η), P_E6–P_E8 along the leading edge (sweep χ).
+    mid-span (installation angle λ), P_E2–P_E5 and P_E4–P_E7 run along the span (dihedral
+    η, from z7 − z4 + z5 − z2 over x7 − x4 + x5 − x2), P_E6–P_E8 along the leading edge
+    (sweep χ).
     """
     hx, hy = part.span_m / 2.0 - EDGE_INSET, part.chord_m / 2.0 - EDGE_INSET
     top = part.height_m
@@ -69,8 +70,8 @@ def feature_points(part) -> FeaturePoints:
         [0.0, part.chord_m / 2.0, mid],      # P_E1 leading edge, mid-span
         [-hx, hy / 2.0, top],                # P_E2
         [0.0, -part.chord_m / 2.0, mid],     # P_E3 trailing edge, mid-span
-        [hx, hy / 2.0, top],                 # P_E4
-        [-hx, -hy / 2.0, top],               # P_E5
+        [-hx, -hy / 2.0, top],               # P_E4
+        [hx, hy / 2.0, top],                 # P_E5
         [-hx, part.chord_m / 2.0, mid],      # P_E6 leading edge, root side
         [hx, -hy / 2.0, top],                # P_E7
         [hx, part.chord_m / 2.0, mid],       # P_E8 leading edge, tip side

@@ -61,8 +61,8 @@
       <site name="P_E1" pos="0 1 1.3"/>
       <site name="P_E2" pos="-1.8 0.4 1.5"/>
       <site name="P_E3" pos="0 -1 1.3"/>
-      <site name="P_E4" pos="1.8 0.4 1.5"/>
-      <site name="P_E5" pos="-1.8 -0.4 1.5"/>
+      <site name="P_E4" pos="-1.8 -0.4 1.5"/>
+      <site name="P_E5" pos="1.8 0.4 1.5"/>
       <site name="P_E6" pos="-1.8 1 1.3"/>
       <site name="P_E7" pos="1.8 -0.4 1.5"/>
       <site name="P_E8" pos="1.8 1 1.3"/>

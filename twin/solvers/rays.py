@@ -1,0 +1,62 @@
+"""Least-squares intersection of iGPS rays (SPEC §4.1).
+
+A transmitter at M_i sees a receiver along the unit ray u_i. The receiver position
+minimises Σ_i |(I − u_i u_iᵀ)(P − M_i)|², whose normal equations give the closed form
+P = (Σ_i A_i)⁻¹ Σ_i A_i M_i with A_i = I − u_i u_iᵀ. (The paper's eq. 2 is garbled.)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from twin.errors import SolverError
+
+#: Above this condition number of Σ A_i the rays are treated as parallel.
+MAX_CONDITION = 1e8
+
+
+@dataclasses.dataclass(frozen=True)
+class RayFix:
+    point: np.ndarray          # (3,) least-squares position [m]
+    distances: np.ndarray      # (n,) distance of the point from each ray [m]
+    condition: float           # condition number of Σ(I − u uᵀ): geometry quality
+    rays: int
+
+
+def ray_direction(azimuth: np.ndarray, elevation: np.ndarray) -> np.ndarray:
+    """Unit rays (…, 3) in the transmitter frame from azimuth A and elevation E [rad]:
+    u = (cos E cos A, cos E sin A, sin E)."""
+    azimuth, elevation = np.asarray(azimuth, float), np.asarray(elevation, float)
+    ce = np.cos(elevation)
+    return np.stack([ce * np.cos(azimuth), ce * np.sin(azimuth), np.sin(elevation)], axis=-1)
+
+
+def azimuth_elevation(directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Inverse of `ray_direction` for vectors (…, 3) of any length."""
+    d = np.asarray(directions, float)
+    return np.arctan2(d[..., 1], d[..., 0]), np.arctan2(d[..., 2], np.hypot(d[..., 0], d[..., 1]))
+
+
+def intersect_rays(origins: np.ndarray, directions: np.ndarray) -> RayFix:
+    """The point nearest (in least squares) to rays from `origins` (n, 3) along
+    `directions` (n, 3, any length). Needs ≥ 2 non-parallel rays: `SolverError` otherwise."""
+    M = np.asarray(origins, float).reshape(-1, 3)
+    u = np.asarray(directions, float).reshape(-1, 3)
+    if len(M) != len(u):
+        raise SolverError(f"{len(M)} ray origins but {len(u)} directions")
+    if len(M) < 2:
+        raise SolverError(f"a point needs at least 2 rays, got {len(M)}")
+    norms = np.linalg.norm(u, axis=1)
+    if np.any(norms < 1e-300) or not np.all(np.isfinite(u)) or not np.all(np.isfinite(M)):
+        raise SolverError("a ray has a zero or non-finite direction or origin")
+    u = u / norms[:, None]
+    A = np.eye(3)[None] - u[:, :, None] * u[:, None, :]        # (n, 3, 3) projectors
+    S = A.sum(axis=0)
+    cond = float(np.linalg.cond(S))
+    if not np.isfinite(cond) or cond > MAX_CONDITION:
+        raise SolverError(f"the {len(M)} rays are (nearly) parallel: condition {cond:.3g}")
+    P = np.linalg.solve(S, np.einsum("nij,nj->i", A, M))
+    d = np.linalg.norm(np.einsum("nij,nj->ni", A, P - M), axis=1)
+    return RayFix(point=P, distances=d, condition=cond, rays=len(M))
