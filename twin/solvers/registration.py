@@ -5,10 +5,13 @@ least-squares R, t (and scale s) with ``to ≈ s R from + t``. `robust_fit` adds
 metrology engineer expects from a best-fit: every residual shown, and points whose residual
 is incompatible with the others named as gross errors and left out of the final fit.
 
-Gross-error detection: least median of squares over 3-point subsets finds a clean core
-(it survives up to ⌊(n−3)/2⌋ bad points, where an ordinary fit spreads one bad point over
-all residuals), then a forward search re-admits every point whose residual from the core
-fit is within a χ²(3) bound of the noise σ, estimated from the core (or given).
+Gross-error detection: least median of squares over 3-point subsets gives a fit that
+survives up to ⌊(n−3)/2⌋ bad points (an ordinary fit spreads one bad point over all
+residuals) and a robust noise scale that picks a starting set. Then, one point at a time,
+each accepted point is tested by its leave-one-out residual (its distance from the fit to
+the others) against the 99.99 % level of 3·F(3, dof) σ̂² (χ²(3) σ² if σ is known), σ̂ from
+the others with their degrees of freedom; the worst failure is dropped, or else the best
+passing rejected point is re-admitted, until nothing changes.
 """
 
 from __future__ import annotations
@@ -18,14 +21,16 @@ import itertools
 
 import numpy as np
 from scipy.stats import chi2
+from scipy.stats import f as f_dist
 
 from twin.errors import SolverError
 
 MODELS = ("rigid", "similarity")
 #: Collinearity test: the smallest singular value of the centred points relative to the largest.
 COLLINEAR_RATIO = 1e-9
-#: Probability level of the χ²(3) bound on a good point's squared residual / σ².
-GROSS_ERROR_LEVEL = 0.999
+#: Probability level of the test on a good point's leave-one-out residual: 1 in 10⁴ good
+#: points is flagged (gross errors of interest are tens of σ, so a strict level loses none).
+GROSS_ERROR_LEVEL = 0.9999
 #: Largest number of 3-point subsets tried (all of them for n ≤ 22 points).
 MAX_SUBSETS = 1500
 
@@ -120,31 +125,84 @@ def robust_fit(from_pts: np.ndarray, to_pts: np.ndarray, model: str = "rigid",
     """Fit, name the gross errors, and fit again without them.
 
     `sigma` is the per-axis measurement noise [m] if known (e.g. the instrument's); without
-    it, σ is estimated from the clean core with its degrees of freedom. Needs ≥ 4 points
-    for any detection (3 points fit exactly and have no redundancy)."""
+    it, σ is estimated from the accepted points with their degrees of freedom. Needs ≥ 5
+    points for any detection (with 4, one bad point cannot be told from the others)."""
     a, b = check_points(from_pts, to_pts)
     fit_all = fit_transform(a, b, model)
     n = len(a)
     params = 6 if model == "rigid" else 7
-    bound = float(np.sqrt(chi2.ppf(GROSS_ERROR_LEVEL, 3)))
-    scale_floor = 1e-9 * float(np.linalg.norm(a - a.mean(axis=0), axis=1).max())
-    if n < 5:  # 4 points: 12 equations, 6 unknowns, but one bad point cannot be isolated
+    floor = 1e-9 * float(np.linalg.norm(a - a.mean(axis=0), axis=1).max())
+    if n < 5:
         s = sigma if sigma is not None else _sigma(fit_all.norms, n, params)
-        return RobustFit(fit_all, fit_all, np.array([], int), s, max(bound * s, scale_floor))
+        return RobustFit(fit_all, fit_all, np.array([], int), s, np.inf)
 
-    core = _lmeds_core(a, b, model)
-    for _ in range(n):  # forward search until the inlier set is stable
-        fit = _fit(a, b, model, core.astype(float))
-        s = sigma if sigma is not None else _sigma(fit.norms[core], int(core.sum()), params)
-        threshold = max(bound * s, scale_floor)
-        new = fit.norms <= threshold
-        if new.sum() < 3:
-            new = core
-        if np.array_equal(new, core):
+    best = _lmeds(a, b, model)
+    # Robust scale of the least-median fit (|r|²/σ² ~ χ²(3), small-sample factor of
+    # Rousseeuw & Leroy): it only picks the starting set.
+    s0 = float(np.sqrt(np.median(best.norms ** 2) / chi2.ppf(0.5, 3))) * (1 + 5 / (n - 3))
+    s0 = sigma if sigma is not None else s0
+    core = best.norms <= max(np.sqrt(chi2.ppf(GROSS_ERROR_LEVEL, 3)) * s0, floor)
+    if core.sum() < 4:
+        core = best.norms <= np.sort(best.norms)[3]
+    for _ in range(2 * n):
+        changed = False
+        # leave-one-out test of every accepted point: its residual from the fit without it,
+        # against σ estimated without it
+        worst, worst_stat = None, 1.0
+        for i in np.flatnonzero(core) if core.sum() > 4 else []:
+            rest = core.copy()
+            rest[i] = False
+            stat = _outlier_statistic(a, b, model, rest, i, sigma, params, floor)
+            if stat > worst_stat:
+                worst, worst_stat = i, stat
+        if worst is not None:
+            core[worst] = False
+            changed = True
+        else:
+            # re-admit the best rejected point if it passes against the accepted ones
+            out = np.flatnonzero(~core)
+            stats = [_outlier_statistic(a, b, model, core, i, sigma, params, floor) for i in out]
+            if stats and min(stats) <= 1.0:
+                core[out[int(np.argmin(stats))]] = True
+                changed = True
+        if not changed:
             break
-        core = new
     fit = _fit(a, b, model, core.astype(float))
-    return RobustFit(fit, fit_all, np.flatnonzero(~core), s, threshold)
+    s = sigma if sigma is not None else _sigma(fit.norms[core], int(core.sum()), params)
+    threshold = _critical(s, int(core.sum()), params, sigma is not None)
+    return RobustFit(fit, fit_all, np.flatnonzero(~core), s, max(threshold, floor))
+
+
+def _critical(s: float, m: int, params: int, known: bool) -> float:
+    """Residual norm at the `GROSS_ERROR_LEVEL` for a point at the centroid of m fitted points."""
+    return float(np.sqrt(_quantile(m, params, known) * (1 + 1.0 / m)) * s)
+
+
+def _quantile(m: int, params: int, known: bool) -> float:
+    dof = 3 * m - params
+    return float(chi2.ppf(GROSS_ERROR_LEVEL, 3) if known
+                 else 3 * f_dist.ppf(GROSS_ERROR_LEVEL, 3, max(dof, 1)))
+
+
+def _outlier_statistic(a, b, model, rest, i, sigma, params, floor) -> float:
+    """Leave-one-out test of point i against the fit to `rest`: its residual e_i in the metric
+    of its prediction covariance σ²(I + R(I/m + [q]ₓ J⁻¹ [q]ₓᵀ)Rᵀ) (q: the point from the
+    centroid, J: the points' inertia tensor — far points have more leverage), over the
+    critical value (> 1: reject)."""
+    m = int(rest.sum())
+    if 3 * m - params < 1 and sigma is None:
+        return 0.0
+    fit = _fit(a, b, model, rest.astype(float))
+    s = sigma if sigma is not None else _sigma(fit.norms[rest], m, params)
+    c = a[rest].mean(axis=0)
+    Q = a[rest] - c
+    J = np.sum(Q * Q) * np.eye(3) - Q.T @ Q
+    q = a[i] - c
+    qx = np.array([[0, -q[2], q[1]], [q[2], 0, -q[0]], [-q[1], q[0], 0]])
+    C = np.eye(3) + fit.R @ (np.eye(3) / m + qx @ np.linalg.solve(J, qx.T)) @ fit.R.T
+    e = fit.residuals[i]
+    d2 = float(e @ np.linalg.solve(C, e))
+    return float(np.sqrt(d2 / _quantile(m, params, sigma is not None)) / max(s, floor))
 
 
 def _sigma(norms: np.ndarray, n: int, params: int) -> float:
@@ -153,30 +211,36 @@ def _sigma(norms: np.ndarray, n: int, params: int) -> float:
     return float(np.sqrt(np.sum(norms ** 2) / dof)) if dof > 0 else 0.0
 
 
-def _lmeds_core(a: np.ndarray, b: np.ndarray, model: str) -> np.ndarray:
-    """Inliers of the 3-point-subset fit with the least median squared residual."""
+def _lmeds(a: np.ndarray, b: np.ndarray, model: str) -> Fit:
+    """The 3-point-subset fit with the least median squared residual over all points
+    (all subsets fitted at once: a batched Kabsch/Umeyama)."""
     n = len(a)
-    subsets = list(itertools.combinations(range(n), 3))
-    if len(subsets) > MAX_SUBSETS:  # deterministic thinning: every k-th subset
-        subsets = subsets[:: len(subsets) // MAX_SUBSETS + 1]
-    best, best_med = None, np.inf
-    h = (n + 4) // 2  # the median index of the LMedS estimator for 3-point fits
+    idx = np.array(list(itertools.combinations(range(n), 3)))
+    if len(idx) > MAX_SUBSETS:  # deterministic thinning: every k-th subset
+        idx = idx[:: len(idx) // MAX_SUBSETS + 1]
+    A, B = a[idx], b[idx]                                   # (K, 3, 3)
+    ca, cb = A.mean(axis=1), B.mean(axis=1)
+    A0, B0 = A - ca[:, None], B - cb[:, None]
+    sv = np.linalg.svd(A0, compute_uv=False)
+    ok = sv[:, 1] > 1e-6 * sv[:, 0]                          # skip (near-)collinear triples
+    if not ok.any():
+        return _fit(a, b, model, np.ones(n))
+    A0, B0, ca, cb = A0[ok], B0[ok], ca[ok], cb[ok]
+    H = np.einsum("kni,knj->kij", A0, B0)
+    U, S, Vt = np.linalg.svd(H)
+    d = np.sign(np.linalg.det(np.einsum("kji,kjl->kil", Vt, np.swapaxes(U, 1, 2))))
+    d[d == 0] = 1.0
+    D = np.zeros((len(d), 3, 3))
+    D[:, 0, 0] = D[:, 1, 1] = 1.0
+    D[:, 2, 2] = d
+    R = np.swapaxes(Vt, 1, 2) @ D @ np.swapaxes(U, 1, 2)
+    scale = np.ones(len(d))
+    if model == "similarity":
+        scale = (S[:, 0] + S[:, 1] + d * S[:, 2]) / np.sum(A0 * A0, axis=(1, 2))
+    t = cb - scale[:, None] * np.einsum("kij,kj->ki", R, ca)
+    pred = scale[:, None, None] * np.einsum("kij,nj->kni", R, a) + t[:, None, :]
+    med = np.median(np.sum((b[None] - pred) ** 2, axis=2), axis=1)
+    k = int(np.argmin(med))
     w = np.zeros(n)
-    for idx in subsets:
-        sub = a[list(idx)]
-        sv = np.linalg.svd(sub - sub.mean(axis=0), compute_uv=False)
-        if sv[1] < 1e-6 * sv[0]:
-            continue
-        w[:] = 0.0
-        w[list(idx)] = 1.0
-        fit = _fit(a, b, model, w)
-        med = np.partition(fit.norms ** 2, h - 1)[h - 1]
-        if med < best_med:
-            best, best_med = fit, med
-    if best is None:
-        return np.ones(n, bool)
-    # Keep the h best points as the core: robust scale from them seeds the forward search.
-    order = np.argsort(best.norms)
-    core = np.zeros(n, bool)
-    core[order[:h]] = True
-    return core
+    w[idx[ok][k]] = 1.0
+    return _fit(a, b, model, w)

@@ -1,0 +1,297 @@
+"""Docking-paper solvers against seeded synthetic truth (SPEC §4)."""
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from twin.errors import SolverError
+from twin.solvers import compensation, docking_metrics, legs, monocular, plane_angles, rays, registration
+from twin.transforms import inv_T, make_T, pose_error, transform_points
+
+
+def _random_T(rng, angle=np.pi, shift=1.0):
+    return make_T(Rotation.from_rotvec(rng.normal(size=3) / np.sqrt(3) * rng.uniform(0, angle)).as_matrix(),
+                  rng.uniform(-shift, shift, 3))
+
+
+# --- iGPS rays ------------------------------------------------------------------------
+
+def _transmitters(rng, k=6):
+    ang = np.linspace(0, 2 * np.pi, k, endpoint=False) + rng.uniform(0, 0.3, k)
+    return np.column_stack([6 * np.cos(ang), 5 * np.sin(ang), rng.uniform(3.5, 4.5, k)])
+
+
+def test_ray_intersection_recovers_point_noise_free():
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        M = _transmitters(rng)
+        P = rng.uniform(-2, 2, 3) + [0, 0, 1.5]
+        az, el = rays.azimuth_elevation(P - M)
+        fix = rays.intersect_rays(M, rays.ray_direction(az, el))
+        assert np.linalg.norm(fix.point - P) < 1e-9 * np.linalg.norm(P)
+        assert fix.distances.max() < 1e-9
+
+
+def test_ray_intersection_noise_matches_analytic_covariance():
+    """Angle noise σ on A and E: ray i is displaced at the point by d_i σ along the elevation
+    direction and d_i cos E_i σ along the azimuth direction, so to first order the estimate's
+    covariance is S⁻¹ (Σ A_i C_i A_i) S⁻¹ with C_i = d_i² σ² (e_E e_Eᵀ + cos²E_i e_A e_Aᵀ)."""
+    rng = np.random.default_rng(2)
+    M = _transmitters(rng)
+    P = np.array([0.3, -0.2, 1.5])
+    az, el = rays.azimuth_elevation(P - M)
+    sigma = 2.5 / 206265  # 2.5 arcsec
+    errs = []
+    for _ in range(2000):
+        u = rays.ray_direction(az + rng.normal(0, sigma, 6), el + rng.normal(0, sigma, 6))
+        errs.append(rays.intersect_rays(M, u).point - P)
+    errs = np.array(errs)
+    u = rays.ray_direction(az, el)
+    A = np.eye(3)[None] - u[:, :, None] * u[:, None, :]
+    S_inv = np.linalg.inv(A.sum(0))
+    d2 = np.sum((P - M) ** 2, axis=1)
+    e_az = np.column_stack([-np.sin(az), np.cos(az), np.zeros(6)])
+    e_el = np.column_stack([-np.sin(el) * np.cos(az), -np.sin(el) * np.sin(az), np.cos(el)])
+    C = sigma ** 2 * d2[:, None, None] * (e_el[:, :, None] * e_el[:, None, :]
+                                          + (np.cos(el) ** 2)[:, None, None] * e_az[:, :, None] * e_az[:, None, :])
+    cov = S_inv @ np.einsum("nij,njk,nlk->il", A, C, A) @ S_inv
+    assert np.allclose(np.std(errs, axis=0), np.sqrt(np.diag(cov)), rtol=0.08)
+    assert np.all(np.abs(errs.mean(0)) < 4 * np.sqrt(np.diag(cov) / len(errs)))
+
+
+def test_ray_intersection_rejects_too_few_or_parallel_rays():
+    with pytest.raises(SolverError, match="at least 2"):
+        rays.intersect_rays([[0, 0, 0]], [[1, 0, 0]])
+    with pytest.raises(SolverError, match="parallel"):
+        rays.intersect_rays([[0, 0, 0], [0, 1, 0]], [[1, 0, 0], [1, 0, 0]])
+
+
+# --- registration ---------------------------------------------------------------------
+
+@pytest.mark.parametrize("model", ["rigid", "similarity"])
+def test_registration_recovers_transform_noise_free(model):
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        a = rng.uniform(-2, 2, (int(rng.integers(3, 15)), 3))
+        T = _random_T(rng, shift=3.0)
+        s = rng.uniform(0.9, 1.1) if model == "similarity" else 1.0
+        b = s * a @ T[:3, :3].T + T[:3, 3]
+        fit = registration.fit_transform(a, b, model)
+        assert np.abs(fit.R - T[:3, :3]).max() < 1e-9
+        assert np.abs(fit.t - T[:3, 3]).max() < 1e-9 * 3
+        assert abs(fit.scale - s) < 1e-9
+        assert np.linalg.det(fit.R) > 0
+
+
+def test_registration_reflection_guard_on_coplanar_points():
+    """Coplanar points admit a reflection with the same residual: the guard must refuse it."""
+    rng = np.random.default_rng(4)
+    a = np.column_stack([rng.uniform(-1, 1, (8, 2)), np.zeros(8)])
+    T = _random_T(rng)
+    fit = registration.fit_transform(a, transform_points(T, a))
+    assert np.linalg.det(fit.R) == pytest.approx(1.0)
+    assert np.abs(fit.R - T[:3, :3]).max() < 1e-9
+
+
+def test_registration_noise_centroid_error_bound():
+    """With per-axis noise σ on n points, the fitted centroid moves by σ/√n per axis."""
+    rng = np.random.default_rng(5)
+    a = rng.uniform(-2, 2, (6, 3))
+    T = _random_T(rng)
+    sigma = 50e-6
+    errs = []
+    for _ in range(2000):
+        b = transform_points(T, a) + rng.normal(0, sigma, a.shape)
+        fit = registration.fit_transform(a, b)
+        errs.append(fit.apply(a.mean(0)) - transform_points(T, a.mean(0)[None])[0])
+    assert np.allclose(np.std(errs, axis=0), sigma / np.sqrt(6), rtol=0.08)
+
+
+def test_registration_names_planted_gross_errors():
+    rng = np.random.default_rng(6)
+    sigma = 20e-6
+    for case in range(40):
+        n = int(rng.integers(6, 15))
+        bad_count = 1 if n < 8 else int(rng.integers(1, 3))
+        a = rng.uniform(-2, 2, (n, 3))
+        T = _random_T(rng)
+        b = transform_points(T, a) + rng.normal(0, sigma, a.shape)
+        bad = rng.choice(n, bad_count, replace=False)
+        for i in bad:  # 0.5–3 mm blunders in random directions
+            d = rng.normal(size=3)
+            b[i] += d / np.linalg.norm(d) * rng.uniform(0.5e-3, 3e-3)
+        result = registration.robust_fit(a, b)
+        assert sorted(result.gross_errors.tolist()) == sorted(bad.tolist()), f"case {case}"
+        dp, da = pose_error(T, make_T(result.fit.R, result.fit.t))
+        assert dp < 10 * sigma and da < 10 * sigma
+        assert result.fit_all.rms > result.fit.rms
+
+
+def test_registration_with_clean_points_flags_nothing():
+    rng = np.random.default_rng(7)
+    flagged = 0
+    for _ in range(100):
+        a = rng.uniform(-2, 2, (10, 3))
+        b = transform_points(_random_T(rng), a) + rng.normal(0, 20e-6, a.shape)
+        flagged += len(registration.robust_fit(a, b, sigma=20e-6).gross_errors)
+    assert flagged <= 5  # 0.1 % level per point × 1000 points, with margin
+
+
+@pytest.mark.parametrize("pts,msg", [
+    (np.zeros((2, 3)), "at least 3"),
+    (np.array([[0, 0, 0], [1, 1, 1], [2, 2, 2], [3, 3, 3.0]]), "collinear"),
+    (np.array([[0, 0, 0], [1, 0, 0], [0, np.nan, 0]]), "finite"),
+])
+def test_registration_rejects_bad_point_sets(pts, msg):
+    with pytest.raises(SolverError, match=msg):
+        registration.fit_transform(pts, pts)
+
+
+# --- plunger face angles --------------------------------------------------------------
+
+TIPS_XZ = np.array([[-0.02, -0.02], [0.02, -0.02], [0.02, 0.02], [-0.02, 0.02]])
+
+
+def _face_contacts(alpha, gamma, offset=0.0):
+    """Where plungers along y at TIPS_XZ touch the face plane n·p = offset (n = Rz(γ)Rx(α) ŷ)."""
+    n = Rotation.from_euler("xz", [alpha, gamma]).as_matrix() @ plane_angles.N1  # extrinsic x then z
+    y = (offset - TIPS_XZ[:, 0] * n[0] - TIPS_XZ[:, 1] * n[2]) / n[1]
+    return np.column_stack([TIPS_XZ[:, 0], y, TIPS_XZ[:, 1]])
+
+
+def test_face_angles_recover_alpha_gamma_noise_free():
+    rng = np.random.default_rng(8)
+    for _ in range(100):
+        alpha, gamma = rng.uniform(-0.05, 0.05, 2)
+        f = plane_angles.face_angles(_face_contacts(alpha, gamma, 1e-4))
+        assert abs(f.alpha - alpha) < 1e-9 and abs(f.gamma - gamma) < 1e-9
+        R = Rotation.from_euler("xz", [alpha, gamma]).as_matrix()
+        assert np.allclose(plane_angles.normal_angles(R), (alpha, gamma), atol=1e-12)
+
+
+def test_face_angles_noise_bound():
+    """Reading noise σ along y at 4 tips on a 40 mm square: σ_α = σ_γ = σ / √(Σ z²) = σ / 0.04."""
+    rng = np.random.default_rng(9)
+    sigma = 1e-6
+    est = []
+    for _ in range(2000):
+        p = _face_contacts(0.001, -0.002)
+        p[:, 1] += rng.normal(0, sigma, 4)
+        f = plane_angles.face_angles(p)
+        est.append((f.alpha, f.gamma))
+    est = np.array(est) - [0.001, -0.002]
+    assert np.allclose(est.std(axis=0), sigma / 0.04, rtol=0.08)
+
+
+def test_fuse_weights_and_errors():
+    assert plane_angles.fuse([1.0, 2.0, 3.0], [0.5, 0.25, 0.25]) == pytest.approx(1.75)
+    with pytest.raises(SolverError):
+        plane_angles.fuse([1.0, 2.0], [1.0, -1.0])
+    with pytest.raises(SolverError, match="collinear"):
+        plane_angles.face_angles(np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0.0]]))
+
+
+# --- camera back-projection -----------------------------------------------------------
+
+def test_back_projection_inverts_projection():
+    rng = np.random.default_rng(10)
+    K = monocular.intrinsics(2588, 1940, 2.2e-6, 8e-3)
+    p = np.column_stack([rng.uniform(-0.02, 0.02, (20, 2)), rng.uniform(0.12, 0.18, 20)])
+    uv = monocular.project(K, p)
+    for i in range(20):
+        assert np.allclose(monocular.back_project_depth(K, uv[i], p[i, 2])[0], p[i], atol=1e-12)
+    T_w_c = _random_T(rng)
+    pw = transform_points(T_w_c, p)
+    n = rng.normal(size=3)
+    back = monocular.back_project_plane(K, uv[:1], T_w_c, pw[0], n)
+    assert np.allclose(back[0], pw[0], atol=1e-12)
+
+
+def test_scaled_intrinsics_keep_the_pixel_centre_convention():
+    K = monocular.intrinsics(2588, 1940, 2.2e-6, 8e-3)
+    K4 = monocular.scaled_intrinsics(K, 0.25)
+    assert np.allclose(K4, monocular.intrinsics(647, 485, 8.8e-6, 8e-3))
+    p = np.array([[0.01, -0.004, 0.15]])
+    # a point's pixel at full resolution maps to (u + 0.5)·f − 0.5 at scale f
+    assert np.allclose(monocular.project(K4, p), (monocular.project(K, p) + 0.5) * 0.25 - 0.5)
+
+
+# --- compensation ---------------------------------------------------------------------
+
+def _lug_error(rng, angle=2e-3, shift=1e-3):
+    return make_T(Rotation.from_rotvec(rng.uniform(-angle, angle, 3)).as_matrix(), rng.uniform(-shift, shift, 3))
+
+
+def test_compensation_undoes_a_known_pose_error():
+    rng = np.random.default_rng(11)
+    theory = np.array([[-2.1, -0.7, 1.2], [-2.1, 0.0, 1.4], [-2.1, 0.7, 1.2]])
+    for _ in range(50):
+        T_err = _lug_error(rng)
+        measured = transform_points(T_err, theory)
+        alpha, gamma = plane_angles.normal_angles(T_err[:3, :3])
+        corr = compensation.correction(alpha, gamma, measured, theory, [1 / 3] * 3, solve_beta=True)
+        T_after = corr.T @ T_err
+        dp, da = pose_error(np.eye(4), T_after)
+        assert da < 1e-12 and np.abs(transform_points(T_after, theory) - theory).max() < 1e-12
+
+
+def test_compensation_paper_form_without_beta_leaves_only_pitch():
+    """Without β, a pure α/γ/translation error is removed exactly; a pitch error is left as is."""
+    rng = np.random.default_rng(12)
+    theory = np.array([[-2.1, -0.7, 1.2], [-2.1, 0.0, 1.4], [-2.1, 0.7, 1.2]])
+    R = Rotation.from_euler("xz", [1e-3, -2e-3]).as_matrix()
+    T_err = make_T(R, [2e-4, -1e-4, 3e-4])
+    measured = transform_points(T_err, theory)
+    corr = compensation.correction(1e-3, -2e-3, measured, theory, [1 / 3] * 3, solve_beta=False)
+    assert np.abs(transform_points(corr.T @ T_err, theory) - theory).max() < 1e-12
+    assert np.allclose(corr.centre_error, (measured - theory).mean(0))
+    T_pitch = make_T(Rotation.from_euler("y", 1e-3).as_matrix())
+    corr = compensation.correction(0.0, 0.0, transform_points(T_pitch, theory), theory, [1 / 3] * 3,
+                                   solve_beta=False)
+    assert pose_error(np.eye(4), corr.T @ T_pitch)[1] == pytest.approx(1e-3, rel=1e-9)
+
+
+# --- docking metrics ------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def features(default_scenario):
+    from twin.cell.layout import feature_points
+
+    return feature_points(default_scenario.part)
+
+
+def test_docking_metrics_of_known_errors(features):
+    f = features
+    q = docking_metrics.docking_quality(np.eye(4), f.attitude, f.evaluation, f.lug_holes, 0.0, 0.0)
+    assert q.dP == 0 and q.dtheta == 0
+    d = np.array([3e-5, -4e-5, 1.2e-4])
+    q = docking_metrics.docking_quality(make_T(p=d), f.attitude, f.evaluation, f.lug_holes, 0.0, 0.0)
+    assert q.dP_A == pytest.approx(np.linalg.norm(d), rel=1e-12)
+    assert q.dP == pytest.approx(np.linalg.norm(d), rel=1e-12)
+    a = 1e-4
+    for axis, name, sign in (("x", "d_lambda", 1), ("y", "d_eta", -1), ("z", "d_chi", -1)):
+        T = make_T(Rotation.from_euler(axis, a).as_matrix())
+        q = docking_metrics.docking_quality(T, f.attitude, f.evaluation, f.lug_holes, 2e-5, -1e-5)
+        assert getattr(q, name) == pytest.approx(sign * a, rel=1e-9)
+        others = {"d_lambda", "d_eta", "d_chi"} - {name}
+        assert all(abs(getattr(q, o)) < 1e-12 for o in others)
+        assert q.dtheta == pytest.approx(np.sqrt((a ** 2 + 2e-5 ** 2 + 1e-5 ** 2) / 5), rel=1e-9)
+
+
+# --- leg increments -------------------------------------------------------------------
+
+def test_leg_increments_reach_the_new_pose(default_scenario):
+    from twin.cell.layout import build_layout
+    from twin.hexapod.geometry import forward_kinematics, leg_lengths
+
+    geo = build_layout(default_scenario, np.random.default_rng(0)).hexapod_nominal
+    T0 = geo.T_base_home
+    T1 = T0 @ make_T(Rotation.from_euler("xyz", [1e-3, -2e-3, 5e-4]).as_matrix(), [1e-3, 2e-3, -1e-3])
+    K = legs.leg_increments(geo, T0, T1)
+    steps = legs.stepped_lengths(leg_lengths(geo, T0), K, 5)
+    assert steps.shape == (5, 6)
+    assert np.allclose(steps[-1], leg_lengths(geo, T1), atol=1e-12)
+    T_fk = forward_kinematics(geo, steps[-1], T_guess=T0)
+    assert max(pose_error(T1, T_fk)) < 1e-9
+    with pytest.raises(SolverError):
+        legs.stepped_lengths(leg_lengths(geo, T0), K, 0)
