@@ -295,3 +295,19 @@ def test_leg_increments_reach_the_new_pose(default_scenario):
     assert max(pose_error(T1, T_fk)) < 1e-9
     with pytest.raises(SolverError):
         legs.stepped_lengths(leg_lengths(geo, T0), K, 0)
+
+
+def test_pose_vector_is_extrinsic_xyz():
+    """The paper's eq. 4–5: R = Rz(εz) Ry(εy) Rx(εx), built here from elementary matrices."""
+    from twin.transforms import T_from_pose_vector, pose_vector_from_T
+
+    rng = np.random.default_rng(13)
+    for _ in range(50):
+        v = np.concatenate([rng.uniform(-1, 1, 3), rng.uniform(-1.5, 1.5, 3)])
+        ex, ey, ez = v[3:]
+        Rx = np.array([[1, 0, 0], [0, np.cos(ex), -np.sin(ex)], [0, np.sin(ex), np.cos(ex)]])
+        Ry = np.array([[np.cos(ey), 0, np.sin(ey)], [0, 1, 0], [-np.sin(ey), 0, np.cos(ey)]])
+        Rz = np.array([[np.cos(ez), -np.sin(ez), 0], [np.sin(ez), np.cos(ez), 0], [0, 0, 1]])
+        T = T_from_pose_vector(v)
+        assert np.allclose(T[:3, :3], Rz @ Ry @ Rx, atol=1e-14)
+        assert np.allclose(pose_vector_from_T(T), v, atol=1e-12)
