@@ -46,17 +46,17 @@ def test_cell_counts_pinned(default_scenario):
     counts = model_counts(build_cell(default_scenario).model)
     assert counts == {
         # world, 6 transmitters, tracker, hexapod base + 6 × (leg, rod) + platform,
-        # part + 3 lugs, fixture + 3 forks
-        "bodies": 30,
-        "joints": 19,      # 6 × (2 universal hinges + slide) + platform free joint
-        "dofs": 24,
-        "actuators": 6,    # leg servos (pid)
-        "controls": 12,    # position + velocity set-point per pid
+        # part + 3 lugs, fixture + 3 forks + 12 plungers
+        "bodies": 42,
+        "joints": 31,      # 6 × (2 universal hinges + slide) + platform free joint + 12 plunger slides
+        "dofs": 36,
+        "actuators": 18,   # leg servos (pid) + plunger air retracts
+        "controls": 24,    # position + velocity set-point per pid, one per air retract
         "equalities": 6,   # leg-to-platform ball joints
         "cameras": 6,      # 3 measurement + 3 monitoring
-        "sensors": 6,      # leg encoders
+        "sensors": 18,     # leg encoders + plunger readings
         "sites": 52,
-        "geoms": 73,
+        "geoms": 97,       # + 12 plunger rods and 12 tips
         "meshes": 2,
     }
 

@@ -6,14 +6,10 @@ creates a GL context, unless the user already set MUJOCO_GL.
 
 from __future__ import annotations
 
-import os
+import mujoco
+import numpy as np
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-
-from twin.errors import TwinError  # noqa: E402
+from twin.errors import TwinError
 
 #: A free camera framing the whole docking cell, for when no named camera is asked for.
 OVERVIEW = "overview"

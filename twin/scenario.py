@@ -92,6 +92,8 @@ class HexapodConfig:
     max_velocity_mm_s: float = _f(lo=0.0, hi=1e4, lo_open=True)
     max_acceleration_mm_s2: float = _f(lo=0.0, hi=1e5, lo_open=True)
     max_jerk_mm_s3: float = _f(lo=0.0, hi=1e7, lo_open=True)
+    encoder_resolution_um: float = _f(lo=0.0, hi=1000.0, lo_open=True,
+                                      doc="quantisation step of the leg-length encoders")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -116,11 +118,28 @@ class TransmitterConfig:
 @dataclasses.dataclass(frozen=True)
 class IgpsConfig:
     transmitters: tuple[TransmitterConfig, ...] = _f(doc="array of tables [[igps.transmitters]]")
+    angle_noise_arcsec: float = _f(lo=0.0, hi=3600.0, doc="1σ of each azimuth and elevation")
+    range_m: tuple[float, ...] = _f(length=2, lo=0.0, hi=1000.0,
+                                    doc="min and max transmitter-to-receiver distance")
+    elevation_limit_deg: float = _f(lo=1.0, hi=90.0, doc="half-angle of the fan beams' vertical field")
+    calibration_position_error_mm: float = _f(lo=0.0, hi=100.0,
+                                              doc="1σ per axis of each transmitter's calibrated position")
+    calibration_angle_error_arcsec: float = _f(lo=0.0, hi=36000.0,
+                                               doc="1σ per axis of each transmitter's calibrated orientation")
 
 
 @dataclasses.dataclass(frozen=True)
 class TrackerConfig:
     position_m: tuple[float, ...] = _f(length=3, lo=-100.0, hi=100.0)
+    # AT901-class MPE (vendor data sheet, ISO 10360-10).
+    transverse_mpe_um: float = _f(lo=0.0, hi=1e4, doc="MPE of the angle measurement, constant part")
+    transverse_mpe_um_per_m: float = _f(lo=0.0, hi=1e4, doc="MPE of the angle measurement per metre")
+    radial_mpe_um: float = _f(lo=0.0, hi=1e4, doc="MPE of the distance (ADM), constant part")
+    radial_mpe_um_per_m: float = _f(lo=0.0, hi=1e4, doc="MPE of the distance per metre")
+    mpe_coverage_k: float = _f(lo=1.0, hi=3.0, doc="coverage factor of the MPE: σ = MPE / k")
+    max_range_m: float = _f(lo=0.1, hi=1000.0)
+    still_speed_um_s: float = _f(lo=0.0, hi=1e6, lo_open=True,
+                                 doc="SMR speed below which the tracker accepts a reading")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -129,6 +148,25 @@ class CameraConfig:
     height_px: int = _f(lo=16, hi=20000)
     pixel_um: float = _f(lo=0.1, hi=100.0, lo_open=True)
     focal_mm: float = _f(lo=0.1, hi=1000.0, lo_open=True)
+    pixel_noise: float = _f(lo=0.0, hi=100.0, doc="1σ of the pixel noise, grey levels of 255")
+    downscale: float = _f(lo=0.01, hi=1.0, doc="render at this fraction of the resolution (1 = full)")
+    calibration_position_error_mm: float = _f(lo=0.0, hi=100.0,
+                                              doc="1σ per axis of each camera's calibrated position")
+    calibration_angle_error_deg: float = _f(lo=0.0, hi=10.0,
+                                            doc="1σ per axis of each camera's calibrated orientation")
+
+
+@dataclasses.dataclass(frozen=True)
+class PlungerConfig:
+    stroke_mm: float = _f(lo=0.1, hi=100.0, doc="travel of each plunger tip")
+    noise_um: float = _f(lo=0.0, hi=100.0, doc="1σ of a reading")
+    resolution_um: float = _f(lo=0.0, hi=100.0, lo_open=True, doc="quantisation step of a reading")
+    spring_rate_n_per_mm: float = _f(lo=0.0, hi=100.0, lo_open=True)
+    contact_force_n: float = _f(lo=0.0, hi=100.0, lo_open=True,
+                                doc="spring force at the nominal contact (measuring force)")
+    retract_force_n: float = _f(lo=0.0, hi=1000.0, lo_open=True, doc="air-retract pull")
+    retract_clearance_mm: float = _f(lo=0.0, hi=50.0, lo_open=True,
+                                     doc="tip behind the ear's inner face when retracted")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -148,6 +186,7 @@ class Scenario:
     igps: IgpsConfig = _f()
     tracker: TrackerConfig = _f()
     camera: CameraConfig = _f()
+    plungers: PlungerConfig = _f()
     path: str = dataclasses.field(default="<memory>", compare=False)
 
 

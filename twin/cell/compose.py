@@ -122,9 +122,31 @@ def wing_part_spec(s) -> mujoco.MjSpec:
     return spec
 
 
+#: Plunger tip sphere radius [m] (a ruby ball tip of Ø3 mm) and where its centre sits on the
+#: rod, measured from the mounting face on the far ear's outside [m].
+PLUNGER_TIP_RADIUS = 0.0015
+
+
+def plunger_geometry(s) -> dict:
+    """Where a plunger's numbers come from (models/mjcf/fork_fixture/README.md).
+
+    The plunger body sits on the far ear's outer face, z towards the lug. Reading q = tip
+    travel from the retracted stop; retracted, the tip's front is `retract_clearance_mm`
+    behind the ear's inner face; the nominal lug face is `clearance/2` beyond that face."""
+    f, pl = s.forks, s.plungers
+    t = f.ear_thickness_mm * 1e-3
+    clearance = pl.retract_clearance_mm * 1e-3
+    tip_centre = t - clearance - PLUNGER_TIP_RADIUS
+    q_contact = clearance + f.clearance_mm * 1e-3 / 2.0
+    k = pl.spring_rate_n_per_mm * 1e3
+    return {"tip_centre": tip_centre, "q_contact": q_contact, "stroke": pl.stroke_mm * 1e-3,
+            "stiffness": k, "springref": q_contact + pl.contact_force_n / k}
+
+
 def fork_fixture_spec(s, layout: CellLayout) -> mujoco.MjSpec:
     """The fork fixture, forks at the lug positions; plungers, sleeves, cameras placed."""
     p, f, cam = s.part, s.forks, s.camera
+    pg = plunger_geometry(s)
     spec = _load("fork_fixture/fork_fixture.xml")
     _replace_mesh(spec, "ear", *meshes.ear_plate(p, f))
     gap = (p.lug_thickness_mm + f.clearance_mm) * 1e-3
@@ -152,6 +174,15 @@ def fork_fixture_spec(s, layout: CellLayout) -> mujoco.MjSpec:
             pos = [r * np.cos(a), -y_out, r * np.sin(a)]
             spec.site(f"fork{k}_plunger{j + 1}").pos = pos
             spec.geom(f"fork{k}_sleeve{j + 1}").pos = pos
+            name = f"fork{k}_plunger{j + 1}"
+            spec.body(name).pos = pos
+            joint = spec.joint(f"{name}_slide")
+            joint.range = [0.0, pg["stroke"]]
+            joint.stiffness = [pg["stiffness"], 0.0, 0.0]  # MuJoCo 4: polynomial coefficients
+            joint.springref = pg["springref"]
+            spec.geom(f"{name}_tip").pos = [0.0, 0.0, pg["tip_centre"]]
+            spec.geom(f"{name}_rod").fromto = [0.0, 0.0, -0.03, 0.0, 0.0, pg["tip_centre"]]
+            spec.actuator(f"{name}_air").gainprm[0] = -s.plungers.retract_force_n
         measure = spec.camera(f"fork{k}_measure")
         measure.pos = [0.0, f.camera_distance_mm * 1e-3, 0.0]
         measure.resolution = [cam.width_px, cam.height_px]

@@ -71,7 +71,9 @@ def holed_plate(
     radial = centre * np.array([1.0, 0.0, 1.0])
     rad_len = np.linalg.norm(radial, axis=1)
     on_face = np.abs(np.abs(centre[:, 1]) - thickness / 2.0) < 1e-12
-    on_bore = ~on_face & (np.abs(rad_len - hole_radius) < 1e-9)
+    # a bore triangle's centroid lies just inside the hole radius (chord sag), the outer
+    # wall's far outside it
+    on_bore = ~on_face & (rad_len < hole_radius * 1.01)
     want = np.where(on_face[:, None], np.sign(centre[:, 1:2]) * np.array([[0.0, 1.0, 0.0]]),
                     np.where(on_bore[:, None], -radial, radial))
     wrong = np.einsum("ij,ij->i", n, want) < 0

@@ -17,6 +17,22 @@
       <default class="ear_collision">
         <geom type="box" contype="4" conaffinity="2" group="3" rgba="0.2 0.2 0.9 0.4"/>
       </default>
+      <!-- Spring plunger (Keyence GT2-S5 class, air-retract): a rod on a slide along its
+           body z (+y of the fork, towards the lug face), pushed out by a preloaded spring,
+           pulled back by an air actuator. The tip touches only lugs (conaffinity 2 =
+           the lug boxes' contype); its stiff solref/solimp win the contact mix
+           (solmix), which keeps the tip's sink into the face below 0.1 µm.
+           Numbers: README.md; compose.py rewrites them from the scenario. -->
+      <default class="plunger">
+        <joint type="slide" axis="0 0 1" range="0 0.005" stiffness="100" springref="0.01115"
+               damping="3" armature="0.002" solreflimit="0.002 1" solimplimit="0.99 0.999 1e-5"/>
+        <geom type="capsule" contype="0" conaffinity="0" group="2" rgba="0.75 0.75 0.78 1" mass="0.015"/>
+        <general gainprm="-3" ctrlrange="0 1" ctrllimited="true"/>
+        <default class="plunger_tip">
+          <geom type="sphere" size="0.0015" contype="0" conaffinity="2" condim="1" group="3"
+                solref="0.002 1" solimp="0.9999 0.9999 1e-6" solmix="1e6" rgba="0.9 0.1 0.1 1" mass="0.005"/>
+        </default>
+      </default>
     </default>
   </default>
 
@@ -40,12 +56,32 @@
         <geom name="fork1_bottom" class="ear_collision" size="0.015 0.01015 0.04" pos="-0.105 0 0"/>
         <geom name="fork1_clevis" class="visual" type="box" size="0.05 0.03015 0.04" pos="-0.17 0 0" material="fork"/>
         <site name="fork1_plunger1" pos="0.022627 -0.03015 0.022627" zaxis="0 1 0"/>
+        <body name="fork1_plunger1" pos="0.022627 -0.03015 0.022627" zaxis="0 1 0" childclass="plunger">
+          <joint name="fork1_plunger1_slide"/>
+          <geom name="fork1_plunger1_rod" fromto="0 0 -0.03 0 0 0.0175" size="0.0012"/>
+          <geom name="fork1_plunger1_tip" class="plunger_tip" pos="0 0 0.0175"/>
+        </body>
         <geom name="fork1_sleeve1" class="visual" type="cylinder" size="0.006 0.02" pos="0.022627 -0.03015 0.022627" zaxis="0 1 0" material="sleeve"/>
         <site name="fork1_plunger2" pos="-0.022627 -0.03015 0.022627" zaxis="0 1 0"/>
+        <body name="fork1_plunger2" pos="-0.022627 -0.03015 0.022627" zaxis="0 1 0" childclass="plunger">
+          <joint name="fork1_plunger2_slide"/>
+          <geom name="fork1_plunger2_rod" fromto="0 0 -0.03 0 0 0.0175" size="0.0012"/>
+          <geom name="fork1_plunger2_tip" class="plunger_tip" pos="0 0 0.0175"/>
+        </body>
         <geom name="fork1_sleeve2" class="visual" type="cylinder" size="0.006 0.02" pos="-0.022627 -0.03015 0.022627" zaxis="0 1 0" material="sleeve"/>
         <site name="fork1_plunger3" pos="-0.022627 -0.03015 -0.022627" zaxis="0 1 0"/>
+        <body name="fork1_plunger3" pos="-0.022627 -0.03015 -0.022627" zaxis="0 1 0" childclass="plunger">
+          <joint name="fork1_plunger3_slide"/>
+          <geom name="fork1_plunger3_rod" fromto="0 0 -0.03 0 0 0.0175" size="0.0012"/>
+          <geom name="fork1_plunger3_tip" class="plunger_tip" pos="0 0 0.0175"/>
+        </body>
         <geom name="fork1_sleeve3" class="visual" type="cylinder" size="0.006 0.02" pos="-0.022627 -0.03015 -0.022627" zaxis="0 1 0" material="sleeve"/>
         <site name="fork1_plunger4" pos="0.022627 -0.03015 -0.022627" zaxis="0 1 0"/>
+        <body name="fork1_plunger4" pos="0.022627 -0.03015 -0.022627" zaxis="0 1 0" childclass="plunger">
+          <joint name="fork1_plunger4_slide"/>
+          <geom name="fork1_plunger4_rod" fromto="0 0 -0.03 0 0 0.0175" size="0.0012"/>
+          <geom name="fork1_plunger4_tip" class="plunger_tip" pos="0 0 0.0175"/>
+        </body>
         <geom name="fork1_sleeve4" class="visual" type="cylinder" size="0.006 0.02" pos="0.022627 -0.03015 -0.022627" zaxis="0 1 0" material="sleeve"/>
         <geom name="fork1_camera_housing" class="visual" type="box" size="0.03 0.025 0.025" pos="0 0.175 0" rgba="0.1 0.1 0.1 1"/>
         <camera name="fork1_measure" pos="0 0.15 0" xyaxes="-1 0 0 0 0 1"
@@ -61,12 +97,32 @@
         <geom name="fork2_bottom" class="ear_collision" size="0.015 0.01015 0.04" pos="-0.105 0 0"/>
         <geom name="fork2_clevis" class="visual" type="box" size="0.05 0.03015 0.04" pos="-0.17 0 0" material="fork"/>
         <site name="fork2_plunger1" pos="0.022627 -0.03015 0.022627" zaxis="0 1 0"/>
+        <body name="fork2_plunger1" pos="0.022627 -0.03015 0.022627" zaxis="0 1 0" childclass="plunger">
+          <joint name="fork2_plunger1_slide"/>
+          <geom name="fork2_plunger1_rod" fromto="0 0 -0.03 0 0 0.0175" size="0.0012"/>
+          <geom name="fork2_plunger1_tip" class="plunger_tip" pos="0 0 0.0175"/>
+        </body>
         <geom name="fork2_sleeve1" class="visual" type="cylinder" size="0.006 0.02" pos="0.022627 -0.03015 0.022627" zaxis="0 1 0" material="sleeve"/>
         <site name="fork2_plunger2" pos="-0.022627 -0.03015 0.022627" zaxis="0 1 0"/>
+        <body name="fork2_plunger2" pos="-0.022627 -0.03015 0.022627" zaxis="0 1 0" childclass="plunger">
+          <joint name="fork2_plunger2_slide"/>
+          <geom name="fork2_plunger2_rod" fromto="0 0 -0.03 0 0 0.0175" size="0.0012"/>
+          <geom name="fork2_plunger2_tip" class="plunger_tip" pos="0 0 0.0175"/>
+        </body>
         <geom name="fork2_sleeve2" class="visual" type="cylinder" size="0.006 0.02" pos="-0.022627 -0.03015 0.022627" zaxis="0 1 0" material="sleeve"/>
         <site name="fork2_plunger3" pos="-0.022627 -0.03015 -0.022627" zaxis="0 1 0"/>
+        <body name="fork2_plunger3" pos="-0.022627 -0.03015 -0.022627" zaxis="0 1 0" childclass="plunger">
+          <joint name="fork2_plunger3_slide"/>
+          <geom name="fork2_plunger3_rod" fromto="0 0 -0.03 0 0 0.0175" size="0.0012"/>
+          <geom name="fork2_plunger3_tip" class="plunger_tip" pos="0 0 0.0175"/>
+        </body>
         <geom name="fork2_sleeve3" class="visual" type="cylinder" size="0.006 0.02" pos="-0.022627 -0.03015 -0.022627" zaxis="0 1 0" material="sleeve"/>
         <site name="fork2_plunger4" pos="0.022627 -0.03015 -0.022627" zaxis="0 1 0"/>
+        <body name="fork2_plunger4" pos="0.022627 -0.03015 -0.022627" zaxis="0 1 0" childclass="plunger">
+          <joint name="fork2_plunger4_slide"/>
+          <geom name="fork2_plunger4_rod" fromto="0 0 -0.03 0 0 0.0175" size="0.0012"/>
+          <geom name="fork2_plunger4_tip" class="plunger_tip" pos="0 0 0.0175"/>
+        </body>
         <geom name="fork2_sleeve4" class="visual" type="cylinder" size="0.006 0.02" pos="0.022627 -0.03015 -0.022627" zaxis="0 1 0" material="sleeve"/>
         <geom name="fork2_camera_housing" class="visual" type="box" size="0.03 0.025 0.025" pos="0 0.175 0" rgba="0.1 0.1 0.1 1"/>
         <camera name="fork2_measure" pos="0 0.15 0" xyaxes="-1 0 0 0 0 1"
@@ -82,12 +138,32 @@
         <geom name="fork3_bottom" class="ear_collision" size="0.015 0.01015 0.04" pos="-0.105 0 0"/>
         <geom name="fork3_clevis" class="visual" type="box" size="0.05 0.03015 0.04" pos="-0.17 0 0" material="fork"/>
         <site name="fork3_plunger1" pos="0.022627 -0.03015 0.022627" zaxis="0 1 0"/>
+        <body name="fork3_plunger1" pos="0.022627 -0.03015 0.022627" zaxis="0 1 0" childclass="plunger">
+          <joint name="fork3_plunger1_slide"/>
+          <geom name="fork3_plunger1_rod" fromto="0 0 -0.03 0 0 0.0175" size="0.0012"/>
+          <geom name="fork3_plunger1_tip" class="plunger_tip" pos="0 0 0.0175"/>
+        </body>
         <geom name="fork3_sleeve1" class="visual" type="cylinder" size="0.006 0.02" pos="0.022627 -0.03015 0.022627" zaxis="0 1 0" material="sleeve"/>
         <site name="fork3_plunger2" pos="-0.022627 -0.03015 0.022627" zaxis="0 1 0"/>
+        <body name="fork3_plunger2" pos="-0.022627 -0.03015 0.022627" zaxis="0 1 0" childclass="plunger">
+          <joint name="fork3_plunger2_slide"/>
+          <geom name="fork3_plunger2_rod" fromto="0 0 -0.03 0 0 0.0175" size="0.0012"/>
+          <geom name="fork3_plunger2_tip" class="plunger_tip" pos="0 0 0.0175"/>
+        </body>
         <geom name="fork3_sleeve2" class="visual" type="cylinder" size="0.006 0.02" pos="-0.022627 -0.03015 0.022627" zaxis="0 1 0" material="sleeve"/>
         <site name="fork3_plunger3" pos="-0.022627 -0.03015 -0.022627" zaxis="0 1 0"/>
+        <body name="fork3_plunger3" pos="-0.022627 -0.03015 -0.022627" zaxis="0 1 0" childclass="plunger">
+          <joint name="fork3_plunger3_slide"/>
+          <geom name="fork3_plunger3_rod" fromto="0 0 -0.03 0 0 0.0175" size="0.0012"/>
+          <geom name="fork3_plunger3_tip" class="plunger_tip" pos="0 0 0.0175"/>
+        </body>
         <geom name="fork3_sleeve3" class="visual" type="cylinder" size="0.006 0.02" pos="-0.022627 -0.03015 -0.022627" zaxis="0 1 0" material="sleeve"/>
         <site name="fork3_plunger4" pos="0.022627 -0.03015 -0.022627" zaxis="0 1 0"/>
+        <body name="fork3_plunger4" pos="0.022627 -0.03015 -0.022627" zaxis="0 1 0" childclass="plunger">
+          <joint name="fork3_plunger4_slide"/>
+          <geom name="fork3_plunger4_rod" fromto="0 0 -0.03 0 0 0.0175" size="0.0012"/>
+          <geom name="fork3_plunger4_tip" class="plunger_tip" pos="0 0 0.0175"/>
+        </body>
         <geom name="fork3_sleeve4" class="visual" type="cylinder" size="0.006 0.02" pos="0.022627 -0.03015 -0.022627" zaxis="0 1 0" material="sleeve"/>
         <geom name="fork3_camera_housing" class="visual" type="box" size="0.03 0.025 0.025" pos="0 0.175 0" rgba="0.1 0.1 0.1 1"/>
         <camera name="fork3_measure" pos="0 0.15 0" xyaxes="-1 0 0 0 0 1"
@@ -96,4 +172,34 @@
       </body>
     </body>
   </worldbody>
+
+  <actuator>
+    <general name="fork1_plunger1_air" class="plunger" joint="fork1_plunger1_slide"/>
+    <general name="fork1_plunger2_air" class="plunger" joint="fork1_plunger2_slide"/>
+    <general name="fork1_plunger3_air" class="plunger" joint="fork1_plunger3_slide"/>
+    <general name="fork1_plunger4_air" class="plunger" joint="fork1_plunger4_slide"/>
+    <general name="fork2_plunger1_air" class="plunger" joint="fork2_plunger1_slide"/>
+    <general name="fork2_plunger2_air" class="plunger" joint="fork2_plunger2_slide"/>
+    <general name="fork2_plunger3_air" class="plunger" joint="fork2_plunger3_slide"/>
+    <general name="fork2_plunger4_air" class="plunger" joint="fork2_plunger4_slide"/>
+    <general name="fork3_plunger1_air" class="plunger" joint="fork3_plunger1_slide"/>
+    <general name="fork3_plunger2_air" class="plunger" joint="fork3_plunger2_slide"/>
+    <general name="fork3_plunger3_air" class="plunger" joint="fork3_plunger3_slide"/>
+    <general name="fork3_plunger4_air" class="plunger" joint="fork3_plunger4_slide"/>
+  </actuator>
+
+  <sensor>
+    <jointpos name="fork1_plunger1_reading" joint="fork1_plunger1_slide"/>
+    <jointpos name="fork1_plunger2_reading" joint="fork1_plunger2_slide"/>
+    <jointpos name="fork1_plunger3_reading" joint="fork1_plunger3_slide"/>
+    <jointpos name="fork1_plunger4_reading" joint="fork1_plunger4_slide"/>
+    <jointpos name="fork2_plunger1_reading" joint="fork2_plunger1_slide"/>
+    <jointpos name="fork2_plunger2_reading" joint="fork2_plunger2_slide"/>
+    <jointpos name="fork2_plunger3_reading" joint="fork2_plunger3_slide"/>
+    <jointpos name="fork2_plunger4_reading" joint="fork2_plunger4_slide"/>
+    <jointpos name="fork3_plunger1_reading" joint="fork3_plunger1_slide"/>
+    <jointpos name="fork3_plunger2_reading" joint="fork3_plunger2_slide"/>
+    <jointpos name="fork3_plunger3_reading" joint="fork3_plunger3_slide"/>
+    <jointpos name="fork3_plunger4_reading" joint="fork3_plunger4_slide"/>
+  </sensor>
 </mujoco>

@@ -1,0 +1,97 @@
+"""Cameras rendered off-screen with the real camera's intrinsics (SPEC §3, §4.5).
+
+The MuJoCo camera carries the real sensor (2588 × 1940 px, 2.2 µm pixels, f = 8 mm as
+`sensorsize`/`focal`/`resolution`), so what MuJoCo renders *is* that camera; `K` is the
+OpenCV intrinsic matrix of the rendered image (pixel (0, 0) = centre of the top-left
+pixel), derived from the same model fields and checked against rendered markers in the
+tests. `downscale` renders at a fraction of the resolution with the same field of view (K
+scaled accordingly). Pixel noise: Gaussian, 1σ `pixel_noise` grey levels, added to the
+render and quantised to 8 bits, from the run's "cameras" stream.
+
+The renderer is created once per camera resolution and reused (creation costs 65–270 ms).
+Calibrated camera poses (OpenCV frame) differ from the true ones by the scenario's
+hand-eye calibration error; the estimation code gets `T_world_cam_calibrated` only.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import mujoco
+import numpy as np
+
+from twin.errors import ModelError
+from twin.instruments.calibration import calibrated_pose
+from twin.transforms import T_MJCAM_CVCAM, T_from_mujoco
+
+
+@dataclasses.dataclass(frozen=True)
+class Frame:
+    time: float
+    instrument: str
+    image: np.ndarray             # (H, W, 3) uint8, with noise
+    K: np.ndarray                 # OpenCV intrinsics of this image
+    T_world_cam_calibrated: np.ndarray
+    T_world_cam_true: np.ndarray  # truth, for reports
+    clean: np.ndarray | None = None  # the noise-free render, when asked for (tests)
+
+
+def intrinsics_from_model(model: mujoco.MjModel, cam: int, width: int, height: int) -> np.ndarray:
+    """OpenCV K of camera `cam` rendered at width × height, from MuJoCo's camera fields."""
+    sensor = model.cam_sensorsize[cam]
+    if sensor[0] > 0 and sensor[1] > 0:
+        fx_len, fy_len, px_len, py_len = model.cam_intrinsic[cam]
+        fx = fx_len / sensor[0] * width
+        fy = fy_len / sensor[1] * height
+        # the principal-point offset is in length units from the sensor centre (+x right, +y up)
+        cx = width / 2.0 - 0.5 + px_len / sensor[0] * width
+        cy = height / 2.0 - 0.5 - py_len / sensor[1] * height
+    else:
+        fy = (height / 2.0) / np.tan(np.radians(model.cam_fovy[cam]) / 2.0)
+        fx = fy
+        cx, cy = width / 2.0 - 0.5, height / 2.0 - 0.5
+    return np.array([[fx, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]])
+
+
+class Camera:
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, name: str, *, downscale: float,
+                 pixel_noise: float, rng: np.random.Generator, position_sigma: float, angle_sigma: float):
+        self.model, self.data, self.name = model, data, name
+        self.id = model.camera(name).id
+        res = model.cam_resolution[self.id]
+        self.width = max(1, int(round(res[0] * downscale)))
+        self.height = max(1, int(round(res[1] * downscale)))
+        if self.width > model.vis.global_.offwidth or self.height > model.vis.global_.offheight:
+            raise ModelError(f"camera {name}: {self.width}×{self.height} exceeds the off-screen buffer")
+        self.K = intrinsics_from_model(model, self.id, self.width, self.height)
+        self.pixel_noise = pixel_noise
+        calib_rng, self._noise = rng.spawn(2)
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_camlight(model, data)   # camera poses are not part of mj_kinematics
+        self.T_world_cam_calibrated = calibrated_pose(self.T_world_cam_true(), calib_rng,
+                                                      position_sigma, angle_sigma)
+        self._renderer: mujoco.Renderer | None = None
+
+    def T_world_cam_true(self) -> np.ndarray:
+        """True pose of the OpenCV camera frame (z forward, y down) in world."""
+        d = self.data
+        return T_from_mujoco(d.cam_xpos[self.id], d.cam_xmat[self.id]) @ T_MJCAM_CVCAM
+
+    @property
+    def renderer(self) -> mujoco.Renderer:
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.model, height=self.height, width=self.width)
+        return self._renderer
+
+    def capture(self, keep_clean: bool = False) -> Frame:
+        r = self.renderer
+        r.update_scene(self.data, camera=self.id)
+        clean = r.render()
+        noise = self._noise.normal(0.0, self.pixel_noise, clean.shape) if self.pixel_noise > 0 else 0.0
+        image = np.clip(np.rint(clean + noise), 0, 255).astype(np.uint8)
+        return Frame(self.data.time, self.name, image, self.K.copy(), self.T_world_cam_calibrated.copy(),
+                     self.T_world_cam_true(), clean.copy() if keep_clean else None)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

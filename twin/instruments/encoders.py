@@ -1,0 +1,33 @@
+"""Position encoders: hexapod legs and gantry axes.
+
+An encoder reports its joint's position quantised to its resolution (the nearest count);
+the reading's true value is the exact joint position. Leg encoders read slide travel from
+their homing reference; the leg length is that plus the leg's (calibrated) zero length,
+which is the hexapod's business, not the encoder's.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from twin.instruments.reading import Reading
+
+
+class Encoders:
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, sensors: list[str], resolution: float,
+                 names: list[str] | None = None):
+        if not resolution > 0:
+            raise ValueError("encoder resolution must be positive")
+        self.model, self.data, self.resolution = model, data, resolution
+        self.names = names or [s.split("/")[-1] for s in sensors]
+        self.adr = np.array([model.sensor_adr[model.sensor(s).id] for s in sensors])
+
+    def measure(self) -> list[Reading]:
+        true = self.data.sensordata[self.adr].copy()
+        counts = np.round(true / self.resolution)
+        out = []
+        for i, name in enumerate(self.names):
+            out.append(Reading(self.data.time, name, name.removesuffix("_encoder"), ("position_m",),
+                               np.array([counts[i] * self.resolution]), true[i:i + 1], True))
+        return out

@@ -1,0 +1,92 @@
+"""iGPS transmitters (SPEC §3, docking paper §1).
+
+Each transmitter measures, for every receiver it sees, the azimuth A and elevation E of
+the receiver in its own frame (x = azimuth zero, z up): u = (cos E cos A, cos E sin A,
+sin E). A receiver is seen when it is inside the transmitter's range and fan-beam
+elevation field and the beam path is clear of the real geometry (`sight.clear`); otherwise
+the reading is a fault, not a number. Noise: Gaussian, 1σ `angle_noise_arcsec` on each
+angle, from the run's "igps" stream. The estimation code gets the angles and the
+transmitters' *calibrated* poses.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import mujoco
+import numpy as np
+
+from twin.instruments import sight
+from twin.instruments.calibration import calibrated_pose
+from twin.instruments.reading import Reading, invalid
+from twin.transforms import T_from_mujoco, inv_T, transform_points
+
+ARCSEC = np.pi / (180.0 * 3600.0)
+QUANTITIES = ("azimuth_rad", "elevation_rad")
+
+
+@dataclasses.dataclass
+class Transmitter:
+    name: str
+    body: int
+    T_world_true: np.ndarray
+    T_world_calibrated: np.ndarray
+
+
+class IgpsNetwork:
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, config, rng: np.random.Generator,
+                 receivers: dict[str, int]):
+        """`receivers`: receiver name → site id. Calibration errors are drawn here, once."""
+        self.model, self.data, self.config = model, data, config
+        calib_rng, self._noise = rng.spawn(2)
+        self.receivers = dict(receivers)
+        self.sigma = config.angle_noise_arcsec * ARCSEC
+        self.transmitters = []
+        k = 1
+        while True:
+            name = f"igps{k}"
+            try:
+                body = model.body(f"{name}/transmitter").id
+            except KeyError:
+                break
+            T = T_from_mujoco(data.xpos[body], data.xmat[body])  # transmitters stand still
+            T_cal = calibrated_pose(T, calib_rng, config.calibration_position_error_mm * 1e-3,
+                                    config.calibration_angle_error_arcsec * ARCSEC)
+            self.transmitters.append(Transmitter(name, body, T, T_cal))
+            k += 1
+
+    def calibrated_poses(self) -> dict[str, np.ndarray]:
+        """What the estimation code may know about the network."""
+        return {t.name: t.T_world_calibrated.copy() for t in self.transmitters}
+
+    def measure(self, receivers: list[str] | None = None) -> list[Reading]:
+        """One sweep: a reading per transmitter and receiver (valid or a fault)."""
+        m, d = self.model, self.data
+        names = list(self.receivers) if receivers is None else receivers
+        sites = np.array([self.receivers[n] for n in names])
+        P = d.site_xpos[sites].copy()
+        r_lo, r_hi = self.config.range_m
+        el_max = np.radians(self.config.elevation_limit_deg)
+        out = []
+        for tx in self.transmitters:
+            origin = tx.T_world_true[:3, 3]
+            local = transform_points(inv_T(tx.T_world_true), P)
+            dist = np.linalg.norm(local, axis=1)
+            az = np.arctan2(local[:, 1], local[:, 0])
+            el = np.arctan2(local[:, 2], np.hypot(local[:, 0], local[:, 1]))
+            seen = sight.clear(m, d, origin, P, exclude_body=tx.body)
+            noise = self._noise.normal(0.0, self.sigma, (len(names), 2))  # drawn for every
+            for i, name in enumerate(names):                               # pair: streams stay aligned
+                true = np.array([az[i], el[i]])
+                fault = None
+                if not r_lo <= dist[i] <= r_hi:
+                    fault = f"out of range ({dist[i]:.2f} m, valid {r_lo:g}–{r_hi:g} m)"
+                elif abs(el[i]) > el_max:
+                    fault = f"outside the fan beams' elevation field ({np.degrees(el[i]):.1f}°)"
+                elif not seen[i]:
+                    fault = "not in line of sight"
+                if fault:
+                    out.append(invalid(d.time, tx.name, name, QUANTITIES, true, fault))
+                else:
+                    out.append(Reading(d.time, tx.name, name, QUANTITIES, true + noise[i], true, True))
+        return out

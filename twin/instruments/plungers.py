@@ -1,0 +1,93 @@
+"""The forks' spring plungers (Keyence GT2-S5 class): physical probes in MuJoCo.
+
+Each plunger is a rod on a slide joint, pushed towards the lug face by a preloaded spring
+and pulled back by an air actuator (`fixture/fork<k>_plunger<j>_air`, control 1 = retract).
+Its reading is the rod's travel from the retracted stop (the joint position sensor), with
+Gaussian noise and quantised to the resolution. A reading is a fault — NaN, with the reason
+— when the tip does not touch a lug (no contact force) or the rod is at either end of its
+stroke (nothing to measure against, or pressed solid), never a clipped number.
+
+Where the contact points lie: the tip's front at reading q is, in the fork frame,
+``mount + (tip_centre + r_tip + q) ŷ``; `contact_points` gives the solver exactly that, from
+the readings and the design geometry only.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from twin.cell.compose import PLUNGER_TIP_RADIUS, plunger_geometry
+from twin.instruments.reading import Reading, invalid
+
+QUANTITIES = ("travel_m",)
+#: Closer than this to a stroke end, a plunger is out of its measuring range [m].
+END_MARGIN = 50e-6
+#: Smallest normal force that counts as touching [N].
+MIN_FORCE = 0.01
+
+
+class PlungerSet:
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, scenario, rng: np.random.Generator,
+                 forks: int = 3, per_fork: int = 4, prefix: str = "fixture/"):
+        self.model, self.data = model, data
+        self.config = scenario.plungers
+        self.geometry = plunger_geometry(scenario)
+        self._noise = rng
+        self.names = [f"fork{k}_plunger{j}" for k in range(1, forks + 1) for j in range(1, per_fork + 1)]
+        self.sensor_adr = np.array([model.sensor_adr[model.sensor(f"{prefix}{n}_reading").id] for n in self.names])
+        self.tip_geoms = np.array([model.geom(f"{prefix}{n}_tip").id for n in self.names])
+        # ctrl addresses, not actuator ids: pid actuators before these take 2 controls each
+        self.ctrl_adr = np.array([model.actuator_ctrladr[model.actuator(f"{prefix}{n}_air").id]
+                                  for n in self.names])
+        self.joints = np.array([model.joint(f"{prefix}{n}_slide").id for n in self.names])
+        self.bodies = np.array([model.body(f"{prefix}{n}").id for n in self.names])
+        self._force = np.zeros(6)
+
+    def retract(self, retracted: bool = True) -> None:
+        """Air on (retract) or off (the springs push the tips out): an actuator command."""
+        self.data.ctrl[self.ctrl_adr] = 1.0 if retracted else 0.0
+
+    def contact_forces(self) -> np.ndarray:
+        """(n,) normal contact force on each tip [N]."""
+        d = self.data
+        out = np.zeros(len(self.names))
+        index = {g: i for i, g in enumerate(self.tip_geoms)}
+        for c in range(d.ncon):
+            con = d.contact[c]
+            for g in (con.geom1, con.geom2):
+                if g in index:
+                    mujoco.mj_contactForce(self.model, d, c, self._force)
+                    out[index[g]] += abs(self._force[0])
+        return out
+
+    def measure(self) -> list[Reading]:
+        d = self.data
+        travel = d.sensordata[self.sensor_adr].copy()
+        force = self.contact_forces()
+        noise = self._noise.normal(0.0, self.config.noise_um * 1e-6, len(self.names))
+        q = self.config.resolution_um * 1e-6
+        stroke = self.geometry["stroke"]
+        out = []
+        for i, name in enumerate(self.names):
+            true = travel[i:i + 1]
+            if travel[i] <= END_MARGIN:
+                fault = "out of stroke (retracted or pressed solid)"
+            elif travel[i] >= stroke - END_MARGIN:
+                fault = "out of stroke (fully extended: nothing to touch)"
+            elif force[i] < MIN_FORCE:
+                fault = "not touching a lug"
+            else:
+                fault = None
+            if fault:
+                out.append(invalid(d.time, name, "lug_face", QUANTITIES, true, fault))
+            else:
+                value = np.round((travel[i] + noise[i]) / q) * q
+                out.append(Reading(d.time, name, "lug_face", QUANTITIES, np.array([value]), true, True))
+        return out
+
+    def contact_points(self, mount_points: np.ndarray, travels: np.ndarray) -> np.ndarray:
+        """Where the tips' fronts are, in the frame of `mount_points` (n, 3) (the design mount
+        positions of the plungers, axes +y), for readings `travels` (n,)."""
+        front = self.geometry["tip_centre"] + PLUNGER_TIP_RADIUS + np.asarray(travels, float)
+        return np.asarray(mount_points, float) + front[:, None] * np.array([0.0, 1.0, 0.0])

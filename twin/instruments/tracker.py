@@ -1,0 +1,77 @@
+"""Laser tracker (AT901 class, SPEC §3) measuring the centre of an SMR.
+
+Spherical measurement in the tracker head's frame: range ρ, azimuth θ, elevation φ. Noise
+from the MPE read with coverage factor k (σ = MPE / k): radial σ_ρ = (a_r + b_r ρ)/k,
+transverse σ_t = (a_t + b_t ρ)/k applied as angle noise σ_φ = σ_t/ρ and σ_θ = σ_t/(ρ cos φ)
+so that the beam's lateral error has σ_t in both directions. A reading needs line of sight
+from the head to the SMR (`sight.clear`), the range limit, and a still SMR: a real tracker
+averages over its measuring time, and a moving target is refused, not smeared.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from twin.instruments import sight
+from twin.instruments.reading import Reading, invalid
+from twin.transforms import T_from_mujoco, inv_T, transform_points
+
+QUANTITIES = ("range_m", "azimuth_rad", "elevation_rad")
+
+
+def spherical(p: np.ndarray) -> np.ndarray:
+    """(ρ, θ, φ) of a point in the head frame."""
+    rho = float(np.linalg.norm(p))
+    return np.array([rho, np.arctan2(p[1], p[0]), np.arcsin(p[2] / rho)])
+
+
+def cartesian(rtp: np.ndarray) -> np.ndarray:
+    rho, th, ph = rtp
+    return rho * np.array([np.cos(ph) * np.cos(th), np.cos(ph) * np.sin(th), np.sin(ph)])
+
+
+class LaserTracker:
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, config, rng: np.random.Generator,
+                 head_site: str = "tracker_head", body: str = "tracker"):
+        self.model, self.data, self.config = model, data, config
+        self._noise = rng
+        self.site = model.site(head_site).id
+        self.body = model.body(body).id
+        mujoco.mj_kinematics(model, data)
+        # The head frame: at the gimbal centre, axes of the tracker body (levelled on its tripod).
+        self.T_world_head = T_from_mujoco(data.site_xpos[self.site], data.site_xmat[self.site])
+
+    def sigmas(self, rho: float, elevation: float) -> np.ndarray:
+        c = self.config
+        k = c.mpe_coverage_k
+        s_r = (c.radial_mpe_um + c.radial_mpe_um_per_m * rho) * 1e-6 / k
+        s_t = (c.transverse_mpe_um + c.transverse_mpe_um_per_m * rho) * 1e-6 / k
+        return np.array([s_r, s_t / (rho * np.cos(elevation)), s_t / rho])
+
+    def measure(self, smr_body: int, smr_radius: float, name: str = "smr") -> Reading:
+        """One reading of the centre of the SMR body `smr_body` (sphere of `smr_radius`)."""
+        m, d = self.model, self.data
+        centre = d.xpos[smr_body].copy()
+        local = transform_points(inv_T(self.T_world_head), centre[None])[0]
+        true = spherical(local)
+        noise = self._noise.standard_normal(3)  # drawn every call: the stream stays aligned
+        vel = np.zeros(6)
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, smr_body, vel, 0)
+        speed = float(np.linalg.norm(vel[3:]))
+        if true[0] > self.config.max_range_m:
+            return invalid(d.time, "tracker", name, QUANTITIES, true,
+                           f"out of range ({true[0]:.2f} m > {self.config.max_range_m:g} m)")
+        # the beam ends on the SMR's surface: obstacles nearer than that break it
+        if not sight.clear(m, d, self.T_world_head[:3, 3], centre[None], exclude_body=self.body,
+                           tolerance=smr_radius + 1e-3)[0]:
+            return invalid(d.time, "tracker", name, QUANTITIES, true, "beam broken: not in line of sight")
+        if speed > self.config.still_speed_um_s * 1e-6:
+            return invalid(d.time, "tracker", name, QUANTITIES, true,
+                           f"target moving ({speed * 1e6:.1f} µm/s > {self.config.still_speed_um_s:g} µm/s)")
+        return Reading(d.time, "tracker", name, QUANTITIES, true + noise * self.sigmas(true[0], true[2]),
+                       true, True)
+
+    def to_world(self, rtp: np.ndarray) -> np.ndarray:
+        """A measured (ρ, θ, φ) as a point in world (the head pose is the tracker's calibration)."""
+        return transform_points(self.T_world_head, cartesian(rtp)[None])[0]
