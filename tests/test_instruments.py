@@ -327,8 +327,9 @@ def test_camera_projection_matches_rendered_markers(default_scenario, downscale)
 def test_camera_pixel_noise_and_the_lug_hole_is_a_rendered_edge(docked, default_scenario):
     cell, ins, _, _ = docked
     src = ins.cameras["fixture/fork1_measure"]
+    assert src.mono  # the AVT F503B is a monochrome camera
     cam = Camera(cell.model, cell.data, src.name, downscale=0.25, pixel_noise=default_scenario.camera.pixel_noise,
-                 rng=np.random.default_rng(9), position_sigma=0.0, angle_sigma=0.0)
+                 rng=np.random.default_rng(9), position_sigma=0.0, angle_sigma=0.0, mono=src.mono)
     frame = cam.capture(keep_clean=True)
     cam.close()
     clean = frame.clean.astype(float)
@@ -364,3 +365,21 @@ def test_readings_are_bit_identical_under_a_seed(default_scenario):
     assert a.as_dict() == b.as_dict() and a.as_dict()["seed"] == 5
     assert all(np.array_equal(ca[k], cb[k]) for k in ca)
     assert a.as_dict()["readings"] != c.as_dict()["readings"]
+
+
+def test_measure_command_writes_readings_and_frames(tmp_path):
+    import json
+
+    from conftest import DEFAULT
+    from twin.cli import main
+
+    assert main(["measure", str(DEFAULT), "--out", str(tmp_path), "--seed", "21"]) == 0
+    report = json.loads((tmp_path / "readings.json").read_text())
+    assert report["seed"] == 21
+    assert len(list(tmp_path.glob("*.png"))) == 6
+    # at the start pose the plungers are free: every one is a fault, none a number
+    plungers = [r for r in report["readings"] if "plunger" in r["instrument"]]
+    assert len(plungers) == 12 and not any(r["valid"] for r in plungers)
+    assert all(r["measured"] == [None] for r in plungers)
+    errors = [e["error_mm"] for e in report["receivers"]]
+    assert len(errors) == 6 and max(errors) < 0.6  # 0.12 mm RMS noise + calibration error

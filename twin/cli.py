@@ -204,6 +204,34 @@ def _cmd_tour(args) -> int:
     return 0
 
 
+def _cmd_measure(args) -> int:
+    from pathlib import Path
+
+    from twin.jobs.measure import run_measure
+    from twin.scenario import load_scenario
+
+    report = run_measure(load_scenario(args.scenario), seed=args.seed,
+                         out=Path(args.out) if args.out else None)
+    if args.json:
+        print(json.dumps(report.as_dict(), indent=2))
+        return 0
+    print(f"{args.scenario}: one reading of every instrument (seed {report.seed})")
+    print(f"{'instrument':16s}{'target':10s}{'measured':>30s}{'true':>30s}  fault")
+    for r in report.log.readings:
+        scale = [1e3 if q.endswith("_m") else np.degrees(1) for q in r.quantities]
+        unit = "mm" if r.quantities[0].endswith("_m") else "deg"
+        meas = "  ".join("—" if not np.isfinite(v) else f"{v * k:.5f}" for v, k in zip(r.measured, scale))
+        true = "  ".join(f"{v * k:.5f}" for v, k in zip(r.true, scale))
+        print(f"{r.instrument:16s}{r.target:10s}{meas:>27s} {unit:2s}{true:>27s} {unit:2s}  {r.fault or ''}")
+    print("iGPS receivers (calibrated transmitter poses):")
+    for e in report.receivers:
+        err = f"error {e['error_mm']:.4f} mm" if "error_mm" in e else "unmeasured (< 2 rays)"
+        print(f"  {e['name']}: {e['transmitters']} transmitters, {err}")
+    if args.out:
+        print(f"wrote {args.out}/readings.json and {len(report.frames)} camera frames")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="twin", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -235,6 +263,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_info)
+
+    p = sub.add_parser("measure", help="read every instrument of the docking cell once, truth "
+                       "beside each reading; camera frames and readings.json into --out")
+    p.add_argument("scenario")
+    p.add_argument("--out", help="directory for readings.json and the camera frames (PNG)")
+    p.add_argument("--seed", type=int)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_measure)
 
     p = sub.add_parser("fit", help="best-fit transform mapping FROM points onto TO points "
                        "(CSV name,x,y,z in mm), with residuals and gross errors")

@@ -5,8 +5,10 @@ The MuJoCo camera carries the real sensor (2588 × 1940 px, 2.2 µm pixels, f = 
 OpenCV intrinsic matrix of the rendered image (pixel (0, 0) = centre of the top-left
 pixel), derived from the same model fields and checked against rendered markers in the
 tests. `downscale` renders at a fraction of the resolution with the same field of view (K
-scaled accordingly). Pixel noise: Gaussian, 1σ `pixel_noise` grey levels, added to the
-render and quantised to 8 bits, from the run's "cameras" stream.
+scaled accordingly). The measurement cameras are monochrome, like the AVT F503B (the "B"):
+their frames are the render's luminance (ITU-R 601, `cv2.COLOR_RGB2GRAY`); the monitoring
+cameras are colour. Pixel noise: Gaussian, 1σ `pixel_noise` grey levels per pixel and
+channel, added to the render and quantised to 8 bits, from the run's "cameras" stream.
 
 The renderer is created once per camera resolution and reused (creation costs 65–270 ms).
 Calibrated camera poses (OpenCV frame) differ from the true ones by the scenario's
@@ -16,6 +18,8 @@ hand-eye calibration error; the estimation code gets `T_world_cam_calibrated` on
 from __future__ import annotations
 
 import dataclasses
+
+import cv2
 import mujoco
 import numpy as np
 
@@ -28,7 +32,7 @@ from twin.transforms import T_MJCAM_CVCAM, T_from_mujoco
 class Frame:
     time: float
     instrument: str
-    image: np.ndarray             # (H, W, 3) uint8, with noise
+    image: np.ndarray             # (H, W) mono or (H, W, 3) RGB, uint8, with noise
     K: np.ndarray                 # OpenCV intrinsics of this image
     T_world_cam_calibrated: np.ndarray
     T_world_cam_true: np.ndarray  # truth, for reports
@@ -54,7 +58,8 @@ def intrinsics_from_model(model: mujoco.MjModel, cam: int, width: int, height: i
 
 class Camera:
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, name: str, *, downscale: float,
-                 pixel_noise: float, rng: np.random.Generator, position_sigma: float, angle_sigma: float):
+                 pixel_noise: float, rng: np.random.Generator, position_sigma: float, angle_sigma: float,
+                 mono: bool = False):
         self.model, self.data, self.name = model, data, name
         self.id = model.camera(name).id
         res = model.cam_resolution[self.id]
@@ -64,6 +69,7 @@ class Camera:
             raise ModelError(f"camera {name}: {self.width}×{self.height} exceeds the off-screen buffer")
         self.K = intrinsics_from_model(model, self.id, self.width, self.height)
         self.pixel_noise = pixel_noise
+        self.mono = mono
         calib_rng, self._noise = rng.spawn(2)
         mujoco.mj_kinematics(model, data)
         mujoco.mj_camlight(model, data)   # camera poses are not part of mj_kinematics
@@ -86,8 +92,15 @@ class Camera:
         r = self.renderer
         r.update_scene(self.data, camera=self.id)
         clean = r.render()
-        noise = self._noise.normal(0.0, self.pixel_noise, clean.shape) if self.pixel_noise > 0 else 0.0
-        image = np.clip(np.rint(clean + noise), 0, 255).astype(np.uint8)
+        if self.mono:
+            clean = cv2.cvtColor(clean, cv2.COLOR_RGB2GRAY)
+        if self.pixel_noise > 0:
+            noisy = self._noise.standard_normal(clean.shape, dtype=np.float32)
+            noisy *= self.pixel_noise
+            noisy += clean
+            image = np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+        else:
+            image = clean.copy()
         return Frame(self.data.time, self.name, image, self.K.copy(), self.T_world_cam_calibrated.copy(),
                      self.T_world_cam_true(), clean.copy() if keep_clean else None)
 

@@ -41,7 +41,8 @@ def build_instruments(cell, receivers: tuple[str, ...] | None = None) -> Docking
     for name, rng in zip(CAMERAS, cam_rngs):
         cameras[name] = Camera(m, d, name, downscale=s.camera.downscale, pixel_noise=s.camera.pixel_noise,
                                rng=rng, position_sigma=s.camera.calibration_position_error_mm * 1e-3,
-                               angle_sigma=np.radians(s.camera.calibration_angle_error_deg))
+                               angle_sigma=np.radians(s.camera.calibration_angle_error_deg),
+                               mono=name.endswith("_measure"))
     legs = Encoders(m, d, [f"hexapod/leg{k}_encoder" for k in range(1, 7)],
                     s.hexapod.encoder_resolution_um * 1e-6)
     return DockingInstruments(igps, tracker, plungers, cameras, legs)

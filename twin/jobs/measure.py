@@ -1,0 +1,81 @@
+"""`twin measure`: one reading of every instrument of the docking cell, truth beside it.
+
+The cell is built at its start pose (the AGV-parked part at stand-off); the iGPS sweeps
+the receivers, the plungers and leg encoders are read, and every camera takes a frame.
+Receivers seen by ≥ 2 transmitters are intersected with the *calibrated* transmitter poses
+(what a real cell would compute) and shown against their true positions.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from twin.cell import build_cell
+from twin.errors import TwinError
+from twin.instruments.reading import ReadingLog
+from twin.instruments.suite import build_instruments
+from twin.solvers import rays
+
+
+@dataclasses.dataclass
+class MeasureReport:
+    scenario: str
+    seed: int
+    log: ReadingLog
+    receivers: list[dict]
+    frames: list[dict]
+
+    def as_dict(self) -> dict:
+        return {"scenario": self.scenario, "seed": self.seed, "receivers": self.receivers,
+                "frames": self.frames, **self.log.as_dict()}
+
+
+def run_measure(scenario, *, seed: int | None = None, out: Path | None = None) -> MeasureReport:
+    cell = build_cell(scenario, seed=seed)
+    ins = build_instruments(cell)
+    try:
+        log = ReadingLog(cell.seed)
+        sweep = ins.igps.measure()
+        log.extend(sweep)
+        log.extend(ins.plungers.measure())
+        log.extend(ins.leg_encoders.measure())
+        tx = ins.igps.calibrated_poses()
+        receivers = []
+        for name in ins.igps.receivers:
+            rs = [r for r in sweep if r.target == name and r.valid]
+            true = cell.data.site_xpos[ins.igps.receivers[name]]
+            entry = {"name": name, "transmitters": len(rs), "true_mm": (true * 1e3).tolist()}
+            if len(rs) >= 2:
+                M = np.array([tx[r.instrument][:3, 3] for r in rs])
+                u = np.array([tx[r.instrument][:3, :3] @ rays.ray_direction(*r.measured) for r in rs])
+                fix = rays.intersect_rays(M, u)
+                entry |= {"measured_mm": (fix.point * 1e3).tolist(),
+                          "error_mm": float(np.linalg.norm(fix.point - true) * 1e3),
+                          "ray_condition": fix.condition}
+            receivers.append(entry)
+        frames = []
+        if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
+        for name, cam in ins.cameras.items():
+            f = cam.capture()
+            entry = {"camera": name, "time_s": f.time, "shape": list(f.image.shape), "K": f.K.tolist(),
+                     "T_world_cam_calibrated": f.T_world_cam_calibrated.tolist(),
+                     "T_world_cam_true": f.T_world_cam_true.tolist()}
+            if out is not None:
+                path = out / (name.split("/")[-1] + ".png")
+                img = f.image if f.image.ndim == 2 else cv2.cvtColor(f.image, cv2.COLOR_RGB2BGR)
+                if not cv2.imwrite(str(path), img):
+                    raise TwinError(f"cannot write {path}")
+                entry["file"] = str(path)
+            frames.append(entry)
+        report = MeasureReport(scenario.path, cell.seed, log, receivers, frames)
+        if out is not None:
+            (out / "readings.json").write_text(json.dumps(report.as_dict(), indent=1))
+        return report
+    finally:
+        ins.close()
