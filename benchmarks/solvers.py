@@ -161,7 +161,7 @@ def bench_circles(count: int) -> None:
 
 def bench_tours() -> None:
     optima = tsplib.read_solutions(TSPLIB / "solutions")
-    print(f"\ntours on TSPLIB (nint distances), seed 1")
+    print("\ntours on TSPLIB (nint distances), seed 1")
     print(f"{'instance':10s}{'optimum':>9s}" + "".join(f"{m:>24s}" for m in ("ga-aco+ls (default)", "ga-aco (paper)", "nn+ls")))
     for name in ("eil51", "berlin52", "kroA100", "ch150", "d198"):
         _, xy = tsplib.read_tsp(TSPLIB / f"{name}.tsp")

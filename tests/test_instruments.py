@@ -140,10 +140,7 @@ def test_occluded_receiver_and_smr_are_not_seen(default_scenario):
 # --- laser tracker --------------------------------------------------------------------
 
 def test_tracker_noise_matches_mpe_model(default_scenario):
-    head = None
-
     def edit(spec):
-        nonlocal head
         b = spec.worldbody.add_body(name="smr", pos=[0.0, 1.0, 1.2])
         b.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01905, 0, 0], contype=0, conaffinity=0)
 

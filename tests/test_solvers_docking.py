@@ -6,7 +6,7 @@ from scipy.spatial.transform import Rotation
 
 from twin.errors import SolverError
 from twin.solvers import compensation, docking_metrics, legs, monocular, plane_angles, rays, registration
-from twin.transforms import inv_T, make_T, pose_error, transform_points
+from twin.transforms import make_T, pose_error, transform_points
 
 
 def _random_T(rng, angle=np.pi, shift=1.0):
@@ -237,7 +237,6 @@ def test_compensation_undoes_a_known_pose_error():
 
 def test_compensation_paper_form_without_beta_leaves_only_pitch():
     """Without β, a pure α/γ/translation error is removed exactly; a pitch error is left as is."""
-    rng = np.random.default_rng(12)
     theory = np.array([[-2.1, -0.7, 1.2], [-2.1, 0.0, 1.4], [-2.1, 0.7, 1.2]])
     R = Rotation.from_euler("xz", [1e-3, -2e-3]).as_matrix()
     T_err = make_T(R, [2e-4, -1e-4, 3e-4])

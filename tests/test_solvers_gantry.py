@@ -4,7 +4,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 
 from twin.errors import SolverError
 from twin.solvers import gantry_plan, helmert, surface, tour, tsplib
