@@ -25,6 +25,8 @@ from twin.transforms import inv_T, make_T, transform_points
 def _within_model(err, sigma, what):
     """std within 5 % of the model, mean within 3 standard errors of zero."""
     err = np.asarray(err, float)
+    print(f"{what}: n = {len(err)}, std/model = {err.std() / sigma:.4f}, "
+          f"mean/SE = {err.mean() / (sigma / np.sqrt(len(err))):+.2f}")
     assert len(err) >= 2000, what
     assert abs(err.std() / sigma - 1) < 0.05, f"{what}: std {err.std():.4g} vs model {sigma:.4g}"
     assert abs(err.mean()) < 3 * sigma / np.sqrt(len(err)), f"{what}: mean {err.mean():.4g}"
@@ -95,6 +97,7 @@ def test_igps_point_error_is_about_0_12_mm(default_scenario):
         u = np.array([tx[r.instrument][:3, :3] @ rays.ray_direction(*r.measured) for r in rs])
         errs.append(rays.intersect_rays(M, u).point - truth)
     rms = np.sqrt(np.mean(np.sum(np.array(errs) ** 2, axis=1)))
+    print(f"iGPS P_A3 point error (6 transmitters): {rms * 1e3:.4f} mm 3-D RMS")
     assert 0.10e-3 < rms < 0.14e-3, f"iGPS point error {rms * 1e3:.4f} mm"
 
 
@@ -237,6 +240,8 @@ def _plunger_motion(cell, ins, ctl, T_docked, T_now):
     moved = (cell.T_world_part_true()[:3, 3] - T_part0[:3, 3])[1]  # the true motion along y
     assert abs(moved - 40e-6) < 1e-6
     tol = 4 * 1e-6 / np.sqrt(50) + 0.2e-6  # reading noise of the means + tip sink variation
+    print(f"plunger Δreading − Δtrue: max {np.abs((after - before) - moved).max() * 1e6:.3f} µm "
+          f"(tolerance {tol * 1e6:.2f} µm) for a {moved * 1e6:.3f} µm move")
     assert np.abs((after - before) - moved).max() < tol
     # back out of the fork until the lug clears all four tips (they sit 32 mm from the hole,
     # the lug reaches 40 mm beyond it): the tips extend to the end of their stroke
@@ -318,6 +323,7 @@ def test_camera_projection_matches_rendered_markers(default_scenario, downscale)
         w = red[ys, xs]
         c = np.array([xs @ w, ys @ w]) / w.sum()
         worst = max(worst, np.linalg.norm(uv - c, axis=1).min())
+    print(f"camera markers at downscale {downscale}: worst {worst:.4f} px")
     assert worst <= 0.1, f"worst marker {worst:.4f} px"
 
 
@@ -342,6 +348,9 @@ def test_camera_pixel_noise_and_the_lug_hole_is_a_rendered_edge(docked, default_
     T_cam_hole = inv_T(frame.T_world_cam_true) @ cell.T_world_part_true()
     hole = transform_points(T_cam_hole, cell.layout.features.lug_holes[:1] + [0, 0.01, 0])
     assert np.linalg.norm(fit.centre - project(frame.K, hole)[0]) < 0.5
+    print(f"lug hole in the render: centre off its projection by "
+          f"{np.linalg.norm(fit.centre - project(frame.K, hole)[0]):.3f} px, radius {fit.radius:.2f} "
+          f"vs {r_expected:.2f} px")
     assert abs(fit.radius - r_expected) < 0.5
 
 
