@@ -170,6 +170,36 @@ class PlungerConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class ObstacleConfig:
+    """A box in the cell (shop-floor clutter, a tool left on a fixture): it blocks lines of
+    sight and camera views; it collides with nothing."""
+
+    name: str = _f(doc="a name for messages and recordings")
+    position_m: tuple[float, ...] = _f(length=3, lo=-100.0, hi=100.0)
+    half_size_m: tuple[float, ...] = _f(length=3, lo=1e-4, hi=50.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class DockConfig:
+    trajectory: str = _f(choices=("ruckig", "quintic"),
+                         doc="global-stage time law: jerk-limited ruckig or the paper's quintic")
+    igps_sweeps: int = _f(lo=1, hi=1000, doc="iGPS sweeps averaged per measurement")
+    global_iterations: int = _f(lo=1, hi=10, doc="measure–move cycles at the stand-off pose")
+    angle_weights: tuple[float, ...] = _f(length=3, lo=0.0, hi=1.0, doc="ω1..ω3 of the plunger angles")
+    position_weights: tuple[float, ...] = _f(length=3, lo=0.0, hi=1.0, doc="ω4..ω6 of the hole centres")
+    tolerance_mm: float = _f(lo=0.0, hi=10.0, lo_open=True, doc="local stage: hole-centre error")
+    tolerance_deg: float = _f(lo=0.0, hi=10.0, lo_open=True, doc="local stage: α and γ")
+    max_iterations: int = _f(lo=1, hi=50, doc="local compensation cycles at most")
+    compensation_steps: int = _f(lo=1, hi=100, doc="B: steps a compensation is executed in")
+    hole_radius_tolerance: float = _f(lo=0.005, hi=0.5, doc="circle search window, fraction of the expected radius")
+    pitch_source: str = _f(choices=("igps", "centres", "none"),
+                           doc="what compensates β (about the hole axes): averaged iGPS, the 3 hole centres, nothing")
+    local_igps_sweeps: int = _f(lo=1, hi=10000, doc="iGPS sweeps averaged for β in the local stage")
+    aim_offset_mm: tuple[float, ...] = _f(length=3, lo=-100.0, hi=100.0,
+                                          doc="error in the planned target (fault scenarios), target frame")
+
+
+@dataclasses.dataclass(frozen=True)
 class Scenario:
     """One scenario file, parsed. `path` is where it came from (for messages)."""
 
@@ -187,6 +217,8 @@ class Scenario:
     tracker: TrackerConfig = _f()
     camera: CameraConfig = _f()
     plungers: PlungerConfig = _f()
+    dock: DockConfig = _f()
+    obstacles: tuple[ObstacleConfig, ...] = _f(default=(), doc="array of tables [[obstacles]]")
     path: str = dataclasses.field(default="<memory>", compare=False)
 
 
@@ -270,12 +302,39 @@ def _parse_table(table: dict, cls, prefix: str, src: str):
     return cls(**kwargs)
 
 
-def parse_scenario(text: str, *, source: str = "<memory>") -> Scenario:
-    """Parse scenario TOML text; `source` names the file in error messages."""
+def _merge(base: dict, over: dict) -> dict:
+    """Tables merge key by key; any other value (arrays of tables included) replaces."""
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def _read_table(text: str, source: str, depth: int = 0) -> dict:
     try:
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{source}: not valid TOML: {exc}") from None
+    base = table.pop("base", None)
+    if base is None:
+        return table
+    if not isinstance(base, str):
+        raise ScenarioError(f"{source}: base must be a path to another scenario, got {base!r}")
+    if depth > 4:
+        raise ScenarioError(f"{source}: base scenarios nest too deep (a cycle?)")
+    path = (Path(source).parent / base) if source != "<memory>" else Path(base)
+    try:
+        base_text = path.read_text(encoding="utf-8")
+    except OSError:
+        raise ScenarioError(f"{source}: base scenario {base!r} not found (looked at {path})") from None
+    return _merge(_read_table(base_text, str(path), depth + 1), table)
+
+
+def parse_scenario(text: str, *, source: str = "<memory>") -> Scenario:
+    """Parse scenario TOML text; `source` names the file in error messages. A top-level
+    `base = "other.toml"` (relative to this file) starts from that scenario: tables merge
+    key by key, other values replace."""
+    table = _read_table(text, source)
     scenario = _parse_table(table, Scenario, "", source)
     scenario = dataclasses.replace(scenario, path=source)
     _check_consistency(scenario)

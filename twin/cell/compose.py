@@ -236,6 +236,12 @@ def compose_cell(s, layout: CellLayout) -> mujoco.MjSpec:
     fixture_frame = spec.worldbody.add_frame()
     _set_pose(fixture_frame, layout.T_world_part_target)
     spec.attach(fork_fixture_spec(s, layout), frame=fixture_frame, prefix="fixture/")
+
+    # Obstacles block sight and views (rendered geometry, group 0) but collide with nothing.
+    for ob in s.obstacles:
+        spec.worldbody.add_geom(name=f"obstacle/{ob.name}", type=mujoco.mjtGeom.mjGEOM_BOX,
+                                size=list(ob.half_size_m), pos=list(ob.position_m), group=0,
+                                contype=0, conaffinity=0, rgba=[0.55, 0.35, 0.2, 1.0])
     return spec
 
 

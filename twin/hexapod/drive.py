@@ -33,8 +33,19 @@ def move_to(cell, controller: LegController, T_from: np.ndarray, T_to: np.ndarra
                         max_velocity=hx.max_velocity_mm_s * 1e-3,
                         max_acceleration=hx.max_acceleration_mm_s2 * 1e-3,
                         max_jerk=hx.max_jerk_mm_s3 * 1e-3)
+    follow(cell, controller, path, log=log, monitor_every=monitor_every)
+    return path.duration
+
+
+def follow(cell, controller: LegController, path, *, log: DriveLog, monitor_every: int = 10,
+           monitor=None) -> str | None:
+    """Execute `path` (anything with `.duration` and `.sample(times)`), one control cycle per
+    physics step. Every `monitor_every` steps `monitor()` may return a reason to stop: the
+    legs then hold where they are commanded (no feed-forward) and the reason is returned."""
     dt = cell.model.opt.timestep
     n = int(np.ceil(path.duration / dt))
+    if n == 0:
+        return None
     # IK for every control cycle up front: a path leaving the stroke is refused before
     # anything moves, and the loop below only writes rows and steps the physics.
     q, qd = controller.plan(*path.sample(np.arange(1, n + 1) * dt))
@@ -43,9 +54,14 @@ def move_to(cell, controller: LegController, T_from: np.ndarray, T_to: np.ndarra
         cell.step()
         if (i + 1) % monitor_every == 0:
             log.max_joint_residual = max(log.max_joint_residual, cell.leg_joint_residual())
-    controller.hold(T_to)
+            reason = monitor() if monitor is not None else None
+            if reason:
+                controller.write(q[i], np.zeros(6))
+                log.sim_time += (i + 1) * dt
+                return reason
+    controller.write(q[-1], np.zeros(6))
     log.sim_time += n * dt
-    return path.duration
+    return None
 
 
 def settle(cell, seconds: float, *, log: DriveLog, monitor_every: int = 10) -> None:

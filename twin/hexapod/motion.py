@@ -1,10 +1,17 @@
-"""The paper's quintic pose path (SPEC §4.3), timed within the leg limits.
+"""Platform pose paths (SPEC §4.3), timed within the leg limits.
 
-The platform moves from T0 to T1 on a straight line in position and a single-axis
-rotation, both following s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (zero velocity and acceleration at
-both ends). Leg set-points come from inverse kinematics at every control cycle (the path
-is sampled at the control rate), so the platform — not each leg independently — follows
-the intended path.
+A path moves a *control point* c (fixed in the platform, e.g. the lug-hole centroid) on a
+straight line and turns the platform about it by a single-axis rotation, so the lugs move
+on the intended path whatever the platform's own origin does. Two time laws:
+
+- `QuinticPosePath`: the paper's s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (zero velocity and acceleration
+  at both ends), timed so the legs stay within their limits;
+- `RuckigPosePath`: a jerk-limited, time-synchronised (phase-synchronised: a straight line
+  in pose space) trajectory from ruckig over the six pose coordinates, with pose-space limits
+  derived from the leg limits and checked against the legs by inverse kinematics.
+
+Both sample at the control rate: leg set-points come from inverse kinematics at every
+control cycle, so the platform — not each leg independently — follows the path.
 """
 
 from __future__ import annotations
@@ -12,8 +19,10 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from ruckig import InputParameter, Result, Ruckig, Synchronization, Trajectory
 from scipy.spatial.transform import Rotation
 
+from twin.errors import KinematicsError
 from twin.hexapod.geometry import HexapodGeometry, leg_vectors_along
 
 # Peaks of s(τ)'s derivatives over τ ∈ [0, 1]: 15/8, 10/√3, 60.
@@ -21,20 +30,45 @@ _S1, _S2, _S3 = 1.875, 10.0 / np.sqrt(3.0), 60.0
 
 
 @dataclasses.dataclass(frozen=True)
+class _Line:
+    """Endpoints of a straight pose line about a control point (all in `base`)."""
+
+    T0: np.ndarray
+    T1: np.ndarray
+    pivot: np.ndarray  # control point in the platform frame
+
+    @property
+    def c0(self) -> np.ndarray:
+        return self.T0[:3, :3] @ self.pivot + self.T0[:3, 3]
+
+    @property
+    def c1(self) -> np.ndarray:
+        return self.T1[:3, :3] @ self.pivot + self.T1[:3, 3]
+
+    @property
+    def w(self) -> np.ndarray:
+        return Rotation.from_matrix(self.T1[:3, :3] @ self.T0[:3, :3].T).as_rotvec()
+
+    def poses(self, c: np.ndarray, theta: np.ndarray, cdot: np.ndarray, omega: np.ndarray):
+        """(R, p, twist) from control-point positions/velocities and rotation vectors/rates."""
+        R = Rotation.from_rotvec(theta).as_matrix() @ self.T0[:3, :3]
+        arm = R @ self.pivot
+        p = c - arm
+        v = cdot - np.cross(omega, arm)
+        return R, p, np.hstack([v, omega])
+
+
+@dataclasses.dataclass(frozen=True)
 class QuinticPosePath:
     T0: np.ndarray
     T1: np.ndarray
     duration: float
-    dp: np.ndarray = dataclasses.field(init=False, repr=False)
-    w: np.ndarray = dataclasses.field(init=False, repr=False)
-
-    def __post_init__(self):
-        object.__setattr__(self, "dp", self.T1[:3, 3] - self.T0[:3, 3])
-        object.__setattr__(self, "w", Rotation.from_matrix(self.T1[:3, :3] @ self.T0[:3, :3].T).as_rotvec())
+    pivot: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(3))
 
     def sample(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Rotations (N, 3, 3), positions (N, 3) and twists (N, 6) [v (m/s), ω (rad/s),
-        both in base] at the given times [s]."""
+        """Rotations (N, 3, 3), positions (N, 3) and twists (N, 6) [v (m/s) of the platform
+        origin, ω (rad/s), both in base] at the given times [s]."""
+        line = _Line(self.T0, self.T1, np.asarray(self.pivot, float))
         t = np.asarray(times, dtype=float)
         if self.duration > 0:
             tau = np.clip(t / self.duration, 0.0, 1.0)
@@ -42,24 +76,89 @@ class QuinticPosePath:
         else:
             tau, ds = np.ones_like(t), np.zeros_like(t)
         s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
-        R = Rotation.from_rotvec(s[:, None] * self.w).as_matrix() @ self.T0[:3, :3]
-        p = self.T0[:3, 3] + s[:, None] * self.dp
-        return R, p, np.hstack([ds[:, None] * self.dp, ds[:, None] * self.w])
+        dc, w = line.c1 - line.c0, line.w
+        return line.poses(line.c0 + s[:, None] * dc, s[:, None] * w, ds[:, None] * dc, ds[:, None] * w)
+
+
+def _leg_travel(geometry, path) -> np.ndarray:
+    R, p, _ = path.sample(np.linspace(0.0, path.duration, 50) if path.duration > 0 else np.zeros(1))
+    return np.linalg.norm(leg_vectors_along(geometry, R, p), axis=2)
 
 
 def quintic_path(geometry: HexapodGeometry, T0: np.ndarray, T1: np.ndarray, *,
                  max_velocity: float, max_acceleration: float, max_jerk: float,
-                 samples: int = 50) -> QuinticPosePath:
+                 pivot: np.ndarray | None = None) -> QuinticPosePath:
     """The shortest quintic from T0 to T1 whose legs stay within the velocity,
     acceleration and jerk limits (leg travel taken from IK along the path)."""
-    R, p, _ = QuinticPosePath(T0, T1, 1.0).sample(np.linspace(0.0, 1.0, samples))
-    L = np.linalg.norm(leg_vectors_along(geometry, R, p), axis=2)
-    travel = float(np.max(np.abs(L[-1] - L[0])))
+    pivot = np.zeros(3) if pivot is None else np.asarray(pivot, float)
+    L = _leg_travel(geometry, QuinticPosePath(T0, T1, 1.0, pivot))
     # Legs are not exactly quintic when the pose is (IK is nonlinear); 5 % margin covers it.
-    travel = max(travel, float(np.max(np.abs(L - L[0])))) * 1.05
+    travel = max(float(np.max(np.abs(L[-1] - L[0]))), float(np.max(np.abs(L - L[0])))) * 1.05
     if travel == 0.0:
-        return QuinticPosePath(T0, T1, 0.0)
+        return QuinticPosePath(T0, T1, 0.0, pivot)
     duration = max(_S1 * travel / max_velocity, np.sqrt(_S2 * travel / max_acceleration),
                    np.cbrt(_S3 * travel / max_jerk))
-    return QuinticPosePath(T0, T1, float(duration))
+    return QuinticPosePath(T0, T1, float(duration), pivot)
 
+
+@dataclasses.dataclass(frozen=True)
+class RuckigPosePath:
+    T0: np.ndarray
+    T1: np.ndarray
+    pivot: np.ndarray
+    trajectory: Trajectory
+
+    @property
+    def duration(self) -> float:
+        return float(self.trajectory.duration)
+
+    def sample(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        line = _Line(self.T0, self.T1, np.asarray(self.pivot, float))
+        t = np.clip(np.asarray(times, dtype=float), 0.0, self.duration)
+        pos = np.empty((len(t), 6))
+        vel = np.empty((len(t), 6))
+        for i, ti in enumerate(t):
+            p, v, _ = self.trajectory.at_time(float(ti))
+            pos[i], vel[i] = p, v
+        return line.poses(pos[:, :3], pos[:, 3:], vel[:, :3], vel[:, 3:])
+
+
+def ruckig_path(geometry: HexapodGeometry, T0: np.ndarray, T1: np.ndarray, *,
+                max_velocity: float, max_acceleration: float, max_jerk: float,
+                pivot: np.ndarray | None = None) -> RuckigPosePath:
+    """A jerk-limited straight pose line from T0 to T1 about `pivot`.
+
+    Pose-space limits: a leg's rate is at most |v_c| + |ω| ρ, ρ the largest distance of a
+    platform anchor from the control point; the leg limit is split between the two. The
+    sampled legs are checked by IK and the limits scaled down until they hold."""
+    pivot = np.zeros(3) if pivot is None else np.asarray(pivot, float)
+    line = _Line(T0, T1, pivot)
+    rho = float(np.max(np.linalg.norm(geometry.platform_anchors - pivot, axis=1)))
+    start, target = np.zeros(6), np.concatenate([line.c1 - line.c0, line.w])
+    scale = 1.0
+    for _ in range(6):
+        inp = InputParameter(6)
+        inp.current_position = np.concatenate([line.c0, np.zeros(3)]).tolist()
+        inp.target_position = (np.concatenate([line.c0, np.zeros(3)]) + target - start).tolist()
+        lin = [scale * max_velocity, scale * max_acceleration, scale * max_jerk]
+        inp.max_velocity = [lin[0]] * 3 + [lin[0] / rho] * 3
+        inp.max_acceleration = [lin[1]] * 3 + [lin[1] / rho] * 3
+        inp.max_jerk = [lin[2]] * 3 + [lin[2] / rho] * 3
+        inp.synchronization = Synchronization.Phase
+        traj = Trajectory(6)
+        result = Ruckig(6).calculate(inp, traj)
+        if result not in (Result.Working, Result.Finished):
+            raise KinematicsError(f"ruckig could not plan the pose path: {result}")
+        path = RuckigPosePath(T0, T1, pivot, traj)
+        if path.duration == 0.0:
+            return path
+        dt = 1e-3
+        t = np.arange(0.0, path.duration + dt, dt)
+        R, p, _ = path.sample(t)
+        L = np.linalg.norm(leg_vectors_along(geometry, R, p), axis=2)
+        v = np.abs(np.diff(L, axis=0)) / dt
+        peak = float(v.max())
+        if peak <= max_velocity * 1.001:
+            return path
+        scale *= 0.95 * max_velocity / peak
+    raise KinematicsError("ruckig pose path: leg velocity limit not met after re-planning")

@@ -9,7 +9,8 @@ fork frame has the axes of `part` at the target pose), e.g. F = world rotated in
    centres, so that the rotation moves the lugs as little as possible).
 2. Pitch β (optional): the plungers cannot see the rotation about the hole axis y; with
    three forks the hole centres can (SPEC §4.5). β is the weighted 2-D Procrustes rotation
-   in the x–z plane taking the rotated measured centres onto the theoretical ones.
+   in the x–z plane taking the rotated measured centres onto the theoretical ones — or a
+   pitch error measured otherwise (the iGPS) is undone.
 3. Position compensation: the translation taking the weighted centroid of the (rotated)
    measured centres onto that of the theoretical ones: −(Δa, Δb, Δc) of eq. 13 when no
    rotation is applied.
@@ -65,8 +66,12 @@ def _weights(weights, n):
 
 
 def correction(alpha: float, gamma: float, measured: np.ndarray, theoretical: np.ndarray,
-               weights: np.ndarray, solve_beta: bool = True) -> Correction:
-    """The correction pose from the fused plunger angles and the measured hole centres (k, 3)."""
+               weights: np.ndarray, solve_beta: bool = True, beta: float | None = None) -> Correction:
+    """The correction pose from the fused plunger angles and the measured hole centres (k, 3).
+
+    The pitch about y comes from the centres (`solve_beta`), or is given as the measured
+    pitch error `beta` from another instrument (e.g. the iGPS, whose receivers span the
+    part), or is left alone."""
     measured = np.asarray(measured, float)
     theoretical = np.asarray(theoretical, float)
     if measured.shape != theoretical.shape or measured.ndim != 2 or measured.shape[1] != 3:
@@ -75,8 +80,11 @@ def correction(alpha: float, gamma: float, measured: np.ndarray, theoretical: np
     pivot = w @ measured
     R_a = (_rz(gamma) @ _rx(alpha)).T
     rotated = (measured - pivot) @ R_a.T + pivot
-    beta = 0.0
-    if solve_beta:
+    if beta is not None:
+        beta = -float(beta)          # undo the measured pitch
+        R_b = _ry(beta)
+        rotated = (rotated - pivot) @ R_b.T + pivot
+    elif solve_beta:
         if len(measured) < 2:
             raise SolverError("the pitch β needs at least 2 hole centres")
         a = (rotated - w @ rotated)[:, [2, 0]]        # (z, x): rotation about +y turns z into x
@@ -87,7 +95,7 @@ def correction(alpha: float, gamma: float, measured: np.ndarray, theoretical: np
         R_b = _ry(beta)
         rotated = (rotated - pivot) @ R_b.T + pivot
     else:
-        R_b = np.eye(3)
+        beta, R_b = 0.0, np.eye(3)
     R = R_b @ R_a
     t_rot = pivot - R @ pivot
     shift = w @ theoretical - w @ rotated

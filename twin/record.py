@@ -1,0 +1,114 @@
+"""Recordings for the rerun viewer (rerun-sdk 0.41): one `Recorder` per run.
+
+Entity layout (the blueprint below arranges it):
+- `cell/…`: the 3-D cell — the part (true pose over simulated time), the forks, the iGPS
+  transmitters, rays from the transmitters to the measured receivers, measured and true
+  feature points;
+- `cameras/fork<k>`: measurement-camera frames (JPEG) with the fitted circle drawn on a copy;
+- `legs/length/<k>`, `legs/command/<k>`, `plungers/<name>`: time series;
+- `errors/{true,estimated}/{position_mm,angle_deg}`: the docking metrics at each stage.
+
+Timeline `sim_time` is the simulation clock. Scalars are buffered and sent as columns
+(`send_columns`): one `log` per value costs 200× more (FINDINGS).
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from pathlib import Path
+
+import cv2
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from twin.errors import TwinError
+from twin.transforms import quat_xyzw_from_matrix
+
+
+def blueprint() -> rrb.Blueprint:
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(origin="/cell", name="cell"),
+            rrb.Vertical(
+                rrb.Horizontal(*[rrb.Spatial2DView(origin=f"/cameras/fork{k}", name=f"fork {k}")
+                                 for k in (1, 2, 3)]),
+                rrb.TimeSeriesView(origin="/errors", name="docking errors"),
+                rrb.TimeSeriesView(origin="/legs/length", name="leg lengths"),
+                rrb.TimeSeriesView(origin="/plungers", name="plungers"),
+            ),
+            column_shares=[3, 2],
+        ),
+        collapse_panels=True,
+    )
+
+
+class Recorder:
+    """Logs a run; `path` saves to an .rrd file, `spawn`/`connect` stream to a viewer."""
+
+    def __init__(self, application: str, *, seed: int, path: Path | None = None, spawn: bool = False,
+                 connect: str | None = None):
+        self.rec = rr.RecordingStream(application, recording_id=f"{application}-{seed}")
+        try:
+            if path is not None:
+                Path(path).parent.mkdir(parents=True, exist_ok=True)
+                self.rec.save(str(path), default_blueprint=blueprint())
+            elif spawn:
+                self.rec.spawn(default_blueprint=blueprint())
+            elif connect:
+                self.rec.connect_grpc(connect, default_blueprint=blueprint())
+        except Exception as exc:  # rerun raises its own types for sinks
+            raise TwinError(f"cannot open the recording sink: {exc}") from None
+        self.path = path
+        self._series: dict[str, tuple[list, list]] = defaultdict(lambda: ([], []))
+        self.rec.log("run", rr.TextDocument(f"seed {seed}"), static=True)
+
+    # --- time series, buffered ---------------------------------------------------------
+    def scalar(self, entity: str, t: float, value: float) -> None:
+        ts, vs = self._series[entity]
+        ts.append(t)
+        vs.append(float(value))
+
+    def flush_series(self) -> None:
+        for entity, (ts, vs) in self._series.items():
+            if ts:
+                self.rec.send_columns(entity, indexes=[rr.TimeColumn("sim_time", duration=ts)],
+                                      columns=rr.Scalars.columns(scalars=vs))
+        self._series.clear()
+
+    # --- events ------------------------------------------------------------------------
+    def at(self, t: float) -> None:
+        self.rec.set_time("sim_time", duration=t)
+
+    def pose(self, entity: str, T: np.ndarray) -> None:
+        self.rec.log(entity, rr.Transform3D(translation=T[:3, 3], quaternion=quat_xyzw_from_matrix(T[:3, :3])))
+
+    def static_box(self, entity: str, centre, half_size, colour) -> None:
+        self.rec.log(entity, rr.Boxes3D(centers=[centre], half_sizes=[half_size], colors=[colour]), static=True)
+
+    def points(self, entity: str, pts: np.ndarray, colour, labels=None, radius=0.01) -> None:
+        self.rec.log(entity, rr.Points3D(pts, colors=[colour], radii=radius, labels=labels))
+
+    def rays(self, entity: str, origins: np.ndarray, ends: np.ndarray, colour) -> None:
+        self.rec.log(entity, rr.LineStrips3D([[o, e] for o, e in zip(origins, ends)], colors=[colour], radii=0.003))
+
+    def image(self, entity: str, image: np.ndarray, circle: tuple | None = None, quality: int = 85) -> None:
+        img = image if image.ndim == 3 else cv2.cvtColor(image, cv2.COLOR_GRAY2RGB)
+        img = img.copy()
+        if circle is not None:  # drawn on the recording's copy only, never on the measured image
+            (u, v), r = circle
+            s = 16  # fixed-point sub-pixel drawing
+            cv2.circle(img, (int(round(u * s)), int(round(v * s))), int(round(r * s)), (255, 40, 40),
+                       max(1, img.shape[1] // 400), cv2.LINE_AA, shift=4)
+        ok, buf = cv2.imencode(".jpg", cv2.cvtColor(img, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, quality])
+        if ok:
+            self.rec.log(entity, rr.EncodedImage(contents=buf.tobytes(), media_type="image/jpeg"))
+
+    def text(self, entity: str, message: str, level: str = "INFO") -> None:
+        self.rec.log(entity, rr.TextLog(message, level=level))
+
+    def close(self) -> None:
+        self.flush_series()
+        self.rec.flush()
+        if self.path is not None:
+            self.rec.disconnect()
