@@ -1,7 +1,7 @@
 """The `twin` command line: parse arguments, call the Python API, print. Nothing else.
 
 Every user error (`TwinError`) is one line on stderr and exit status 2; a bug keeps its
-traceback.
+traceback. A docking run that ends stopped or unconverged exits 3, after writing its report.
 """
 
 from __future__ import annotations
@@ -232,6 +232,55 @@ def _cmd_measure(args) -> int:
     return 0
 
 
+def _cmd_dock(args) -> int:
+    import time
+    from pathlib import Path
+
+    from twin.jobs import paper_tables as paper
+    from twin.jobs.dock import DOCKED, run_dock
+    from twin.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    out = Path(args.out) if args.out else Path("runs") / f"dock-{time.strftime('%Y%m%d-%H%M%S')}"
+    record = None
+    if not args.no_record and not (args.spawn or args.connect):
+        record = Path(args.record) if args.record else out / "dock.rrd"
+
+    def progress(msg):
+        if not args.json:
+            print(f"  {msg}", file=sys.stderr, flush=True)
+
+    report = run_dock(scenario, seed=args.seed, out=out, record=record, spawn=args.spawn,
+                      connect=args.connect, progress=progress)
+    if args.json:
+        print(json.dumps(report.as_dict(), indent=2))
+    else:
+        print(f"twin dock {args.scenario} (seed {report.seed}): {report.status}"
+              + (f" — {report.reason}" if report.reason else ""))
+        print(f"{'stage':14s}{'true ΔP mm':>12s}{'true Δθ °':>12s}{'est. ΔP mm':>12s}{'est. Δθ °':>12s}")
+        for st in report.stages:
+            e = st.estimated
+            print(f"{st.name:14s}{st.true['position_error_mm']:12.4f}{st.true['angle_error_deg']:12.5f}"
+                  + (f"{e['position_error_mm']:12.4f}{e['angle_error_deg']:12.5f}" if e else ""))
+        print(f"paper: after global {paper.GLOBAL[0]} mm / {paper.GLOBAL[1]}°, after local "
+              f"{paper.LOCAL[0]} mm / {paper.LOCAL[1]}°")
+        if report.forks_before and report.forks_after:
+            print("per fork, |estimated| (true) against the paper's Tables 2 and 3, before → after:")
+            for b, a in zip(report.forks_before, report.forks_after):
+                k = b["fork"]
+                pa, pc = paper.ANGLES_DEG[k], paper.CENTRES_MM[k]
+                for key, label, pk, i in (("alpha_deg", "α °", pa, 0), ("gamma_deg", "γ °", pa, 1),
+                                          ("da_mm", "Δa mm", pc, 0), ("db_mm", "Δb mm", pc, 1),
+                                          ("dc_mm", "Δc mm", pc, 2)):
+                    print(f"  fork {k} {label:6s} twin {abs(b['estimated'][key]):.4f} ({b['true'][key]:+.4f}) → "
+                          f"{abs(a['estimated'][key]):.4f} ({a['true'][key]:+.4f})    paper "
+                          f"{pk['before'][i]:.4f} → {pk['after'][i]:.4f}")
+        print(f"{report.iterations} local iteration(s); {report.sim_time:.1f} s simulated in "
+              f"{report.wall_time:.1f} s; report {out / 'report.json'}"
+              + (f", recording {record}" if record else ""))
+    return 0 if report.status == DOCKED else 3
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="twin", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -263,6 +312,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_info)
+
+    p = sub.add_parser("dock", help="the docking paper's closed-loop fork-lug docking, end to end "
+                       "in physics: report.json and a rerun recording")
+    p.add_argument("scenario")
+    p.add_argument("--seed", type=int)
+    p.add_argument("--out", help="output directory (default runs/dock-<time>)")
+    p.add_argument("--record", help="recording file (default OUT/dock.rrd)")
+    p.add_argument("--no-record", action="store_true")
+    p.add_argument("--spawn", action="store_true", help="stream to a new rerun viewer instead of a file")
+    p.add_argument("--connect", metavar="ADDR", help="stream to a running viewer (rerun+http://…/proxy)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_dock)
 
     p = sub.add_parser("measure", help="read every instrument of the docking cell once, truth "
                        "beside each reading; camera frames and readings.json into --out")

@@ -1,0 +1,112 @@
+"""`twin dock` end to end: the default docking, its report and recording, and the safety stops."""
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import DEFAULT, ROOT
+from twin.cli import main
+
+FAULTS = ROOT / "scenarios" / "faults"
+
+
+@pytest.fixture(scope="module")
+def docked_run(tmp_path_factory):
+    from twin.jobs.dock import run_dock
+    from twin.scenario import load_scenario
+
+    out = tmp_path_factory.mktemp("dock")
+    report = run_dock(load_scenario(DEFAULT), seed=3, out=out, record=out / "dock.rrd")
+    return report, out
+
+
+def test_default_docking_reaches_the_papers_accuracy(docked_run):
+    report, out = docked_run
+    assert report.status == "docked", report.reason
+    stages = {s.name: s for s in report.stages}
+    g = stages["global"].true
+    final = report.stages[-1].true
+    # the global stage is not perfect (instrument and hexapod errors)…
+    assert 0.03 < g["position_error_mm"] < 0.3
+    # …and the local stage reaches the paper's 0.058 mm / 0.009°
+    assert final["position_error_mm"] <= 0.058 and final["angle_error_deg"] <= 0.009
+    # the lugs end coaxial with their forks
+    assert all(f["true"]["coaxiality_mm"] < 0.05 for f in report.forks_after)
+
+
+def test_dock_report_json_has_estimate_and_truth(docked_run):
+    report, out = docked_run
+    data = json.loads((out / "report.json").read_text())
+    assert data["seed"] == 3 and data["status"] == "docked" and data["software"]["mujoco"]
+    for st in data["stages"]:
+        for kind in ("true", "estimated"):
+            assert {"position_error_mm", "angle_error_deg", "dP_A_mm", "d_eta_deg"} <= set(st[kind])
+    assert len(data["forks_before"]) == 3
+    assert {"alpha_deg", "gamma_deg", "da_mm", "db_mm", "dc_mm"} <= set(data["forks_after"][0]["true"])
+    # the estimate after the global stage tracks the truth within the iGPS's reach
+    g = next(s for s in data["stages"] if s["name"] == "global")
+    assert abs(g["estimated"]["position_error_mm"] - g["true"]["position_error_mm"]) < 0.15
+
+
+def test_recording_reads_back_with_rerun(docked_run):
+    from rerun.chunk import RrdReader
+
+    _, out = docked_run
+    rows: dict[str, int] = {}
+    for chunk in RrdReader(out / "dock.rrd").stream():
+        rows[str(chunk.entity_path)] = rows.get(str(chunk.entity_path), 0) + chunk.num_rows
+    for entity in ("/cell/part", "/cell/part/wing", "/cell/igps/rays", "/cell/igps/measured",
+                   "/cameras/fork1", "/cameras/fork3", "/errors/true/position_mm",
+                   "/errors/estimated/angle_deg", "/legs/length/leg1", "/plungers/fork2_plunger3"):
+        assert rows.get(entity, 0) > 0, f"{entity} missing from the recording"
+    assert rows["/cell/part"] > 100  # the moving part over simulated time
+    assert rows["/legs/length/leg1"] > 100
+
+
+@pytest.mark.parametrize("scenario,reason", [
+    ("lug_into_ear.toml", "unplanned contact between part/lug"),
+    ("blocked_receivers.toml", "too few iGPS receivers in view"),
+    ("plunger_out_of_stroke.toml", "out of stroke"),
+    ("camera_no_hole.toml", "no circle found"),
+])
+def test_faults_stop_the_run_and_keep_what_was_measured(tmp_path, capsys, scenario, reason):
+    rc = main(["dock", str(FAULTS / scenario), "--out", str(tmp_path), "--no-record"])
+    assert rc == 3
+    assert reason in capsys.readouterr().out
+    data = json.loads((tmp_path / "report.json").read_text())
+    assert data["status"] == "stopped" and reason in data["reason"]
+    assert data["stages"], "the stages measured before the stop are in the report"
+    if scenario == "lug_into_ear.toml":
+        # stopped at the first touch: the lug is barely into the ear
+        assert "µm deep" in data["reason"]
+        depth = float(data["reason"].split("(")[-1].split(" µm")[0])
+        assert depth < 100.0
+
+
+def test_ruckig_pose_path_respects_the_leg_limits(default_scenario):
+    from scipy.spatial.transform import Rotation
+
+    from twin.cell.layout import build_layout
+    from twin.hexapod.geometry import leg_vectors_along
+    from twin.hexapod.motion import ruckig_path
+    from twin.transforms import make_T
+
+    geo = build_layout(default_scenario, np.random.default_rng(0)).hexapod_nominal
+    T0 = geo.T_base_home
+    T1 = T0 @ make_T(Rotation.from_euler("xyz", [0.2, -0.1, 0.3], degrees=True).as_matrix(), [0.03, -0.02, 0.01])
+    pivot = np.array([-2.1, 0.0, 1.3])
+    path = ruckig_path(geo, T0, T1, max_velocity=0.01, max_acceleration=0.02, max_jerk=0.1, pivot=pivot)
+    t = np.arange(0.0, path.duration + 1e-3, 1e-3)
+    R, p, twist = path.sample(t)
+    assert np.allclose(R[-1], T1[:3, :3], atol=1e-12) and np.allclose(p[-1], T1[:3, 3], atol=1e-12)
+    L = np.linalg.norm(leg_vectors_along(geo, R, p), axis=2)
+    assert np.abs(np.diff(L, axis=0)).max() / 1e-3 <= 0.01 * 1.002
+    # the control point moves on a straight line
+    c = np.einsum("nij,j->ni", R, pivot) + p
+    d = (c - c[0]) @ (c[-1] - c[0]) / np.linalg.norm(c[-1] - c[0]) ** 2
+    off = c - c[0] - d[:, None] * (c[-1] - c[0])
+    assert np.abs(off).max() < 1e-9
+    # the feed-forward twist is the derivative of the sampled poses
+    v_num = np.gradient(p, 1e-3, axis=0)
+    assert np.abs(v_num[5:-5] - twist[5:-5, :3]).max() < 1e-5
