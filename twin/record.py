@@ -86,6 +86,9 @@ class Recorder:
     def static_box(self, entity: str, centre, half_size, colour) -> None:
         self.rec.log(entity, rr.Boxes3D(centers=[centre], half_sizes=[half_size], colors=[colour]), static=True)
 
+    def static_points(self, entity: str, pts: np.ndarray, colour, radius=0.01) -> None:
+        self.rec.log(entity, rr.Points3D(pts, colors=[colour], radii=radius), static=True)
+
     def points(self, entity: str, pts: np.ndarray, colour, labels=None, radius=0.01) -> None:
         self.rec.log(entity, rr.Points3D(pts, colors=[colour], radii=radius, labels=labels))
 

@@ -36,7 +36,6 @@ import mujoco
 import numpy as np
 
 from twin.cell import build_cell
-from twin.cell.compose import PLUNGER_TIP_RADIUS, plunger_geometry
 from twin.errors import SolverError, TwinError, WorkspaceError
 from twin.hexapod.controller import LegController
 from twin.hexapod.drive import DriveLog, follow, settle
@@ -366,7 +365,6 @@ class DockingRun:
     def local_measure(self) -> dict:
         """Plungers and cameras → per-fork α, γ, hole centres (world) → the correction."""
         s = self.s
-        pg = plunger_geometry(s)
         # the probes are read at 1 kHz; PLUNGER_READS consecutive readings are averaged
         samples = []
         for i in range(PLUNGER_READS):
@@ -539,19 +537,15 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
 
 
 def _record_static(run: DockingRun, rec) -> None:
-    m, d = run.cell.model, run.cell.data
-    s = run.s
+    """The cell's fixed content: the part's box (posed over time under `cell/part`), lugs,
+    forks and transmitters."""
+    p = run.s.part
     rec.at(0.0)
-    # the part as a box in its own frame, posed over time under cell/part
-    p = s.part
     rec.static_box("cell/part/wing", [0.0, 0.0, p.height_m - p.wing_thickness_m / 2.0],
                    [p.span_m / 2.0, p.chord_m / 2.0, p.wing_thickness_m / 2.0], (120, 150, 200))
     f = run.features
-    rec.rec.log("cell/part/lugs", __import__("rerun").Points3D(f.lug_holes, radii=0.015, colors=[(200, 80, 80)]),
-                static=True)
-    forks = transform_points(run.T_world_target, f.lug_holes)
-    rec.rec.log("cell/forks", __import__("rerun").Points3D(forks, radii=0.02, colors=[(90, 90, 110)]), static=True)
-    tx = np.array([t.T_world_true[:3, 3] for t in run.ins.igps.transmitters])
-    rec.rec.log("cell/igps/transmitters", __import__("rerun").Points3D(tx, radii=0.08, colors=[(230, 90, 30)]),
-                static=True)
+    rec.static_points("cell/part/lugs", f.lug_holes, (200, 80, 80), radius=0.015)
+    rec.static_points("cell/forks", transform_points(run.T_world_target, f.lug_holes), (90, 90, 110), radius=0.02)
+    rec.static_points("cell/igps/transmitters", np.array([t.T_world_true[:3, 3] for t in run.ins.igps.transmitters]),
+                      (230, 90, 30), radius=0.08)
     rec.pose("cell/part", run.cell.T_world_part_true())
