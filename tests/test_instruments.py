@@ -166,7 +166,7 @@ def test_tracker_refuses_a_moving_smr_and_gantry_encoders_quantise(default_scena
     """The gantry carries the SMR (agv_gantry model, physics): moving → no reading; still → a
     reading. Gantry axis encoders over the motion: quantisation error uniform, q/√12."""
     spec = mujoco.MjSpec.from_file(str(models_dir() / "agv_gantry" / "scene.xml"))
-    t = spec.worldbody.add_body(name="tracker", pos=[4.0, -3.0, 1.5])
+    t = spec.worldbody.add_body(name="tracker", pos=[0.0, -3.5, 1.2])
     t.add_site(name="tracker_head")
     model = spec.compile()
     data = mujoco.MjData(model)

@@ -19,6 +19,8 @@ CONSUMERS = (
     "encoders",
     "agv",
     "check_poses",  # random poses of `twin hexapod-check`
+    "surface",      # the inspected product's deviation field
+    "tour",         # the measurement tour's GA–ACO
 )
 
 

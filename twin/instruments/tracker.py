@@ -49,8 +49,11 @@ class LaserTracker:
         s_t = (c.transverse_mpe_um + c.transverse_mpe_um_per_m * rho) * 1e-6 / k
         return np.array([s_r, s_t / (rho * np.cos(elevation)), s_t / rho])
 
-    def measure(self, smr_body: int, smr_radius: float, name: str = "smr") -> Reading:
-        """One reading of the centre of the SMR body `smr_body` (sphere of `smr_radius`)."""
+    def measure(self, smr_body: int, smr_radius: float, name: str = "smr", *,
+                require_still: bool = True) -> Reading:
+        """One reading of the centre of the SMR body `smr_body` (sphere of `smr_radius`).
+        `require_still=False` is the tracker's tracking mode (it follows a moving SMR, as for
+        navigation feedback); the default is the averaging mode of a precise point reading."""
         m, d = self.model, self.data
         centre = d.xpos[smr_body].copy()
         local = transform_points(inv_T(self.T_world_head), centre[None])[0]
@@ -66,7 +69,7 @@ class LaserTracker:
         if not sight.clear(m, d, self.T_world_head[:3, 3], centre[None], exclude_body=self.body,
                            tolerance=smr_radius + 1e-3)[0]:
             return invalid(d.time, "tracker", name, QUANTITIES, true, "beam broken: not in line of sight")
-        if speed > self.config.still_speed_um_s * 1e-6:
+        if require_still and speed > self.config.still_speed_um_s * 1e-6:
             return invalid(d.time, "tracker", name, QUANTITIES, true,
                            f"target moving ({speed * 1e6:.1f} µm/s > {self.config.still_speed_um_s:g} µm/s)")
         return Reading(d.time, "tracker", name, QUANTITIES, true + noise * self.sigmas(true[0], true[2]),

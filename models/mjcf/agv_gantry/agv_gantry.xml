@@ -23,18 +23,20 @@
       <joint name="agv_x" class="planar" type="slide" axis="1 0 0"/>
       <joint name="agv_y" class="planar" type="slide" axis="0 1 0"/>
       <joint name="agv_yaw" class="planar" type="hinge" axis="0 0 1"/>
-      <geom name="chassis" type="box" size="0.8 0.55 0.2" pos="0 0 0.25" mass="900"/>
-      <geom name="post_fl" type="box" size="0.04 0.04 0.6" pos="0.72 0.47 1.05" mass="15"/>
-      <geom name="post_fr" type="box" size="0.04 0.04 0.6" pos="0.72 -0.47 1.05" mass="15"/>
-      <geom name="post_rl" type="box" size="0.04 0.04 0.6" pos="-0.72 0.47 1.05" mass="15"/>
-      <geom name="post_rr" type="box" size="0.04 0.04 0.6" pos="-0.72 -0.47 1.05" mass="15"/>
-      <geom name="rail_l" type="box" size="0.8 0.04 0.04" pos="0 0.47 1.69" mass="20"/>
-      <geom name="rail_r" type="box" size="0.8 0.04 0.04" pos="0 -0.47 1.69" mass="20"/>
+      <!-- A portal chassis: two side members on wheels straddle the product's fixture. -->
+      <geom name="side_left" type="box" size="0.8 0.08 0.2" pos="0 0.62 0.25" mass="450"/>
+      <geom name="side_right" type="box" size="0.8 0.08 0.2" pos="0 -0.62 0.25" mass="450"/>
+      <geom name="post_fl" type="box" size="0.04 0.04 0.6" pos="0.72 0.62 1.05" mass="15"/>
+      <geom name="post_fr" type="box" size="0.04 0.04 0.6" pos="0.72 -0.62 1.05" mass="15"/>
+      <geom name="post_rl" type="box" size="0.04 0.04 0.6" pos="-0.72 0.62 1.05" mass="15"/>
+      <geom name="post_rr" type="box" size="0.04 0.04 0.6" pos="-0.72 -0.62 1.05" mass="15"/>
+      <geom name="rail_l" type="box" size="0.8 0.04 0.04" pos="0 0.62 1.69" mass="20"/>
+      <geom name="rail_r" type="box" size="0.8 0.04 0.04" pos="0 -0.62 1.69" mass="20"/>
       <site name="agv_reference" pos="0 0 0.45"/>
       <!-- X bridge runs along the rails: 1.0 m stroke (station pitch d of eq. 2–3). -->
       <body name="gantry_x" pos="-0.5 0 1.69">
         <joint name="gantry_x" class="axis" axis="1 0 0" range="0 1.0"/>
-        <geom name="bridge" type="box" size="0.05 0.52 0.05" mass="40" rgba="0.85 0.85 0.85 1"/>
+        <geom name="bridge" type="box" size="0.05 0.66 0.05" mass="40" rgba="0.85 0.85 0.85 1"/>
         <!-- Y carriage: 0.8 m stroke across the bridge. -->
         <body name="gantry_y" pos="0 -0.4 -0.08">
           <joint name="gantry_y" class="axis" axis="0 1 0" range="0 0.8"/>
@@ -56,15 +58,19 @@
   </worldbody>
 
   <actuator>
-    <velocity name="agv_x" joint="agv_x" kv="2e4" forcerange="-5000 5000"/>
-    <velocity name="agv_y" joint="agv_y" kv="2e4" forcerange="-5000 5000"/>
-    <velocity name="agv_yaw" joint="agv_yaw" kv="2e4" forcerange="-5000 5000"/>
+    <velocity name="agv_x" joint="agv_x" kv="5e5" forcerange="-20000 20000"/>
+    <velocity name="agv_y" joint="agv_y" kv="5e5" forcerange="-20000 20000"/>
+    <velocity name="agv_yaw" joint="agv_yaw" kv="5e5" forcerange="-20000 20000"/>
     <position name="gantry_x" class="axis" joint="gantry_x"/>
     <position name="gantry_y" class="axis" joint="gantry_y"/>
     <position name="gantry_z" class="axis" joint="gantry_z"/>
   </actuator>
 
   <sensor>
+    <!-- wheel odometry of the chassis (the parked AGV's position hold uses it) -->
+    <jointpos name="agv_x_odometry" joint="agv_x"/>
+    <jointpos name="agv_y_odometry" joint="agv_y"/>
+    <jointpos name="agv_yaw_odometry" joint="agv_yaw"/>
     <jointpos name="gantry_x_encoder" joint="gantry_x"/>
     <jointpos name="gantry_y_encoder" joint="gantry_y"/>
     <jointpos name="gantry_z_encoder" joint="gantry_z"/>

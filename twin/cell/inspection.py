@@ -1,0 +1,149 @@
+"""The inspection cell (gantry paper): the aileron on its fixture, the portal AGV with its
+3-axis gantry carrying the SMR, the laser tracker — composed with MjSpec from the scenario.
+
+Frames: `world` is the tracker's measurement frame (the shop floor, z up); `product` is the
+aileron frame (`twin.cell.aileron`), placed at `part.position_m` with its origin on the
+fixture top. The AGV's planar joints start at zero at `agv.start_m`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import mujoco
+import numpy as np
+
+from twin.cell.aileron import Aileron, build_aileron
+from twin.cell.compose import _load, _set_pose, compile_spec
+from twin.errors import ModelError
+from twin.seeding import streams
+from twin.transforms import T_from_mujoco, make_T
+
+#: Position-hold gain of a parked AGV [1/s] (velocity command per metre of drift).
+PARK_GAIN = 50.0
+#: Margin of the height field around the planform [m].
+HFIELD_MARGIN = 0.02
+
+
+def true_surface_grid(a: Aileron, grid: float):
+    """x (ncol), y (nrow) sample positions and heights (nrow, ncol) of the true surface over
+    the planform plus a margin; outside the planform, the fixture top (z = 0)."""
+    xs = np.arange(-HFIELD_MARGIN, a.span + HFIELD_MARGIN + grid / 2, grid)
+    ys = np.arange(-HFIELD_MARGIN, a.root_chord + HFIELD_MARGIN + grid / 2, grid)
+    X, Y = np.meshgrid(xs, ys)
+    Z = np.where(a.inside(X, Y), a.z_true(X, Y), 0.0)
+    return xs, ys, Z
+
+
+def compose_inspection(s, aileron: Aileron) -> mujoco.MjSpec:
+    spec = _load("cell/cell.xml")
+    spec.option.timestep = s.sim.timestep_s
+    floor = spec.geom("floor")
+    floor.size = [s.site.size_m[0] / 2.0, s.site.size_m[1] / 2.0, 0.05]
+    spec.body("tracker").pos = s.tracker.position_m
+    tripod = spec.geom("tracker_tripod")
+    tz = s.tracker.position_m[2]
+    tripod.size = [tripod.size[0], max(tz - 0.15, 0.05) / 2.0, 0.0]
+    tripod.pos = [0.0, 0.0, -0.15 - max(tz - 0.15, 0.05) / 2.0]
+    spec.visual.global_.offwidth, spec.visual.global_.offheight = 1280, 960
+
+    # the product: true surface as a height field
+    prod = _load("aileron/aileron.xml")
+    p = s.part
+    xs, ys, Z = true_surface_grid(aileron, p.surface_grid_mm * 1e-3)
+    # MuJoCo normalises height-field data to [0, 1]: give it exactly that range, so the
+    # elevations are size_z · data + z_lo without a hidden rescale
+    z_lo, z_hi = float(Z.min()), float(Z.max())
+    hf = prod.hfield("true_surface")
+    hf.nrow, hf.ncol = len(ys), len(xs)
+    hf.size = [(xs[-1] - xs[0]) / 2.0, (ys[-1] - ys[0]) / 2.0, z_hi - z_lo, 0.01]
+    hf.userdata = ((Z - z_lo) / (z_hi - z_lo)).ravel().tolist()
+    surf = prod.geom("surface")
+    surf.pos = [(xs[0] + xs[-1]) / 2.0, (ys[0] + ys[-1]) / 2.0, z_lo]
+    block = prod.geom("fixture_block")
+    block.size = [p.span_m / 2.0, p.root_chord_m / 2.0, p.fixture_height_m / 2.0 - 0.005]
+    block.pos = [p.span_m / 2.0, p.root_chord_m / 2.0, -p.fixture_height_m / 2.0 - 0.005]
+    frame = spec.worldbody.add_frame()
+    _set_pose(frame, T_world_product(s))
+    spec.attach(prod, frame=frame, prefix="product/")
+
+    # the AGV at its start pose
+    x0, y0, yaw0 = s.agv.start_m
+    frame = spec.worldbody.add_frame()
+    c, sn = np.cos(np.radians(yaw0)), np.sin(np.radians(yaw0))
+    _set_pose(frame, make_T(np.array([[c, -sn, 0], [sn, c, 0], [0, 0, 1.0]]), [x0, y0, 0.0]))
+    spec.attach(_load("agv_gantry/agv_gantry.xml"), frame=frame, prefix="agv/")
+
+    for ob in s.obstacles:
+        spec.worldbody.add_geom(name=f"obstacle/{ob.name}", type=mujoco.mjtGeom.mjGEOM_BOX,
+                                size=list(ob.half_size_m), pos=list(ob.position_m), group=0,
+                                contype=0, conaffinity=0, rgba=[0.55, 0.35, 0.2, 1.0])
+    return spec
+
+
+def T_world_product(s) -> np.ndarray:
+    x, y, _ = s.part.position_m
+    return make_T(p=[x, y, s.part.fixture_height_m])
+
+
+@dataclasses.dataclass
+class InspectionCell:
+    scenario: object
+    seed: int
+    aileron: Aileron
+    spec: mujoco.MjSpec
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    rng: dict
+    T_world_product: np.ndarray
+
+    def __post_init__(self):
+        m = self.model
+        self.smr_body = m.body("agv/smr").id
+        self.smr_geom = m.geom("agv/smr_ball").id
+        self.surface_geom = m.geom("product/surface").id
+        self.agv_body = m.body("agv/agv").id
+        self.axis_ctrl = np.array([m.actuator_ctrladr[m.actuator(f"agv/gantry_{a}").id] for a in "xyz"])
+        self.drive_ctrl = np.array([m.actuator_ctrladr[m.actuator(f"agv/agv_{a}").id] for a in ("x", "y", "yaw")])
+        self.axis_range = np.array([m.jnt_range[m.joint(f"agv/gantry_{a}").id] for a in "xyz"])
+        self.odometry = np.array([m.sensor_adr[m.sensor(f"agv/agv_{a}_odometry").id] for a in ("x", "y", "yaw")])
+        self.parked_at: np.ndarray | None = None
+
+    def park(self, parked: bool = True) -> None:
+        """A parked AGV holds its position on its odometry (its drives as a position loop);
+        driving, the job commands the drive velocities itself."""
+        self.parked_at = self.data.sensordata[self.odometry].copy() if parked else None
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            if self.parked_at is not None:
+                q = self.data.sensordata[self.odometry]
+                self.data.ctrl[self.drive_ctrl] = -PARK_GAIN * (q - self.parked_at)
+            mujoco.mj_step(self.model, self.data)
+        counts = self.data.warning.number
+        if counts.any():
+            names = [mujoco.mjtWarning(i).name for i, c in enumerate(counts) if c]
+            raise ModelError(f"MuJoCo warning at t = {self.data.time:.3f} s: {', '.join(names)}")
+
+    def smr_touching(self) -> bool:
+        d = self.data
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if self.smr_geom in (c.geom1, c.geom2) and c.dist < 0:
+                return True
+        return False
+
+    def T_world_agv_true(self) -> np.ndarray:
+        d = self.data
+        return T_from_mujoco(d.xpos[self.agv_body], d.xmat[self.agv_body])
+
+
+def build_inspection_cell(scenario, *, seed: int | None = None) -> InspectionCell:
+    seed = scenario.seed if seed is None else seed
+    rng = streams(seed)
+    aileron = build_aileron(scenario.part, scenario.deviation, rng["surface"])
+    spec = compose_inspection(scenario, aileron)
+    model = compile_spec(spec, scenario.path)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    return InspectionCell(scenario, seed, aileron, spec, model, data, rng, T_world_product(scenario))
