@@ -7,7 +7,7 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 ROOT = Path(__file__).resolve().parents[1]
-SCENARIOS = sorted((ROOT / "scenarios").glob("*.toml"))
+SCENARIOS = sorted((ROOT / "scenarios").rglob("*.toml"))
 DEFAULT = ROOT / "scenarios" / "fork_lug_docking.toml"
 
 

@@ -34,7 +34,17 @@ def test_scene_compiles_and_steps(scene):
 def test_scenario_cell_steps_and_holds(path):
     from twin.scenario import load_scenario
 
-    cell = build_cell(load_scenario(path))
+    scenario = load_scenario(path)
+    if scenario.job == "inspect":
+        from twin.cell.inspection import build_inspection_cell
+
+        cell = build_inspection_cell(scenario)
+        cell.park(True)
+        cell.step(int(round(1.0 / cell.model.opt.timestep)))  # raises on any MuJoCo warning
+        # the parked AGV holds still with its gantry at rest
+        assert np.abs(cell.data.qvel).max() < 1e-3
+        return
+    cell = build_cell(scenario)
     T0 = cell.T_world_part_true()
     _step_without_warnings(cell.model, cell.data)
     # With every set-point at 0 the loaded hexapod holds its initial pose.

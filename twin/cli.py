@@ -281,6 +281,55 @@ def _cmd_dock(args) -> int:
     return 0 if report.status == DOCKED else 3
 
 
+def _cmd_inspect(args) -> int:
+    import time
+    from pathlib import Path
+
+    from twin.jobs.inspect import run_inspect
+    from twin.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    if scenario.job != "inspect":
+        from twin.errors import ScenarioError
+
+        raise ScenarioError(f"{args.scenario}: job = {scenario.job!r}; twin inspect needs job = \"inspect\"")
+    out = Path(args.out) if args.out else Path("runs") / f"inspect-{time.strftime('%Y%m%d-%H%M%S')}"
+    record = None
+    if not args.no_record and not (args.spawn or args.connect):
+        record = Path(args.record) if args.record else out / "inspect.rrd"
+
+    def progress(msg):
+        if not args.json:
+            print(f"  {msg}", file=sys.stderr, flush=True)
+
+    r = run_inspect(scenario, seed=args.seed, out=out, record=record, spawn=args.spawn,
+                    connect=args.connect, progress=progress).as_dict()
+    if args.json:
+        print(json.dumps({k: v for k, v in r.items() if k != "points"}, indent=2))
+        return 0 if r["status"] == "inspected" else 3
+    print(f"twin inspect {args.scenario} (seed {r['seed']}): {r['status']}"
+          + (f" — {r['reason']}" if r["reason"] else ""))
+    print(f"points: {r['points_measured']} measured of {r['points_planned']} planned, "
+          f"{r['fault_count']} faults, {r.get('noise_points', 0)} noise points")
+    if r["points_measured"]:
+        print(f"SMR positioning: {r['positioning_accuracy_mm']:.4f} mm (the paper's |mean error|; paper "
+              f"0.0555 mm), RMS 3-D {r['positioning_rms_mm']:.4f} mm")
+        print(f"manufacturing error: estimated {r['min_error_mm']:+.3f} … {r['max_error_mm']:+.3f} mm, true "
+              f"{r['min_true_error_mm']:+.3f} … {r['max_true_error_mm']:+.3f} mm; RMS(estimated − true) "
+              f"{r['manufacturing_error_rms_diff_mm']:.4f} mm")
+        print(f"{'band mm':>10s}{'estimated %':>13s}{'true %':>9s}{'paper %':>9s}")
+        paper = (19.12, 43.63, 25.98, 7.35, 3.92)
+        for b, e, t, p in zip(r["bands_mm"], r["bands_estimated_percent"], r["bands_true_percent"], paper):
+            print(f"{b:>10s}{e:13.2f}{t:9.2f}{p:9.2f}")
+        ppm = r["points_per_minute"]
+        print(f"{ppm:.1f} points per minute of simulated time (paper 50–100)" if ppm else "")
+    for t in r["tours"]:
+        print(f"station {t['station']}: {t['points']} points, tour {t['length_mm']:.1f} mm ({t['method']})")
+    print(f"{r['sim_time_s']:.1f} s simulated in {r['wall_time_s']:.1f} s; {out / 'report.json'}, "
+          f"{out / 'points.csv'}" + (f", {record}" if record else ""))
+    return 0 if r["status"] == "inspected" else 3
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="twin", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -324,6 +373,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--connect", metavar="ADDR", help="stream to a running viewer (rerun+http://…/proxy)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_dock)
+
+    p = sub.add_parser("inspect", help="the gantry paper's AGV-and-gantry surface inspection, end "
+                       "to end in physics: report.json, points.csv and a rerun recording")
+    p.add_argument("scenario")
+    p.add_argument("--seed", type=int)
+    p.add_argument("--out", help="output directory (default runs/inspect-<time>)")
+    p.add_argument("--record", help="recording file (default OUT/inspect.rrd)")
+    p.add_argument("--no-record", action="store_true")
+    p.add_argument("--spawn", action="store_true")
+    p.add_argument("--connect", metavar="ADDR")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_inspect)
 
     p = sub.add_parser("measure", help="read every instrument of the docking cell once, truth "
                        "beside each reading; camera frames and readings.json into --out")

@@ -31,6 +31,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import rerun as rr
 
 from twin.cell.aileron import feature_points
 from twin.cell.inspection import build_inspection_cell
@@ -92,8 +93,8 @@ class InspectionRun:
         self._last_rec = d.time
         self.rec.at(d.time)
         self.rec.pose("cell/agv", c.T_world_agv_true())
-        self.rec.rec.log("cell/smr", __import__("rerun").Points3D([d.xpos[c.smr_body]], radii=0.019,
-                                                                   colors=[(240, 240, 240)]))
+        # the recording shows the true SMR (a display of the simulation, not a measurement)
+        self.rec.rec.log("cell/smr", rr.Points3D([d.xpos[c.smr_body]], radii=0.019, colors=[(240, 240, 240)]))
 
     def encoder_axes(self) -> np.ndarray:
         return np.array([r.measured[0] for r in self.encoders.measure()])
@@ -136,10 +137,13 @@ class InspectionRun:
     # ------------------------------------------------------------------ AGV
     def drive_to(self, goal_xy: np.ndarray, rng) -> None:
         """Drive the AGV to `goal_xy` (world) along x on its velocity servos. Every feedback
-        period the tracker fixes the parked SMR (tracking mode); the heading is corrected by
-        line interpolation — the displacement since the last fix against the intended line
-        — and the lateral offset steered out. It stops with a stopping error (its own
-        odometry between fixes), so the gantry frame is re-established at the station."""
+        period the tracker fixes the parked SMR (tracking mode, while it moves). The heading
+        is corrected by line interpolation: the direction of the displacement since the last
+        fix against the intended line (+x through the goal) gives the lateral velocity that
+        brings the AGV back onto the line. (The chassis is modelled holonomic — x, y slides
+        and a yaw hinge — and the SMR parks over the yaw axis, so the yaw servo just holds.)
+        It stops with a stopping error — its odometry between fixes — so the gantry frame is
+        re-established at every station."""
         s, c = self.s, self.cell
         d = c.data
         v_max = s.agv.speed_mm_s * 1e-3
@@ -153,14 +157,13 @@ class InspectionRun:
         # parked at the gantry's home the SMR sits over the AGV's centre: the AGV is steered by it
         target = goal
         est_prev = p0[:2]
-        yaw_rate = 0.0
+        vy = 0.0
         for _ in range(400):
             remaining = target[0] - est_prev[0]
             if abs(remaining) < 0.5e-3:
                 break
             vx = np.sign(remaining) * min(v_max, abs(remaining) / s.agv.feedback_period_s)
-            vy = float(np.clip((target[1] - est_prev[1]) / (4 * s.agv.feedback_period_s), -0.02, 0.02))
-            d.ctrl[c.drive_ctrl] = [vx, vy, yaw_rate]
+            d.ctrl[c.drive_ctrl] = [vx, vy, 0.0]
             self.step(period)
             r = self.tracker.measure(c.smr_body, self.r, require_still=False)
             if not r.valid:
@@ -168,9 +171,13 @@ class InspectionRun:
                 raise SolverError(f"AGV: tracker feedback lost while driving ({r.fault})")
             est = self.tracker.to_world(r.measured)[:2]
             step = est - est_prev
-            if np.linalg.norm(step) > 1e-4:  # heading from the displacement against the line
-                heading = np.arctan2(step[1], step[0]) - np.arctan2(vy, vx)
-                yaw_rate = float(np.clip(-heading / (4 * s.agv.feedback_period_s), -0.01, 0.01))
+            if abs(step[0]) > 1e-4:
+                # line interpolation: where the present heading leads by the goal's x, against
+                # the line y = goal y; steer out that offset over the next few fixes
+                slope = step[1] / step[0]
+                y_at_goal = est[1] + slope * (target[0] - est[0])
+                vy = float(np.clip(vy - (y_at_goal - target[1]) / (4 * s.agv.feedback_period_s),
+                                   -0.02, 0.02))
             est_prev = est
         d.ctrl[c.drive_ctrl] = [0.0, 0.0, yaw_error / 0.2]
         self.step(200)
@@ -207,7 +214,7 @@ class InspectionRun:
 
     # ------------------------------------------------------------------ one point
     def measure_point(self, pt: PointResult, bw: helmert.BursaWolf) -> None:
-        s, g, c = self.s, self.s.gantry, self.cell
+        g, c = self.s.gantry, self.cell
         fast, acc = g.fast_speed_mm_s * 1e-3, g.fast_acceleration_mm_s2 * 1e-3
         S = pt.target + g.stand_off_mm * 1e-3 * pt.normal
         to_axes = lambda w: (inv_T_bw(bw, w[None]))[0]  # noqa: E731
@@ -306,7 +313,7 @@ class InspectionRun:
                           f"from {len(bw.residuals)} references, RMS {bw.rms * 1e6:.1f} µm; {len(idx)} points")
             t = time.perf_counter()
             if self.rec is not None:
-                self.rec.rec.log(f"cell/tour/station{k}", __import__("rerun").LineStrips3D(
+                self.rec.rec.log(f"cell/tour/station{k}", rr.LineStrips3D(
                     [np.vstack([targets[idx], targets[idx[:1]]])], colors=[(80, 160, 255)], radii=0.001), static=True)
             for pt in [r for r in results if r.station == k]:
                 for attempt in range(s.plan.retries + 1):
@@ -362,11 +369,12 @@ def run_inspect(scenario, *, seed=None, out: Path | None = None, record: Path | 
         if ok:
             u = np.array([p["estimated_error_mm"] for p in data["points"] if p["estimated_error_mm"] is not None])
             colours = [_colour(v) for v in u]
-            rec.rec.log("cell/measured", __import__("rerun").Points3D(
+            rec.rec.log("cell/measured", rr.Points3D(
                 [r.measured for r in ok], colors=colours, radii=0.004), static=True)
-        for k, v in (("estimated_rms_mm", data.get("positioning_rms_mm")),):
-            if v is not None:
-                rec.scalar("errors/positioning_rms_mm", run.cell.data.time, v)
+        for r in ok:  # manufacturing error, estimated and true, at the time each point was read
+            row = next(p for p in data["points"] if p["name"] == r.name)
+            rec.scalar("errors/manufacturing/estimated_mm", r.time, row["estimated_error_mm"])
+            rec.scalar("errors/manufacturing/true_mm", r.time, row["true_error_mm"])
         rec.close()
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
@@ -423,7 +431,6 @@ def post_process(run: InspectionRun, results: list[PointResult]) -> dict:
             "max_true_error_mm": float(u_true[good].max() * 1e3), "min_true_error_mm": float(u_true[good].min() * 1e3),
             "points_per_minute": len(ok) / minutes if minutes and minutes > 0 else None,
         }
-        k = 0
     by_name = {}
     for i, r in enumerate(ok):
         by_name[r.name] = i
@@ -448,13 +455,17 @@ def post_process(run: InspectionRun, results: list[PointResult]) -> dict:
 
 
 def _record_static(run: InspectionRun, rec) -> None:
-    import rerun as rr
-
     c = run.cell
     m = c.aileron.cad_mesh(run.s.part.cad_grid_mm * 1e-3)
     V = transform_points(c.T_world_product, m.vertices)
     rec.at(0.0)
     rec.rec.log("cell/product/cad", rr.Mesh3D(vertex_positions=V, triangle_indices=m.faces,
                                               vertex_colors=[(200, 205, 190)] * len(V)), static=True)
+    # the true (manufactured) surface on the same grid, its deviation exaggerated ×100
+    p = transform_points(inv_T(c.T_world_product), V)
+    dz = c.aileron.z_true(p[:, 0], p[:, 1]) - c.aileron.z_nominal(p[:, 0], p[:, 1])
+    Vt = V + np.outer(99.0 * dz, [0.0, 0.0, 1.0])
+    rec.rec.log("cell/product/true_x100", rr.Mesh3D(vertex_positions=Vt, triangle_indices=m.faces,
+                                                    vertex_colors=[(230, 150, 120)] * len(V)), static=True)
     rec.rec.log("cell/tracker", rr.Points3D([run.tracker.T_world_head[:3, 3]], radii=0.05, colors=[(220, 220, 200)]),
                 static=True)

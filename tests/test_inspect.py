@@ -1,0 +1,86 @@
+"""`twin inspect` end to end: the default inspection against the paper, the Table 2 bands,
+the per-point faults, and the recording."""
+
+import csv
+import json
+
+import pytest
+
+from conftest import ROOT
+from twin.cli import main
+
+PAPER_BANDS = (19.12, 43.63, 25.98, 7.35, 3.92)
+
+
+def _run(tmp_path_factory, name, scenario, record=False):
+    out = tmp_path_factory.mktemp(name)
+    args = ["inspect", str(ROOT / "scenarios" / scenario), "--out", str(out)]
+    if not record:
+        args.append("--no-record")
+    rc = main(args)
+    return rc, json.loads((out / "report.json").read_text()), out
+
+
+@pytest.fixture(scope="module")
+def default_run(tmp_path_factory):
+    return _run(tmp_path_factory, "inspect", "aileron_inspection.toml", record=True)
+
+
+def test_default_inspection_meets_the_paper(default_run):
+    rc, r, out = default_run
+    assert rc == 0 and r["status"] == "inspected"
+    assert r["points_measured"] >= 192 and r["fault_count"] == 0
+    assert r["positioning_accuracy_mm"] <= 0.0555          # the paper's statistic
+    assert r["positioning_rms_mm"] < 0.1                    # the honest one, reported beside it
+    assert r["manufacturing_error_rms_diff_mm"] <= 0.03     # estimate vs truth, all points
+    assert r["points_per_minute"] >= 50.0
+    assert r["seed"] == 20160101 and len(r["tours"]) == 2
+
+
+def test_points_csv_has_every_point_with_truth(default_run):
+    _, r, out = default_run
+    rows = list(csv.DictReader(open(out / "points.csv")))
+    assert len(rows) == r["points_planned"] == 204
+    for row in rows:
+        est, true = float(row["estimated_error_mm"]), float(row["true_error_mm"])
+        assert abs(est - true) < 0.15, row["name"]
+
+
+def test_inspection_recording_reads_back(default_run):
+    from rerun.chunk import RrdReader
+
+    _, _, out = default_run
+    rows: dict[str, int] = {}
+    for chunk in RrdReader(out / "inspect.rrd").stream():
+        rows[str(chunk.entity_path)] = rows.get(str(chunk.entity_path), 0) + chunk.num_rows
+    for entity in ("/cell/product/cad", "/cell/product/true_x100", "/cell/agv", "/cell/smr",
+                   "/cell/tracker/beam", "/cell/tour/station1", "/cell/measured"):
+        assert rows.get(entity, 0) > 0, f"{entity} missing"
+    assert rows["/cell/agv"] > 100 and rows["/cell/tracker/beam"] > 200
+
+
+def test_table_2_bands_come_back_from_the_measurements(tmp_path_factory):
+    rc, r, _ = _run(tmp_path_factory, "bands", "aileron_bands.toml")
+    assert rc == 0 and r["points_measured"] >= 192
+    for est, true, paper in zip(r["bands_estimated_percent"], r["bands_true_percent"], PAPER_BANDS):
+        assert abs(true - paper) <= 5.0      # the product follows Table 2 …
+        assert abs(est - paper) <= 5.0       # … and the measurements give it back
+    assert r["max_true_error_mm"] > 1.5 and r["min_true_error_mm"] < -1.5
+
+
+def test_faults_are_reported_per_point_and_the_run_goes_on(tmp_path_factory):
+    rc, r, out = _run(tmp_path_factory, "faults", "faults/inspect_faults.toml")
+    assert rc == 0 and r["status"] == "inspected"
+    kinds = {"beam broken": 0, "outside the gantry's reach": 0, "no contact within the work-feed stroke": 0}
+    for f in r["faults"]:
+        for k in kinds:
+            kinds[k] += k in f
+    assert all(v > 0 for v in kinds.values()), kinds
+    assert r["fault_count"] == len(r["faults"]) == sum(kinds.values())
+    rows = list(csv.DictReader(open(out / "points.csv")))
+    faulted = [row for row in rows if row["fault"]]
+    assert len(faulted) == r["fault_count"]
+    assert all(row["measured_x_mm"] == "" for row in faulted)  # never an invented number
+    assert r["points_measured"] == len(rows) - len(faulted)
+    retried = [row for row in faulted if "beam" in row["fault"]]
+    assert all(int(row["tries"]) == 3 for row in retried)  # re-tried, then skipped
