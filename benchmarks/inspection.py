@@ -1,6 +1,6 @@
 """Cost of `twin inspect` per phase (issue 6), on these machines.
 
-    python benchmarks/inspect.py [--runs N]
+    python benchmarks/inspection.py [--runs N]
 
 Runs the default inspection N times (seeds 0..N−1) and prints, per run, the wall time of
 each phase (plan: points, stations, tours; drive: the AGV between stations; frame: the
