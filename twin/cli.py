@@ -330,6 +330,52 @@ def _cmd_inspect(args) -> int:
     return 0 if r["status"] == "inspected" else 3
 
 
+def _cmd_montecarlo(args) -> int:
+    import os
+    from pathlib import Path
+
+    from tqdm import tqdm
+
+    from twin.study import run_study
+
+    out = Path(args.out) if args.out else Path("runs") / "montecarlo"
+    bar = {"bar": None}
+
+    def progress(done, failed, elapsed, total=None):
+        if total is not None:
+            if bar["bar"] is not None:
+                bar["bar"].close()
+            bar["bar"] = tqdm(total=total, unit="trial", file=sys.stderr, disable=args.json)
+            return
+        b = bar["bar"]
+        b.update(1)
+        b.set_postfix(failed=failed)
+
+    summary = run_study(args.scenario, trials=args.trials, seed=args.seed, out=out,
+                        workers=args.workers or os.cpu_count() or 1, backend=args.backend,
+                        address=args.address, sweeps=args.sweep, resume=args.resume,
+                        until_stable=args.until_stable, progress=progress)
+    if bar["bar"] is not None:
+        bar["bar"].close()
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+    print(f"{args.scenario}: study seed {args.seed}, job {summary['job']}, results in {out}")
+    for e in summary["points"]:
+        sweep = ", ".join(f"{k} = {v:g}" for k, v in e["sweep"].items()) or "no sweep"
+        print(f"  {sweep}: {e['succeeded']} of {e['trials']} trials succeeded"
+              + (f", {e['share_within_paper'] * 100:.1f} % within the paper's 0.058 mm / 0.009°"
+                 if "share_within_paper" in e else ""))
+        for key, st in e.items():
+            if isinstance(st, dict) and "p95" in st:
+                lo, hi = st["p95_ci95"]
+                print(f"    {key:36s} mean {st['mean']:.5f}  p50 {st['p50']:.5f}  p95 {st['p95']:.5f} "
+                      f"[{lo:.5f}, {hi:.5f}]  p99 {st['p99']:.5f}")
+        for reason in e["failures"][:3]:
+            print(f"    failure: {reason}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="twin", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -385,6 +431,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--connect", metavar="ADDR")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_inspect)
+
+    p = sub.add_parser("montecarlo", help="accuracy study over many full runs of the scenario's job")
+    p.add_argument("scenario")
+    p.add_argument("--trials", type=int, required=True)
+    p.add_argument("--workers", type=int, help="parallel workers (default: the core count)")
+    p.add_argument("--backend", choices=("local", "ray"), default="local")
+    p.add_argument("--address", help="Ray cluster to join (ray backend)")
+    p.add_argument("--out", help="study directory (default runs/montecarlo)")
+    p.add_argument("--resume", action="store_true", help="run only the trials missing from --out")
+    p.add_argument("--sweep", action="append", metavar="KEY=V1,V2,…",
+                   help="run the study at each value of a numeric scenario key (repeatable)")
+    p.add_argument("--until-stable", type=float, metavar="TOL",
+                   help="add trials in batches until the p95s are stable to TOL (relative, JCGM 101)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_montecarlo)
 
     p = sub.add_parser("measure", help="read every instrument of the docking cell once, truth "
                        "beside each reading; camera frames and readings.json into --out")

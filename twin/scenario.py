@@ -100,6 +100,8 @@ class HexapodConfig:
 class AgvConfig:
     parking_error_mm: tuple[float, ...] = _f(length=3, lo=-100.0, hi=100.0)
     parking_error_deg: tuple[float, ...] = _f(length=3, lo=-5.0, hi=5.0, doc="extrinsic X-Y-Z")
+    parking_scatter_mm: float = _f(lo=0.0, hi=50.0, doc="1σ per axis of each run's parking around parking_error_mm")
+    parking_scatter_deg: float = _f(lo=0.0, hi=2.0, doc="1σ per axis of each run's parking attitude")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -414,11 +416,26 @@ def _read_table(text: str, source: str, depth: int = 0) -> dict:
     return _merge(_read_table(base_text, str(path), depth + 1), table)
 
 
-def parse_scenario(text: str, *, source: str = "<memory>") -> Scenario:
+def _apply_overrides(table: dict, overrides: dict, source: str) -> dict:
+    """Set dotted keys (`igps.angle_noise_arcsec`) in a raw scenario table."""
+    for key, value in (overrides or {}).items():
+        parts = key.split(".")
+        node = table
+        for p in parts[:-1]:
+            if not isinstance(node.get(p), dict):
+                raise ScenarioError(f"{source}: cannot set '{key}': '{p}' is not a table of this scenario")
+            node = node[p]
+        if parts[-1] not in node:
+            raise ScenarioError(f"{source}: cannot set '{key}': no such key in the scenario")
+        node[parts[-1]] = value
+    return table
+
+
+def parse_scenario(text: str, *, source: str = "<memory>", overrides: dict | None = None) -> Scenario:
     """Parse scenario TOML text; `source` names the file in error messages. A top-level
     `base = "other.toml"` (relative to this file) starts from that scenario: tables merge
     key by key, other values replace."""
-    table = _read_table(text, source)
+    table = _apply_overrides(_read_table(text, source), overrides, source)
     job = table.get("job")
     if job not in JOBS:
         raise ScenarioError(f"{source}: job = {job!r} is not valid (valid: {', '.join(JOBS)})")
@@ -431,8 +448,9 @@ def parse_scenario(text: str, *, source: str = "<memory>") -> Scenario:
     return scenario
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario file."""
+def load_scenario(path: str | Path, overrides: dict | None = None) -> Scenario:
+    """Read and validate a scenario file; `overrides` sets dotted keys before validation
+    (a Monte Carlo sweep point)."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -440,7 +458,7 @@ def load_scenario(path: str | Path) -> Scenario:
         raise ScenarioError(f"{path}: no such scenario file") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioError(f"{path}: cannot read scenario file ({exc})") from None
-    return parse_scenario(text, source=str(path))
+    return parse_scenario(text, source=str(path), overrides=overrides)
 
 
 def _check_inspection(s: InspectionScenario) -> None:

@@ -75,7 +75,7 @@ def build_cell(scenario, *, seed: int | None = None) -> Cell:
     """Compose and compile the cell for `scenario` (its seed unless `seed` is given)."""
     seed = scenario.seed if seed is None else seed
     rng = streams(seed)
-    layout = build_layout(scenario, rng["hexapod_geometry"])
+    layout = build_layout(scenario, rng["hexapod_geometry"], rng["agv"])
     spec = compose_cell(scenario, layout)
     model = compile_spec(spec, scenario.path)
     data = mujoco.MjData(model)

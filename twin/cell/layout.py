@@ -126,10 +126,14 @@ def _target(s) -> np.ndarray:
     return T_from_pose_vector(np.r_[s.target.position_m, np.radians(s.target.angles_deg)])
 
 
-def _parking(s) -> np.ndarray:
-    return T_from_pose_vector(
-        np.r_[np.asarray(s.agv.parking_error_mm) * 1e-3, np.radians(s.agv.parking_error_deg)]
-    )
+def _parking(s, rng: np.random.Generator | None = None) -> np.ndarray:
+    """Where the AGV parked the hexapod's base: the scenario's parking error, plus a seeded
+    scatter (`agv.parking_scatter_*`, 1σ per axis) when a stream is given."""
+    v = np.r_[np.asarray(s.agv.parking_error_mm) * 1e-3, np.radians(s.agv.parking_error_deg)]
+    if rng is not None:
+        v = v + np.r_[rng.normal(0.0, s.agv.parking_scatter_mm * 1e-3, 3),
+                      rng.normal(0.0, np.radians(s.agv.parking_scatter_deg), 3)]
+    return T_from_pose_vector(v)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -141,25 +145,26 @@ class _Frames:
     T_world_base_true: np.ndarray
 
 
-def _frames(s, nominal: HexapodGeometry) -> _Frames:
+def _frames(s, nominal: HexapodGeometry, parking_rng: np.random.Generator | None = None) -> _Frames:
     """Target, stand-off and base frames: the nominal park holds the part at home
     `stand_off_mm` back along +x; the true base is off by the parking error."""
     T_platform_part = make_T(p=[0.0, 0.0, PLATFORM_TO_PART])
     T_target = _target(s)
     standoff = T_target @ make_T(p=[s.forks.stand_off_mm * 1e-3, 0.0, 0.0])
     base_nominal = standoff @ inv_T(nominal.T_base_home @ T_platform_part)
-    return _Frames(T_platform_part, T_target, standoff, base_nominal, base_nominal @ _parking(s))
+    return _Frames(T_platform_part, T_target, standoff, base_nominal, base_nominal @ _parking(s, parking_rng))
 
 
-def build_layout(s, rng: np.random.Generator) -> CellLayout:
-    """All frames of the cell; `rng` is the run's `hexapod_geometry` stream."""
+def build_layout(s, rng: np.random.Generator, parking_rng: np.random.Generator | None = None) -> CellLayout:
+    """All frames of the cell; `rng` is the run's `hexapod_geometry` stream, `parking_rng`
+    its "agv" stream (the parking scatter)."""
     nominal = hexapod_nominal(s.hexapod)
     true = hexapod_as_built(s.hexapod, rng)
     return CellLayout(
         features=feature_points(s.part),
         hexapod_nominal=nominal,
         hexapod_true=true,
-        **dataclasses.asdict(_frames(s, nominal)),
+        **dataclasses.asdict(_frames(s, nominal, parking_rng)),
         # With every encoder at 0 the true machine sits at FK_true(L0_true): the state
         # the model is built in (qpos0), not the nominal home.
         T_base_platform_initial=forward_kinematics(true, true.encoder_zero),

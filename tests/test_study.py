@@ -1,0 +1,90 @@
+"""`twin montecarlo`: seeds per trial, identical results whatever the backend, nothing lost
+on a kill, failures as rows."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from conftest import DEFAULT
+from twin.errors import TwinError
+from twin.study import read_journal, run_study, trial_seed
+
+# the cheap-rendering variant keeps the test short; determinism does not depend on it
+FAST = ["camera.downscale=0.25"]
+
+
+def _rows(out):
+    return {(r["point"], r["index"]): {k: v for k, v in r.items() if k != "wall_time_s"}
+            for r in read_journal(out / "trials.jsonl")}
+
+
+def test_trial_seeds_depend_only_on_the_study_seed_and_index():
+    assert trial_seed(7, 3) == trial_seed(7, 3)
+    seeds = {trial_seed(7, i) for i in range(1000)}
+    assert len(seeds) == 1000 and all(0 <= s < 2**63 for s in seeds)
+    assert trial_seed(8, 3) != trial_seed(7, 3)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("mc_ref")
+    run_study(str(DEFAULT), trials=3, seed=11, out=out, workers=1, sweeps=FAST)
+    return out
+
+
+def test_results_identical_for_one_two_workers_and_ray(reference, tmp_path):
+    ref = _rows(reference)
+    assert len(ref) == 3 and all(r["ok"] for r in ref.values())
+    run_study(str(DEFAULT), trials=3, seed=11, out=tmp_path / "two", workers=2, sweeps=FAST)
+    assert _rows(tmp_path / "two") == ref
+    pytest.importorskip("ray")
+    run_study(str(DEFAULT), trials=3, seed=11, out=tmp_path / "ray", workers=2, backend="ray", sweeps=FAST)
+    assert _rows(tmp_path / "ray") == ref
+
+
+def test_killed_study_resumes_without_loss_or_duplicates(reference, tmp_path):
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "twin", "montecarlo", str(DEFAULT), "--trials", "3", "--workers", "1",
+           "--seed", "11", "--out", str(out), "--sweep", FAST[0]]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            env=os.environ | {"MUJOCO_GL": "egl"}, start_new_session=True)
+    journal = out / "trials.jsonl"
+    t0 = time.time()
+    while time.time() - t0 < 120 and not (journal.exists() and journal.read_text().count("\n") >= 1):
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    first = read_journal(journal)
+    assert 1 <= len(first) < 3, "the kill must land mid-study"
+    with open(journal, "a") as f:  # and a line cut short by the kill
+        f.write('{"point": 0, "index": 2, "se')
+    summary = run_study(str(DEFAULT), trials=3, seed=11, out=out, workers=1, sweeps=FAST, resume=True)
+    rows = read_journal(journal)
+    keys = [(r["point"], r["index"]) for r in rows]
+    assert sorted(keys) == [(0, 0), (0, 1), (0, 2)]  # nothing duplicated, nothing missing
+    assert _rows(out) == _rows(reference)
+    assert summary["points"][0]["trials"] == 3
+    assert (out / "trials.parquet").exists() and (out / "summary.json").exists() and (out / "ecdf.png").exists()
+
+
+def test_a_failing_trial_is_a_row_not_a_crash(tmp_path):
+    summary = run_study(str(DEFAULT), trials=2, seed=3, out=tmp_path, workers=1,
+                        sweeps=FAST + ["plungers.stroke_mm=1.0"])
+    rows = read_journal(tmp_path / "trials.jsonl")
+    assert len(rows) == 2 and not any(r["ok"] for r in rows)
+    assert all("out of stroke" in r["reason"] for r in rows)
+    assert summary["points"][0]["failed"] == 2
+    data = json.loads((tmp_path / "summary.json").read_text())
+    assert data["points"][0]["failures"]
+
+
+def test_bad_sweeps_are_one_clear_error(tmp_path):
+    with pytest.raises(TwinError, match="no such key"):
+        run_study(str(DEFAULT), trials=1, seed=0, out=tmp_path, sweeps=["igps.noise=1,2"])
+    with pytest.raises(TwinError, match="must be numbers"):
+        run_study(str(DEFAULT), trials=1, seed=0, out=tmp_path / "b", sweeps=["igps.angle_noise_arcsec=a,b"])

@@ -1,0 +1,355 @@
+"""Monte Carlo accuracy studies over the real runs (`twin montecarlo`).
+
+A trial is a full run of the scenario's job (`twin dock` or `twin inspect`: the same physics,
+rendering and solvers) with its own seed, spawned from the study's `SeedSequence`: trial i
+of a study with seed S always has the seed `trial_seed(S, i)`, whatever the worker count or
+backend, so its result depends only on (S, i) and the sweep point. Every sweep point uses
+the same trial seeds (common random numbers), so differences between points are the swept
+parameter's, not the draw's.
+
+Nothing lost: each finished trial is one JSON line appended (and flushed to disk) to
+`DIR/trials.jsonl`; `--resume` reads it back and runs only the missing (point, index) pairs.
+At the end the journal is written as `DIR/trials.parquet` (pyarrow), `DIR/summary.json` and
+the plots. A failing trial is a row with its reason, never a crash of the study.
+
+Backends: `local` (a process pool; each worker builds its own MuJoCo models — only the
+scenario path, overrides and seed cross the process boundary) and `ray` (an existing Ray
+cluster with `address`, or a local Ray instance), installed with `pip install "twin[cluster]"`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import json
+import math
+import multiprocessing
+import os
+import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from pathlib import Path
+
+import numpy as np
+
+from twin.errors import TwinError
+
+#: The paper's final docking figures (abstract): 0.058 mm, 0.009°.
+PAPER_DOCK = (0.058, 0.009)
+
+
+def trial_seed(study_seed: int, index: int) -> int:
+    """The seed of trial `index`: child `index` of SeedSequence(study_seed), as a 63-bit int."""
+    child = np.random.SeedSequence(study_seed, spawn_key=(index,))
+    return int(child.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
+
+
+@dataclasses.dataclass(frozen=True)
+class TrialSpec:
+    scenario: str
+    overrides: tuple[tuple[str, float], ...]  # the sweep point
+    point: int
+    index: int
+    seed: int
+
+
+def run_trial(spec: TrialSpec) -> dict:
+    """One trial, in whatever process runs it; returns its flat row."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    t0 = time.perf_counter()
+    row = {"point": spec.point, "index": spec.index, "seed": spec.seed,
+           **{f"sweep.{k}": v for k, v in spec.overrides}}
+    try:
+        from twin.scenario import load_scenario
+
+        scenario = load_scenario(spec.scenario, dict(spec.overrides))
+        if scenario.job == "dock":
+            from twin.jobs.dock import run_dock
+
+            r = run_dock(scenario, seed=spec.seed)
+            row |= {"status": r.status, "reason": r.reason, "iterations": r.iterations,
+                    "sim_time_s": r.sim_time}
+            stages = {st.name: st for st in r.stages}
+            final = r.stages[-1] if r.stages else None
+            for label, st in (("global", stages.get("global")), ("final", final)):
+                if st is None:
+                    continue
+                for kind in ("true", "estimated"):
+                    for k, v in (getattr(st, kind) or {}).items():
+                        row[f"{label}.{kind}.{k}"] = v
+            row["ok"] = r.status == "docked"
+        else:
+            from twin.jobs.inspect import run_inspect
+
+            r = run_inspect(scenario, seed=spec.seed).as_dict()
+            row |= {"status": r["status"], "reason": r["reason"], "sim_time_s": r["sim_time_s"]}
+            for k in ("points_measured", "fault_count", "positioning_accuracy_mm", "positioning_rms_mm",
+                      "manufacturing_error_rms_diff_mm", "points_per_minute", "max_error_mm", "min_error_mm"):
+                row[k] = r.get(k)
+            row["ok"] = r["status"] == "inspected"
+    except TwinError as exc:
+        row |= {"status": "failed", "reason": str(exc), "ok": False}
+    except Exception as exc:  # a bug in one trial must not end the study; its row says what
+        row |= {"status": "failed", "reason": f"{type(exc).__name__}: {exc}", "ok": False}
+    row["wall_time_s"] = time.perf_counter() - t0
+    return row
+
+
+# --------------------------------------------------------------------------- backends
+
+class LocalBackend:
+    def __init__(self, workers: int):
+        self.workers = workers
+        # spawn, not fork: a parent that has rendered holds GL state a forked child would
+        # inherit (and hang on); each worker imports twin and builds its own models
+        ctx = multiprocessing.get_context("spawn")
+        self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx) if workers > 1 else None
+
+    def run(self, specs, on_row):
+        if self.pool is None:
+            for s in specs:
+                on_row(run_trial(s))
+            return
+        pending = {self.pool.submit(run_trial, s) for s in specs}
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for f in done:
+                on_row(f.result())
+
+    def close(self):
+        if self.pool is not None:
+            self.pool.shutdown()
+
+
+class RayBackend:
+    def __init__(self, workers: int, address: str | None):
+        try:
+            import ray
+        except ImportError:
+            raise TwinError('the ray backend needs Ray: pip install "twin[cluster]"') from None
+        self.ray = ray
+        if not ray.is_initialized():
+            kw = {"address": address} if address else {"num_cpus": workers, "include_dashboard": False}
+            ray.init(log_to_driver=False, configure_logging=False, **kw)
+        self.remote = ray.remote(num_cpus=1)(run_trial)
+
+    def run(self, specs, on_row):
+        refs = [self.remote.remote(s) for s in specs]
+        while refs:
+            done, refs = self.ray.wait(refs, num_returns=1)
+            for r in done:
+                on_row(self.ray.get(r))
+
+    def close(self):
+        self.ray.shutdown()
+
+
+# --------------------------------------------------------------------------- the study
+
+def parse_sweeps(sweeps: list[str]) -> list[tuple[tuple[str, float], ...]]:
+    """`KEY=V1,V2,…` (repeatable) → the cartesian product of sweep points."""
+    axes = []
+    for s in sweeps or []:
+        if "=" not in s:
+            raise TwinError(f"--sweep {s!r}: expected KEY=V1,V2,…")
+        key, values = s.split("=", 1)
+        try:
+            vals = [float(v) for v in values.split(",") if v.strip()]
+        except ValueError:
+            raise TwinError(f"--sweep {s!r}: the values must be numbers") from None
+        if not vals:
+            raise TwinError(f"--sweep {s!r}: no values")
+        axes.append([(key.strip(), v) for v in vals])
+    return [tuple(p) for p in itertools.product(*axes)] if axes else [()]
+
+
+def _drop_partial_line(path: Path) -> None:
+    """A kill can leave the journal's last line half written: cut it, so that the next row
+    starts on a line of its own (that trial simply runs again)."""
+    data = path.read_bytes()
+    if data and not data.endswith(b"\n"):
+        with open(path, "r+b") as f:
+            f.truncate(data.rfind(b"\n") + 1)
+
+
+def read_journal(path: Path) -> list[dict]:
+    rows = []
+    if path.exists():
+        for line in path.read_text().splitlines():
+            try:
+                rows.append(json.loads(line))
+            except json.JSONDecodeError:
+                continue  # a line cut short by a kill: that trial runs again
+    return rows
+
+
+def run_study(scenario: str, *, trials: int, seed: int, out: Path, workers: int = 1, backend: str = "local",
+              address: str | None = None, sweeps: list[str] | None = None, resume: bool = False,
+              until_stable: float | None = None, batch: int | None = None, progress=None,
+              max_trials: int = 100000) -> dict:
+    from twin.scenario import load_scenario
+
+    base = load_scenario(scenario)  # fail early, one clear line, on a bad scenario
+    points = parse_sweeps(sweeps)
+    for p in points:
+        load_scenario(scenario, dict(p))
+    out.mkdir(parents=True, exist_ok=True)
+    journal = out / "trials.jsonl"
+    meta = {"scenario": str(scenario), "seed": seed, "job": base.job, "sweep_points": [dict(p) for p in points]}
+    meta_path = out / "study.json"
+    if resume and meta_path.exists():
+        old = json.loads(meta_path.read_text())
+        if old["seed"] != seed or old["sweep_points"] != meta["sweep_points"] or old["scenario"] != meta["scenario"]:
+            raise TwinError(f"{out}: --resume of a different study (seed, scenario or sweep differ)")
+    elif not resume and journal.exists():
+        raise TwinError(f"{out}: a study is already there; use --resume or another --out")
+    meta_path.write_text(json.dumps(meta, indent=1))
+    if resume and journal.exists():
+        _drop_partial_line(journal)
+    rows = read_journal(journal) if resume else []
+    done = {(r["point"], r["index"]) for r in rows}
+    be = RayBackend(workers, address) if backend == "ray" else LocalBackend(workers)
+    t_start = time.perf_counter()
+    state = {"done": 0, "failed": 0}
+    with open(journal, "a") as f:
+        def on_row(row):
+            f.write(json.dumps(row) + "\n")
+            f.flush()
+            os.fsync(f.fileno())
+            rows.append(row)
+            state["done"] += 1
+            state["failed"] += not row.get("ok", False)
+            if progress:
+                progress(state["done"], state["failed"], time.perf_counter() - t_start)
+
+        try:
+            n = trials
+            while True:
+                specs = [TrialSpec(str(scenario), p, pi, i, trial_seed(seed, i))
+                         for pi, p in enumerate(points) for i in range(n) if (pi, i) not in done]
+                if progress:
+                    progress(0, 0, 0.0, total=len(specs))
+                be.run(specs, on_row)
+                done |= {(s.point, s.index) for s in specs}
+                if until_stable is None or stable(rows, len(points), until_stable, base.job) or n >= max_trials:
+                    break
+                n += batch or max(10, 5 * workers)
+        finally:
+            be.close()
+    rows = sorted(rows, key=lambda r: (r["point"], r["index"]))
+    summary = summarise(rows, points, base.job, meta)
+    write_outputs(out, rows, summary, points, base.job)
+    return summary
+
+
+def _metric_keys(job: str) -> tuple[str, str]:
+    return (("final.true.position_error_mm", "final.true.angle_error_deg") if job == "dock"
+            else ("positioning_rms_mm", "manufacturing_error_rms_diff_mm"))
+
+
+def stable(rows, n_points, tol, job) -> bool:
+    """JCGM 101 §7.9 adaptive stopping: per sweep point, the p95 of each batch of 10 trials; the
+    study is stable when twice the standard deviation of their mean is within `tol` × p95
+    (relative) for both metrics."""
+    for p in range(n_points):
+        for key in _metric_keys(job):
+            v = np.array([r[key] for r in rows if r["point"] == p and r.get("ok") and r.get(key) is not None])
+            h = 10
+            m = len(v) // h
+            if m < 2:
+                return False
+            batches = np.array([np.percentile(v[i * h:(i + 1) * h], 95) for i in range(m)])
+            sd_mean = batches.std(ddof=1) / math.sqrt(m)
+            if 2 * sd_mean > tol * max(float(np.percentile(v, 95)), 1e-12):
+                return False
+    return True
+
+
+def percentile_ci(v: np.ndarray, q: float, level: float = 0.95) -> tuple[float, float]:
+    """Distribution-free CI of the q-quantile from order statistics (binomial)."""
+    from scipy.stats import binom
+
+    n = len(v)
+    if n < 2:
+        return (float("nan"), float("nan"))
+    s = np.sort(v)
+    lo = int(binom.ppf((1 - level) / 2, n, q))
+    hi = int(binom.ppf(1 - (1 - level) / 2, n, q)) + 1
+    return float(s[max(lo - 1, 0)]), float(s[min(hi - 1, n - 1)])
+
+
+def summarise(rows, points, job, meta) -> dict:
+    out = {**meta, "points": []}
+    for pi, p in enumerate(points):
+        rs = [r for r in rows if r["point"] == pi]
+        ok = [r for r in rs if r.get("ok")]
+        entry = {"sweep": dict(p), "trials": len(rs), "succeeded": len(ok), "failed": len(rs) - len(ok),
+                 "failures": sorted({(r.get("reason") or r.get("status") or "?")[:120] for r in rs if not r.get("ok")})}
+        for key in _metric_keys(job):
+            v = np.array([r[key] for r in ok if r.get(key) is not None], float)
+            if len(v) == 0:
+                continue
+            entry[key] = {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if len(v) > 1 else 0.0,
+                          "p50": float(np.percentile(v, 50)), "p95": float(np.percentile(v, 95)),
+                          "p99": float(np.percentile(v, 99)),
+                          "p95_ci95": percentile_ci(v, 0.95), "p99_ci95": percentile_ci(v, 0.99)}
+        if job == "dock" and ok:
+            within = [r for r in ok if r["final.true.position_error_mm"] <= PAPER_DOCK[0]
+                      and r["final.true.angle_error_deg"] <= PAPER_DOCK[1]]
+            entry["share_within_paper"] = len(within) / len(rs)
+        entry["median_trial_wall_s"] = float(np.median([r["wall_time_s"] for r in rs])) if rs else None
+        out["points"].append(entry)
+    return out
+
+
+def write_outputs(out: Path, rows, summary, points, job) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    keys = sorted({k for r in rows for k in r})
+    table = pa.table({k: [r.get(k) for r in rows] for k in keys})
+    pq.write_table(table, out / "trials.parquet")
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    plots(out, rows, summary, points, job)
+
+
+def plots(out: Path, rows, summary, points, job) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    k_pos, k_ang = _metric_keys(job)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, key, paper in ((axes[0], k_pos, PAPER_DOCK[0] if job == "dock" else None),
+                           (axes[1], k_ang, PAPER_DOCK[1] if job == "dock" else None)):
+        label = key
+        for pi, p in enumerate(points):
+            v = np.sort([r[key] for r in rows if r["point"] == pi and r.get("ok") and r.get(key) is not None])
+            if len(v):
+                ax.step(v, np.arange(1, len(v) + 1) / len(v), where="post",
+                        label=", ".join(f"{k}={val:g}" for k, val in p) or "trials")
+        if paper is not None:
+            ax.axvline(paper, color="k", ls="--", lw=1, label="paper")
+        ax.set_xlabel(label)
+        ax.set_ylabel("ECDF")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(f"true final errors, {len(rows)} trials")
+    fig.tight_layout()
+    fig.savefig(out / "ecdf.png", dpi=110)
+    plt.close(fig)
+    if len(points) > 1 and len(points[0]) >= 1:
+        key0 = points[0][0][0]
+        xs = [dict(p)[key0] for p in points]
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+        for ax, key in zip(axes, (k_pos, k_ang)):
+            p95 = [e.get(key, {}).get("p95", np.nan) for e in summary["points"]]
+            lo = [e.get(key, {}).get("p95_ci95", (np.nan, np.nan))[0] for e in summary["points"]]
+            hi = [e.get(key, {}).get("p95_ci95", (np.nan, np.nan))[1] for e in summary["points"]]
+            ax.errorbar(xs, p95, yerr=[np.array(p95) - lo, np.array(hi) - p95], marker="o", capsize=3)
+            ax.set_xlabel(key0)
+            ax.set_ylabel(f"p95 of {key}")
+            ax.grid(alpha=0.3)
+        fig.tight_layout()
+        fig.savefig(out / "sweep_p95.png", dpi=110)
+        plt.close(fig)
