@@ -96,13 +96,26 @@ def run_trial(spec: TrialSpec) -> dict:
 
 # --------------------------------------------------------------------------- backends
 
+def _ray_trial(spec: TrialSpec) -> dict:
+    _one_render_thread()
+    return run_trial(spec)
+
+
+def _one_render_thread() -> None:
+    """In a pool worker: Mesa's llvmpipe renders on as many threads as there are cores, so
+    K workers would fight over them; one render thread per worker keeps them apart. A
+    trial's result does not depend on it (rendering is deterministic either way)."""
+    os.environ.setdefault("LP_NUM_THREADS", "1")
+
+
 class LocalBackend:
     def __init__(self, workers: int):
         self.workers = workers
         # spawn, not fork: a parent that has rendered holds GL state a forked child would
         # inherit (and hang on); each worker imports twin and builds its own models
         ctx = multiprocessing.get_context("spawn")
-        self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx) if workers > 1 else None
+        self.pool = (ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_one_render_thread)
+                     if workers > 1 else None)
 
     def run(self, specs, on_row):
         if self.pool is None:
@@ -130,7 +143,7 @@ class RayBackend:
         if not ray.is_initialized():
             kw = {"address": address} if address else {"num_cpus": workers, "include_dashboard": False}
             ray.init(log_to_driver=False, configure_logging=False, **kw)
-        self.remote = ray.remote(num_cpus=1)(run_trial)
+        self.remote = ray.remote(num_cpus=1)(_ray_trial)
 
     def run(self, specs, on_row):
         refs = [self.remote.remote(s) for s in specs]

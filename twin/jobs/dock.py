@@ -134,6 +134,8 @@ class DockingRun:
         self.stages: list[Stage] = []
         self.iterations = 0
         self.gross_errors: list[str] = []
+        self.forks_before: list[dict] | None = None   # the paper's Tables 2 and 3, before …
+        self.forks_after: list[dict] | None = None    # … and after compensation
         # design (CAD) data the estimation may use
         self.features = L.features
         self.T_world_target = L.T_world_part_target
@@ -502,7 +504,6 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
     if record is not None or spawn or connect:
         recorder = Recorder("twin_dock", seed=seed, path=record, spawn=spawn, connect=connect)
     run = DockingRun(scenario, seed=seed, recorder=recorder, progress=progress)
-    run.forks_before = run.forks_after = None
     walls = {}
     status, reason = STOPPED, None
     try:
@@ -518,10 +519,7 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
         status, reason = STOPPED, str(exc)
         if progress:
             progress(f"stopped: {reason}")
-        try:
-            run.add_stage("at stop", {})
-        except TwinError:
-            pass
+        run.add_stage("at stop", {})  # the truth where the run stopped
     finally:
         run.close()
         if recorder is not None:
