@@ -35,7 +35,7 @@ def _within_model(err, sigma, what):
 def _custom_cell(scenario, edit, seed=7):
     """The docking cell with test-only additions (markers, obstacles, targets) made by `edit(spec)`."""
     rng = streams(seed)
-    layout = build_layout(scenario, rng["hexapod_geometry"])
+    layout = build_layout(scenario, rng["hexapod_geometry"], rng["agv"])
     spec = compose_cell(scenario, layout)
     edit(spec)
     model = compile_spec(spec, "test")
