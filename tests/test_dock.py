@@ -110,3 +110,10 @@ def test_ruckig_pose_path_respects_the_leg_limits(default_scenario):
     # the feed-forward twist is the derivative of the sampled poses
     v_num = np.gradient(p, 1e-3, axis=0)
     assert np.abs(v_num[5:-5] - twist[5:-5, :3]).max() < 1e-5
+
+
+def test_commands_refuse_the_other_jobs_scenario(capsys):
+    assert main(["dock", str(ROOT / "scenarios" / "aileron_inspection.toml"), "--no-record"]) == 2
+    assert main(["inspect", str(DEFAULT), "--no-record"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all(e.startswith("twin: error:") and "needs job" in e for e in err)

@@ -15,11 +15,21 @@ import numpy as np
 from twin.errors import TwinError
 
 
-def _cmd_hexapod_check(args) -> int:
-    from twin.jobs.hexapod_check import run_hexapod_check
+def _load(path: str, job: str = "dock"):
+    """A scenario for a command that needs a given job, or one clear line."""
+    from twin.errors import ScenarioError
     from twin.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(path)
+    if scenario.job != job:
+        raise ScenarioError(f"{path}: job = {scenario.job!r}; this command needs job = \"{job}\"")
+    return scenario
+
+
+def _cmd_hexapod_check(args) -> int:
+    from twin.jobs.hexapod_check import run_hexapod_check
+
+    scenario = _load(args.scenario)
 
     def progress(i, n, dp, da):
         if not args.json:
@@ -59,11 +69,10 @@ def _mm_deg(pose):
 def _cmd_snapshot(args) -> int:
     from twin import render
     from twin.cell import build_cell
-    from twin.scenario import load_scenario
 
     import cv2
 
-    cell = build_cell(load_scenario(args.scenario), seed=args.seed)
+    cell = build_cell(_load(args.scenario), seed=args.seed)
     image = render.render(cell.model, cell.data, args.camera, width=args.width, height=args.height)
     if not cv2.imwrite(args.output, cv2.cvtColor(image, cv2.COLOR_RGB2BGR)):
         raise TwinError(f"cannot write image to {args.output}")
@@ -74,9 +83,8 @@ def _cmd_snapshot(args) -> int:
 def _cmd_info(args) -> int:
     from twin.cell import build_cell
     from twin.cell.counts import model_counts
-    from twin.scenario import load_scenario
 
-    cell = build_cell(load_scenario(args.scenario), seed=args.seed)
+    cell = build_cell(_load(args.scenario), seed=args.seed)
     counts = model_counts(cell.model)
     if args.json:
         print(json.dumps({"scenario": args.scenario, "seed": cell.seed, "counts": counts}, indent=2))
@@ -208,9 +216,8 @@ def _cmd_measure(args) -> int:
     from pathlib import Path
 
     from twin.jobs.measure import run_measure
-    from twin.scenario import load_scenario
 
-    report = run_measure(load_scenario(args.scenario), seed=args.seed,
+    report = run_measure(_load(args.scenario), seed=args.seed,
                          out=Path(args.out) if args.out else None)
     if args.json:
         print(json.dumps(report.as_dict(), indent=2))
@@ -238,9 +245,8 @@ def _cmd_dock(args) -> int:
 
     from twin.jobs import paper_tables as paper
     from twin.jobs.dock import DOCKED, run_dock
-    from twin.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = _load(args.scenario)
     out = Path(args.out) if args.out else Path("runs") / f"dock-{time.strftime('%Y%m%d-%H%M%S')}"
     record = None
     if not args.no_record and not (args.spawn or args.connect):
@@ -286,13 +292,8 @@ def _cmd_inspect(args) -> int:
     from pathlib import Path
 
     from twin.jobs.inspect import run_inspect
-    from twin.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
-    if scenario.job != "inspect":
-        from twin.errors import ScenarioError
-
-        raise ScenarioError(f"{args.scenario}: job = {scenario.job!r}; twin inspect needs job = \"inspect\"")
+    scenario = _load(args.scenario, "inspect")
     out = Path(args.out) if args.out else Path("runs") / f"inspect-{time.strftime('%Y%m%d-%H%M%S')}"
     record = None
     if not args.no_record and not (args.spawn or args.connect):
