@@ -10,7 +10,9 @@ their frames are the render's luminance (ITU-R 601, `cv2.COLOR_RGB2GRAY`); the m
 cameras are colour. Pixel noise: Gaussian, 1σ `pixel_noise` grey levels per pixel and
 channel, added to the render and quantised to 8 bits, from the run's "cameras" stream.
 
-The renderer is created once per camera resolution and reused (creation costs 65–270 ms).
+The renderer is created once per resolution and shared by every camera of that size
+(`renderers`, a pool the instrument suite passes in): creation costs 65–270 ms and
+100–400 MB (FINDINGS), and the three measurement cameras have the same sensor.
 Calibrated camera poses (OpenCV frame) differ from the true ones by the scenario's
 hand-eye calibration error; the estimation code gets `T_world_cam_calibrated` only.
 """
@@ -59,7 +61,7 @@ def intrinsics_from_model(model: mujoco.MjModel, cam: int, width: int, height: i
 class Camera:
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, name: str, *, downscale: float,
                  pixel_noise: float, rng: np.random.Generator, position_sigma: float, angle_sigma: float,
-                 mono: bool = False):
+                 mono: bool = False, renderers: dict | None = None):
         self.model, self.data, self.name = model, data, name
         self.id = model.camera(name).id
         res = model.cam_resolution[self.id]
@@ -75,7 +77,7 @@ class Camera:
         mujoco.mj_camlight(model, data)   # camera poses are not part of mj_kinematics
         self.T_world_cam_calibrated = calibrated_pose(self.T_world_cam_true(), calib_rng,
                                                       position_sigma, angle_sigma)
-        self._renderer: mujoco.Renderer | None = None
+        self._renderers = {} if renderers is None else renderers
 
     def T_world_cam_true(self) -> np.ndarray:
         """True pose of the OpenCV camera frame (z forward, y down) in world."""
@@ -84,9 +86,10 @@ class Camera:
 
     @property
     def renderer(self) -> mujoco.Renderer:
-        if self._renderer is None:
-            self._renderer = mujoco.Renderer(self.model, height=self.height, width=self.width)
-        return self._renderer
+        key = (self.width, self.height)
+        if key not in self._renderers:
+            self._renderers[key] = mujoco.Renderer(self.model, height=self.height, width=self.width)
+        return self._renderers[key]
 
     def capture(self, keep_clean: bool = False) -> Frame:
         r = self.renderer
@@ -105,6 +108,7 @@ class Camera:
                      self.T_world_cam_true(), clean.copy() if keep_clean else None)
 
     def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        """Close the renderers of this camera's pool (shared: closes them for every camera)."""
+        for r in self._renderers.values():
+            r.close()
+        self._renderers.clear()

@@ -25,8 +25,7 @@ class DockingInstruments:
     leg_encoders: Encoders
 
     def close(self) -> None:
-        for cam in self.cameras.values():
-            cam.close()
+        next(iter(self.cameras.values())).close()  # the pool is shared
 
 
 def build_instruments(cell, receivers: tuple[str, ...] | None = None) -> DockingInstruments:
@@ -37,12 +36,13 @@ def build_instruments(cell, receivers: tuple[str, ...] | None = None) -> Docking
     tracker = LaserTracker(m, d, s.tracker, cell.rng["tracker"])
     plungers = PlungerSet(m, d, s, cell.rng["plungers"])
     cam_rngs = cell.rng["cameras"].spawn(len(CAMERAS))
+    renderers: dict = {}  # one renderer per resolution, shared
     cameras = {}
     for name, rng in zip(CAMERAS, cam_rngs):
         cameras[name] = Camera(m, d, name, downscale=s.camera.downscale, pixel_noise=s.camera.pixel_noise,
                                rng=rng, position_sigma=s.camera.calibration_position_error_mm * 1e-3,
                                angle_sigma=np.radians(s.camera.calibration_angle_error_deg),
-                               mono=name.endswith("_measure"))
+                               mono=name.endswith("_measure"), renderers=renderers)
     legs = Encoders(m, d, [f"hexapod/leg{k}_encoder" for k in range(1, 7)],
                     s.hexapod.encoder_resolution_um * 1e-6)
     return DockingInstruments(igps, tracker, plungers, cameras, legs)
