@@ -239,18 +239,24 @@ def _cmd_measure(args) -> int:
     return 0
 
 
-def _cmd_dock(args) -> int:
+def _outputs(args, job: str):
+    """The run's output directory and recording file (None: no recording or a live viewer)."""
     import time
     from pathlib import Path
 
+    out = Path(args.out) if args.out else Path("runs") / f"{job}-{time.strftime('%Y%m%d-%H%M%S')}"
+    record = None
+    if not args.no_record and not (args.spawn or args.connect):
+        record = Path(args.record) if args.record else out / f"{job}.rrd"
+    return out, record
+
+
+def _cmd_dock(args) -> int:
     from twin.jobs import paper_tables as paper
     from twin.jobs.dock import DOCKED, run_dock
 
     scenario = _load(args.scenario)
-    out = Path(args.out) if args.out else Path("runs") / f"dock-{time.strftime('%Y%m%d-%H%M%S')}"
-    record = None
-    if not args.no_record and not (args.spawn or args.connect):
-        record = Path(args.record) if args.record else out / "dock.rrd"
+    out, record = _outputs(args, "dock")
 
     def progress(msg):
         if not args.json:
@@ -288,16 +294,10 @@ def _cmd_dock(args) -> int:
 
 
 def _cmd_inspect(args) -> int:
-    import time
-    from pathlib import Path
-
     from twin.jobs.inspect import run_inspect
 
     scenario = _load(args.scenario, "inspect")
-    out = Path(args.out) if args.out else Path("runs") / f"inspect-{time.strftime('%Y%m%d-%H%M%S')}"
-    record = None
-    if not args.no_record and not (args.spawn or args.connect):
-        record = Path(args.record) if args.record else out / "inspect.rrd"
+    out, record = _outputs(args, "inspect")
 
     def progress(msg):
         if not args.json:

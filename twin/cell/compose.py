@@ -205,8 +205,9 @@ def transmitter_spec(height: float) -> mujoco.MjSpec:
 # --------------------------------------------------------------------------- the cell
 
 
-def compose_cell(s, layout: CellLayout) -> mujoco.MjSpec:
-    """The docking cell for scenario `s`, as an MjSpec (compile with `.compile()`)."""
+def shop_floor(s) -> mujoco.MjSpec:
+    """`cell/cell.xml` sized for scenario `s`: timestep, floor, the tracker on its tripod.
+    Both cells (docking and inspection) start from it."""
     spec = _load("cell/cell.xml")
     spec.option.timestep = s.sim.timestep_s
     floor = spec.geom("floor")
@@ -216,6 +217,20 @@ def compose_cell(s, layout: CellLayout) -> mujoco.MjSpec:
     tz = s.tracker.position_m[2]
     tripod.size = [tripod.size[0], max(tz - 0.15, 0.05) / 2.0, 0.0]
     tripod.pos = [0.0, 0.0, -0.15 - max(tz - 0.15, 0.05) / 2.0]
+    return spec
+
+
+def add_obstacles(spec: mujoco.MjSpec, obstacles) -> None:
+    """Obstacles block sight and views (rendered geometry, group 0) but collide with nothing."""
+    for ob in obstacles:
+        spec.worldbody.add_geom(name=f"obstacle/{ob.name}", type=mujoco.mjtGeom.mjGEOM_BOX,
+                                size=list(ob.half_size_m), pos=list(ob.position_m), group=0,
+                                contype=0, conaffinity=0, rgba=[0.55, 0.35, 0.2, 1.0])
+
+
+def compose_cell(s, layout: CellLayout) -> mujoco.MjSpec:
+    """The docking cell for scenario `s`, as an MjSpec (compile with `.compile()`)."""
+    spec = shop_floor(s)
     # The off-screen buffer must hold a full measurement frame.
     spec.visual.global_.offwidth = max(s.camera.width_px, 640)
     spec.visual.global_.offheight = max(s.camera.height_px, 480)
@@ -236,12 +251,7 @@ def compose_cell(s, layout: CellLayout) -> mujoco.MjSpec:
     fixture_frame = spec.worldbody.add_frame()
     _set_pose(fixture_frame, layout.T_world_part_target)
     spec.attach(fork_fixture_spec(s, layout), frame=fixture_frame, prefix="fixture/")
-
-    # Obstacles block sight and views (rendered geometry, group 0) but collide with nothing.
-    for ob in s.obstacles:
-        spec.worldbody.add_geom(name=f"obstacle/{ob.name}", type=mujoco.mjtGeom.mjGEOM_BOX,
-                                size=list(ob.half_size_m), pos=list(ob.position_m), group=0,
-                                contype=0, conaffinity=0, rgba=[0.55, 0.35, 0.2, 1.0])
+    add_obstacles(spec, s.obstacles)
     return spec
 
 

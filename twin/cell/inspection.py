@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 
 from twin.cell.aileron import Aileron, build_aileron
-from twin.cell.compose import _load, _set_pose, compile_spec
+from twin.cell.compose import _load, _set_pose, add_obstacles, compile_spec, shop_floor
 from twin.errors import ModelError
 from twin.seeding import streams
 from twin.transforms import T_from_mujoco, make_T
@@ -36,15 +36,7 @@ def true_surface_grid(a: Aileron, grid: float):
 
 
 def compose_inspection(s, aileron: Aileron) -> mujoco.MjSpec:
-    spec = _load("cell/cell.xml")
-    spec.option.timestep = s.sim.timestep_s
-    floor = spec.geom("floor")
-    floor.size = [s.site.size_m[0] / 2.0, s.site.size_m[1] / 2.0, 0.05]
-    spec.body("tracker").pos = s.tracker.position_m
-    tripod = spec.geom("tracker_tripod")
-    tz = s.tracker.position_m[2]
-    tripod.size = [tripod.size[0], max(tz - 0.15, 0.05) / 2.0, 0.0]
-    tripod.pos = [0.0, 0.0, -0.15 - max(tz - 0.15, 0.05) / 2.0]
+    spec = shop_floor(s)
     spec.visual.global_.offwidth, spec.visual.global_.offheight = 1280, 960
 
     # the product: true surface as a height field
@@ -73,11 +65,7 @@ def compose_inspection(s, aileron: Aileron) -> mujoco.MjSpec:
     c, sn = np.cos(np.radians(yaw0)), np.sin(np.radians(yaw0))
     _set_pose(frame, make_T(np.array([[c, -sn, 0], [sn, c, 0], [0, 0, 1.0]]), [x0, y0, 0.0]))
     spec.attach(_load("agv_gantry/agv_gantry.xml"), frame=frame, prefix="agv/")
-
-    for ob in s.obstacles:
-        spec.worldbody.add_geom(name=f"obstacle/{ob.name}", type=mujoco.mjtGeom.mjGEOM_BOX,
-                                size=list(ob.half_size_m), pos=list(ob.position_m), group=0,
-                                contype=0, conaffinity=0, rgba=[0.55, 0.35, 0.2, 1.0])
+    add_obstacles(spec, s.obstacles)
     return spec
 
 
