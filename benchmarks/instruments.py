@@ -26,7 +26,7 @@ from twin.cell import build_cell
 from twin.instruments.cameras import Camera
 from twin.instruments.suite import build_instruments
 from twin.scenario import load_scenario
-from twin.solvers import rays
+from twin.instruments.igps import locate_receivers
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -85,14 +85,9 @@ def main() -> None:
         truth = cell.data.site_xpos[cell.model.site(f"part/{name}").id]
         out = {}
         for label, tx in (("true poses", tx_true), ("calibrated", tx_cal)):
-            errs = []
-            for sw in sweeps:
-                rs = [r for r in sw if r.target == name and r.valid]
-                M = np.array([tx[r.instrument][:3, 3] for r in rs])
-                u = np.array([tx[r.instrument][:3, :3] @ rays.ray_direction(*r.measured) for r in rs])
-                errs.append(rays.intersect_rays(M, u).point - truth)
-            e = np.array(errs)
-            out[label] = (np.sqrt(np.mean(np.sum(e * e, axis=1))), e.std(axis=0), len(rs))
+            fixes = [locate_receivers([sw], tx)[name] for sw in sweeps]
+            e = np.array([fix.point - truth for fix, _ in fixes])
+            out[label] = (np.sqrt(np.mean(np.sum(e * e, axis=1))), e.std(axis=0), fixes[0][0].rays)
         rms, sd, k = out["true poses"]
         rms_c = out["calibrated"][0]
         print(f"  {name}: {k} transmitters, {rms * 1e3:.4f} mm (σ x/y/z {sd[0] * 1e3:.4f}/{sd[1] * 1e3:.4f}/"

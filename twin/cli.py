@@ -377,6 +377,18 @@ def _cmd_montecarlo(args) -> int:
     return 0
 
 
+def _run_arguments(p, job: str) -> None:
+    """The arguments every recorded job run takes (`twin dock`, `twin inspect`)."""
+    p.add_argument("scenario")
+    p.add_argument("--seed", type=int)
+    p.add_argument("--out", help=f"output directory (default runs/{job}-<time>)")
+    p.add_argument("--record", help=f"recording file (default OUT/{job}.rrd)")
+    p.add_argument("--no-record", action="store_true")
+    p.add_argument("--spawn", action="store_true", help="stream to a new rerun viewer instead of a file")
+    p.add_argument("--connect", metavar="ADDR", help="stream to a running viewer (rerun+http://…/proxy)")
+    p.add_argument("--json", action="store_true")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="twin", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -411,26 +423,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("dock", help="the docking paper's closed-loop fork-lug docking, end to end "
                        "in physics: report.json and a rerun recording")
-    p.add_argument("scenario")
-    p.add_argument("--seed", type=int)
-    p.add_argument("--out", help="output directory (default runs/dock-<time>)")
-    p.add_argument("--record", help="recording file (default OUT/dock.rrd)")
-    p.add_argument("--no-record", action="store_true")
-    p.add_argument("--spawn", action="store_true", help="stream to a new rerun viewer instead of a file")
-    p.add_argument("--connect", metavar="ADDR", help="stream to a running viewer (rerun+http://…/proxy)")
-    p.add_argument("--json", action="store_true")
+    _run_arguments(p, "dock")
     p.set_defaults(func=_cmd_dock)
 
     p = sub.add_parser("inspect", help="the gantry paper's AGV-and-gantry surface inspection, end "
                        "to end in physics: report.json, points.csv and a rerun recording")
-    p.add_argument("scenario")
-    p.add_argument("--seed", type=int)
-    p.add_argument("--out", help="output directory (default runs/inspect-<time>)")
-    p.add_argument("--record", help="recording file (default OUT/inspect.rrd)")
-    p.add_argument("--no-record", action="store_true")
-    p.add_argument("--spawn", action="store_true")
-    p.add_argument("--connect", metavar="ADDR")
-    p.add_argument("--json", action="store_true")
+    _run_arguments(p, "inspect")
     p.set_defaults(func=_cmd_inspect)
 
     p = sub.add_parser("montecarlo", help="accuracy study over many full runs of the scenario's job")

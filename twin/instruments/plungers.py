@@ -43,6 +43,7 @@ class PlungerSet:
         self.joints = np.array([model.joint(f"{prefix}{n}_slide").id for n in self.names])
         self.bodies = np.array([model.body(f"{prefix}{n}").id for n in self.names])
         self._force = np.zeros(6)
+        self._tip_index = {int(g): i for i, g in enumerate(self.tip_geoms)}
 
     def retract(self, retracted: bool = True) -> None:
         """Air on (retract) or off (the springs push the tips out): an actuator command."""
@@ -52,7 +53,7 @@ class PlungerSet:
         """(n,) normal contact force on each tip [N]."""
         d = self.data
         out = np.zeros(len(self.names))
-        index = {g: i for i, g in enumerate(self.tip_geoms)}
+        index = self._tip_index
         for c in range(d.ncon):
             con = d.contact[c]
             for g in (con.geom1, con.geom2):

@@ -41,8 +41,9 @@ from twin.hexapod.controller import LegController
 from twin.hexapod.drive import DriveLog, follow, settle
 from twin.hexapod.geometry import forward_kinematics
 from twin.hexapod.motion import quintic_path, ruckig_path
+from twin.instruments.igps import locate_receivers
 from twin.instruments.suite import build_instruments
-from twin.solvers import compensation, docking_metrics, monocular, plane_angles, rays, registration
+from twin.solvers import compensation, docking_metrics, monocular, plane_angles, registration
 from twin.solvers.circle import find_circle
 from twin.transforms import inv_T, make_T, transform_points
 
@@ -222,28 +223,12 @@ class DockingRun:
             if i:
                 settle(self.cell, IGPS_PERIOD, log=self.log)
             sweeps.append(self.ins.igps.measure())
-        tx = self.ins.igps.calibrated_poses()
-        names, pts, design, rays_out = [], [], [], []
+        fixes = locate_receivers(sweeps, self.ins.igps.calibrated_poses())
         design_all = self.features.named()
-        for name in self.ins.igps.receivers:
-            by_tx = {}
-            for sw in sweeps:
-                for r in sw:
-                    if r.target == name and r.valid:
-                        by_tx.setdefault(r.instrument, []).append(r.measured)
-            usable = {t: np.mean(v, axis=0) for t, v in by_tx.items() if len(v) == k}
-            if len(usable) < 2:
-                continue
-            M = np.array([tx[t][:3, 3] for t in usable])
-            u = np.array([tx[t][:3, :3] @ rays.ray_direction(*ae) for t, ae in usable.items()])
-            try:
-                fix = rays.intersect_rays(M, u)
-            except SolverError:
-                continue
-            names.append(name)
-            pts.append(fix.point)
-            design.append(design_all[name])
-            rays_out += [(o, fix.point) for o in M]
+        names = [n for n in self.ins.igps.receivers if n in fixes]
+        pts = [fixes[n][0].point for n in names]
+        design = [design_all[n] for n in names]
+        rays_out = [(o, fixes[n][0].point) for n in names for o in fixes[n][1]]
         if len(names) < 3:
             seen = ", ".join(names) or "none"
             raise StopRun(f"too few iGPS receivers in view: {len(names)} of {len(self.ins.igps.receivers)} "

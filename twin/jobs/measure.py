@@ -19,7 +19,7 @@ from twin.cell import build_cell
 from twin.errors import TwinError
 from twin.instruments.reading import ReadingLog
 from twin.instruments.suite import build_instruments
-from twin.solvers import rays
+from twin.instruments.igps import locate_receivers
 
 
 @dataclasses.dataclass
@@ -44,16 +44,14 @@ def run_measure(scenario, *, seed: int | None = None, out: Path | None = None) -
         log.extend(sweep)
         log.extend(ins.plungers.measure())
         log.extend(ins.leg_encoders.measure())
-        tx = ins.igps.calibrated_poses()
+        fixes = locate_receivers([sweep], ins.igps.calibrated_poses())
         receivers = []
         for name in ins.igps.receivers:
-            rs = [r for r in sweep if r.target == name and r.valid]
+            seen = sum(r.target == name and r.valid for r in sweep)
             true = cell.data.site_xpos[ins.igps.receivers[name]]
-            entry = {"name": name, "transmitters": len(rs), "true_mm": (true * 1e3).tolist()}
-            if len(rs) >= 2:
-                M = np.array([tx[r.instrument][:3, 3] for r in rs])
-                u = np.array([tx[r.instrument][:3, :3] @ rays.ray_direction(*r.measured) for r in rs])
-                fix = rays.intersect_rays(M, u)
+            entry = {"name": name, "transmitters": seen, "true_mm": (true * 1e3).tolist()}
+            if name in fixes:
+                fix = fixes[name][0]
                 entry |= {"measured_mm": (fix.point * 1e3).tolist(),
                           "error_mm": float(np.linalg.norm(fix.point - true) * 1e3),
                           "ray_condition": fix.condition}
