@@ -16,3 +16,36 @@ def default_scenario():
     from twin.scenario import load_scenario
 
     return load_scenario(DEFAULT)
+
+
+class _Runs:
+    """Job runs through the CLI, made once per session and shared by the tests that read
+    them (the golden comparison and the job tests): `get(seed)` → (exit status, out dir)."""
+
+    def __init__(self, root: Path, job: str, scenario: Path, recorded: set[int]):
+        self.root, self.job, self.scenario, self.recorded = root, job, scenario, recorded
+        self._done: dict[int, tuple[int, Path]] = {}
+
+    def get(self, seed: int) -> tuple[int, Path]:
+        if seed not in self._done:
+            from twin.cli import main
+
+            out = self.root / f"{self.job}_seed{seed}"
+            args = [self.job, str(self.scenario), "--seed", str(seed), "--out", str(out)]
+            if seed not in self.recorded:
+                args.append("--no-record")
+            self._done[seed] = (main(args), out)
+        return self._done[seed]
+
+
+@pytest.fixture(scope="session")
+def dock_runs(tmp_path_factory):
+    """`twin dock` on the default scenario; seed 3 is recorded (the recording tests read it)."""
+    return _Runs(tmp_path_factory.mktemp("dock_runs"), "dock", DEFAULT, {3})
+
+
+@pytest.fixture(scope="session")
+def inspect_runs(tmp_path_factory):
+    """`twin inspect` on the default inspection scenario; seed 0 is recorded."""
+    return _Runs(tmp_path_factory.mktemp("inspect_runs"), "inspect",
+                 ROOT / "scenarios" / "aileron_inspection.toml", {0})

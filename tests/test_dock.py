@@ -12,32 +12,28 @@ FAULTS = ROOT / "scenarios" / "faults"
 
 
 @pytest.fixture(scope="module")
-def docked_run(tmp_path_factory):
-    from twin.jobs.dock import run_dock
-    from twin.scenario import load_scenario
-
-    out = tmp_path_factory.mktemp("dock")
-    report = run_dock(load_scenario(DEFAULT), seed=3, out=out, record=out / "dock.rrd")
-    return report, out
+def docked_run(dock_runs):
+    """Seed 3 of the shared runs (recorded): its report as written, and the output directory."""
+    rc, out = dock_runs.get(3)
+    return rc, json.loads((out / "report.json").read_text()), out
 
 
 def test_default_docking_reaches_the_papers_accuracy(docked_run):
-    report, out = docked_run
-    assert report.status == "docked", report.reason
-    stages = {s.name: s for s in report.stages}
-    g = stages["global"].true
-    final = report.stages[-1].true
+    rc, report, out = docked_run
+    assert rc == 0 and report["status"] == "docked", report["reason"]
+    stages = {s["name"]: s for s in report["stages"]}
+    g = stages["global"]["true"]
+    final = report["stages"][-1]["true"]
     # the global stage is not perfect (instrument and hexapod errors)…
     assert 0.03 < g["position_error_mm"] < 0.3
     # …and the local stage reaches the paper's 0.058 mm / 0.009°
     assert final["position_error_mm"] <= 0.058 and final["angle_error_deg"] <= 0.009
     # the lugs end coaxial with their forks
-    assert all(f["true"]["coaxiality_mm"] < 0.05 for f in report.forks_after)
+    assert all(f["true"]["coaxiality_mm"] < 0.05 for f in report["forks_after"])
 
 
 def test_dock_report_json_has_estimate_and_truth(docked_run):
-    report, out = docked_run
-    data = json.loads((out / "report.json").read_text())
+    _, data, out = docked_run
     assert data["seed"] == 3 and data["status"] == "docked" and data["software"]["mujoco"]
     for st in data["stages"]:
         for kind in ("true", "estimated"):
@@ -52,7 +48,7 @@ def test_dock_report_json_has_estimate_and_truth(docked_run):
 def test_recording_reads_back_with_rerun(docked_run):
     from rerun.chunk import RrdReader
 
-    _, out = docked_run
+    _, _, out = docked_run
     rows: dict[str, int] = {}
     for chunk in RrdReader(out / "dock.rrd").stream():
         rows[str(chunk.entity_path)] = rows.get(str(chunk.entity_path), 0) + chunk.num_rows

@@ -12,18 +12,17 @@ from twin.cli import main
 PAPER_BANDS = (19.12, 43.63, 25.98, 7.35, 3.92)
 
 
-def _run(tmp_path_factory, name, scenario, record=False):
+def _run(tmp_path_factory, name, scenario):
     out = tmp_path_factory.mktemp(name)
-    args = ["inspect", str(ROOT / "scenarios" / scenario), "--out", str(out)]
-    if not record:
-        args.append("--no-record")
-    rc = main(args)
+    rc = main(["inspect", str(ROOT / "scenarios" / scenario), "--out", str(out), "--no-record"])
     return rc, json.loads((out / "report.json").read_text()), out
 
 
 @pytest.fixture(scope="module")
-def default_run(tmp_path_factory):
-    return _run(tmp_path_factory, "inspect", "aileron_inspection.toml", record=True)
+def default_run(inspect_runs):
+    """Seed 0 of the shared runs (recorded; also a golden seed)."""
+    rc, out = inspect_runs.get(0)
+    return rc, json.loads((out / "report.json").read_text()), out
 
 
 def test_default_inspection_meets_the_paper(default_run):
@@ -34,7 +33,7 @@ def test_default_inspection_meets_the_paper(default_run):
     assert r["positioning_rms_mm"] < 0.1                    # the honest one, reported beside it
     assert r["manufacturing_error_rms_diff_mm"] <= 0.03     # estimate vs truth, all points
     assert r["points_per_minute"] >= 50.0
-    assert r["seed"] == 20160101 and len(r["tours"]) == 2
+    assert r["seed"] == 0 and len(r["tours"]) == 2
 
 
 def test_points_csv_has_every_point_with_truth(default_run):
