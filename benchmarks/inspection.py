@@ -31,7 +31,7 @@ def main() -> None:
           + f"{'wall s':>8s}{'sim s':>7s}{'pts/min':>8s}{'pos mm':>8s}{'RMS mm':>8s}{'u diff mm':>10s}")
     rows = []
     for seed in range(args.runs):
-        r = run_inspect(s, seed=seed).as_dict()
+        r = run_inspect(s, seed=seed)
         rows.append(r)
         w = r["phase_wall_times_s"]
         print(f"{seed:4d}" + "".join(f"{w.get(p, 0.0):9.2f}" for p in PHASES)

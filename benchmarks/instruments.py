@@ -26,7 +26,7 @@ from twin.cell import build_cell
 from twin.instruments.cameras import Camera
 from twin.instruments.suite import build_instruments
 from twin.scenario import load_scenario
-from twin.instruments.igps import locate_receivers
+from twin.solvers.rays import locate_receivers
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -4,22 +4,19 @@ import mujoco
 import numpy as np
 import pytest
 
-from twin.cell import Cell, build_cell
-from twin.cell.compose import compile_spec, compose_cell, models_dir
-from twin.cell.layout import build_layout
+from twin.cell import build_cell
+from twin.cell.compose import models_dir
 from twin.hexapod.controller import LegController
 from twin.hexapod.drive import DriveLog, move_to, settle
 from twin.instruments.cameras import Camera
 from twin.instruments.encoders import Encoders
-from twin.instruments.igps import ARCSEC
 from twin.instruments.reading import ReadingLog
 from twin.instruments.suite import build_instruments
 from twin.instruments.tracker import LaserTracker
-from twin.seeding import streams
 from twin.solvers import rays
 from twin.solvers.circle import find_circle
 from twin.solvers.monocular import project
-from twin.transforms import inv_T, make_T, transform_points
+from twin.transforms import ARCSEC, inv_T, make_T, transform_points
 
 
 def _within_model(err, sigma, what):
@@ -34,14 +31,7 @@ def _within_model(err, sigma, what):
 
 def _custom_cell(scenario, edit, seed=7):
     """The docking cell with test-only additions (markers, obstacles, targets) made by `edit(spec)`."""
-    rng = streams(seed)
-    layout = build_layout(scenario, rng["hexapod_geometry"], rng["agv"])
-    spec = compose_cell(scenario, layout)
-    edit(spec)
-    model = compile_spec(spec, "test")
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    return Cell(scenario, seed, layout, spec, model, data, rng)
+    return build_cell(scenario, seed=seed, edit=edit)
 
 
 def _base_pose(cell, T_world_part):
@@ -148,7 +138,7 @@ def test_tracker_noise_matches_mpe_model(default_scenario):
         b.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01905, 0, 0], contype=0, conaffinity=0)
 
     cell = _custom_cell(default_scenario, edit, seed=14)
-    tr = LaserTracker(cell.model, cell.data, default_scenario.tracker, cell.rng["tracker"])
+    tr = LaserTracker(cell.model, cell.data, default_scenario.tracker, cell.streams.tracker)
     smr = cell.model.body("smr").id
     rs = [tr.measure(smr, 0.01905) for _ in range(2500)]
     assert all(r.valid for r in rs)

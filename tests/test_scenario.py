@@ -56,10 +56,17 @@ def test_wrong_vector_length():
     assert "agv.parking_error_mm must have 3 entries" in msg
 
 
-def test_pose_outside_workspace():
-    # 200 mm of stand-off on top of the ±125 mm stroke cannot be reached.
-    msg = _error(TEXT.replace("stand_off_mm = 150.0", "stand_off_mm = 400.0"))
-    assert "outside the hexapod workspace" in msg and "stroke" in msg
+def test_pose_outside_workspace_is_refused_when_the_cell_is_built():
+    # 200 mm of stand-off on top of the ±125 mm stroke cannot be reached: the file parses
+    # (each key is in range), the cell build refuses it with one line naming the keys
+    from twin.cell import build_cell
+
+    scenario = parse_scenario(TEXT.replace("stand_off_mm = 150.0", "stand_off_mm = 400.0"), source="bad.toml")
+    with pytest.raises(ScenarioError) as info:
+        build_cell(scenario)
+    msg = str(info.value)
+    assert "\n" not in msg and msg.startswith("bad.toml: ")
+    assert "outside the hexapod workspace" in msg and "stroke" in msg and "target.*" in msg
 
 
 def test_not_toml():

@@ -287,13 +287,20 @@ def test_leg_increments_reach_the_new_pose(default_scenario):
     T0 = geo.T_base_home
     T1 = T0 @ make_T(Rotation.from_euler("xyz", [1e-3, -2e-3, 5e-4]).as_matrix(), [1e-3, 2e-3, -1e-3])
     K = legs.leg_increments(geo, T0, T1)
-    steps = legs.stepped_lengths(leg_lengths(geo, T0), K, 5)
-    assert steps.shape == (5, 6)
-    assert np.allclose(steps[-1], leg_lengths(geo, T1), atol=1e-12)
-    T_fk = forward_kinematics(geo, steps[-1], T_guess=T0)
+    poses = legs.compensation_poses(T0, T1, 5)
+    assert len(poses) == 5 and max(pose_error(T1, poses[-1])) < 1e-15
+    L = np.array([leg_lengths(geo, T) for T in poses])
+    assert np.allclose(L[-1], leg_lengths(geo, T0) + K, atol=1e-12)
+    T_fk = forward_kinematics(geo, L[-1], T_guess=T0)
     assert max(pose_error(T1, T_fk)) < 1e-9
+    # stepping the pose is the paper's L + (b/B)·K to first order: for this 2.4 mm / 0.13°
+    # move (far larger than a local compensation) the legs of the intermediate steps are
+    # within 2 µm of the paper's, and not equal to them (second-order terms of the IK)
+    paper = leg_lengths(geo, T0)[None] + np.arange(1, 6)[:, None] / 5 * K[None]
+    dev = np.abs(L - paper).max()
+    assert 1e-9 < dev < 2e-6, dev
     with pytest.raises(SolverError):
-        legs.stepped_lengths(leg_lengths(geo, T0), K, 0)
+        legs.compensation_poses(T0, T1, 0)
 
 
 def test_pose_vector_is_extrinsic_xyz():

@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 
 from twin.errors import SolverError
+from twin.mesh import TriangleMesh, closest_point_on_triangles
+from twin.paper import BANDS
 from twin.solvers import gantry_plan, helmert, surface, tour, tsplib
 
 TSPLIB = Path(__file__).resolve().parents[2] / "shared" / "data" / "tsplib"
@@ -139,7 +141,7 @@ def _grid_mesh(f, nx=40, ny=20, size=(1.5, 0.5)):
         for i in range(nx - 1):
             a = j * nx + i
             F += [[a, a + 1, a + nx + 1], [a, a + nx + 1, a + nx]]
-    return surface.TriangleMesh(V, np.array(F))
+    return TriangleMesh(V, np.array(F))
 
 
 def test_closest_point_on_triangle_against_dense_sampling():
@@ -147,7 +149,7 @@ def test_closest_point_on_triangle_against_dense_sampling():
     for _ in range(30):
         a, b, c = rng.normal(size=(3, 3))
         p = rng.normal(size=3) * 2
-        q = surface.closest_point_on_triangles(p, a, b, c)
+        q = closest_point_on_triangles(p, a, b, c)
         uv = rng.uniform(0, 1, (20000, 2))
         uv = np.where(uv.sum(1, keepdims=True) > 1, 1 - uv, uv)
         t = np.linspace(0, 1, 5001)[:, None]
@@ -172,7 +174,7 @@ def test_manufacturing_error_recovers_planted_deviation():
     me = surface.manufacturing_error(mesh, P, targets, r, noise_threshold=2e-3)
     assert np.allclose(me.error, u, atol=1e-12)
     assert me.noise.tolist() == [True] * 3 + [False] * 297
-    expected, _ = np.histogram(np.abs(u[3:]), bins=np.array(surface.BANDS))
+    expected, _ = np.histogram(np.abs(u[3:]), bins=np.array(BANDS))
     assert me.band_counts.tolist() == expected.tolist()
     mean_norm, rms = surface.positioning_accuracy(me.positioning)
     assert rms == pytest.approx(np.sqrt(np.mean(u ** 2)), rel=1e-9)
@@ -185,8 +187,8 @@ def test_projection_onto_curved_mesh_is_exact_closest_point():
     p = np.column_stack([rng.uniform(0, 1.5, 200), rng.uniform(0, 0.5, 200), rng.uniform(-0.1, 0.2, 200)])
     proj = mesh.project(p)
     tri = mesh.vertices[mesh.faces]
-    brute = surface.closest_point_on_triangles(p[:, None, :], tri[None, :, 0], tri[None, :, 1], tri[None, :, 2])
+    brute = closest_point_on_triangles(p[:, None, :], tri[None, :, 0], tri[None, :, 1], tri[None, :, 2])
     d = np.linalg.norm(brute - p[:, None, :], axis=2).min(axis=1)
     assert np.allclose(np.abs(proj.distance), d, atol=1e-12)
     with pytest.raises(SolverError, match="degenerate"):
-        surface.TriangleMesh(np.zeros((3, 3)), np.array([[0, 1, 2]]))
+        TriangleMesh(np.zeros((3, 3)), np.array([[0, 1, 2]]))

@@ -1,30 +1,51 @@
 """Random streams: one `SeedSequence` per run, one spawned child per consumer.
 
-The consumers are listed once, in a fixed order, so that a run's streams depend only on
-its seed; new consumers are appended at the end so that existing streams never change.
-There is no global random state anywhere in twin.
+`Streams` lists every consumer once, as a typed field, in spawn order, so that a run's
+streams depend only on its seed. New consumers are appended at the end so that the
+existing streams never change. There is no global random state anywhere in twin, and
+`resolve_seed` is the one place where a run's seed is chosen.
 """
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
-#: Every consumer of randomness, in spawn order. Append only.
-CONSUMERS = (
-    "hexapod_geometry",  # as-built anchor errors of the hexapod
-    "igps",
-    "tracker",
-    "plungers",
-    "cameras",
-    "encoders",
-    "agv",
-    "check_poses",  # random poses of `twin hexapod-check`
-    "surface",      # the inspected product's deviation field
-    "tour",         # the measurement tour's GA–ACO
-)
+from twin.errors import TwinError
+
+#: Largest seed a scenario or the command line may give (63 bits: fits every output format).
+MAX_SEED = 2**63 - 1
 
 
-def streams(seed: int) -> dict[str, np.random.Generator]:
-    """One independent generator per consumer, all spawned from `SeedSequence(seed)`."""
-    children = np.random.SeedSequence(seed).spawn(len(CONSUMERS))
-    return {name: np.random.default_rng(child) for name, child in zip(CONSUMERS, children)}
+@dataclasses.dataclass(frozen=True)
+class Streams:
+    """One independent generator per consumer, spawned from `SeedSequence(seed)` in field
+    order. Append only: inserting a field re-seeds every consumer after it."""
+
+    hexapod_geometry: np.random.Generator  # as-built anchor and encoder-zero errors
+    igps: np.random.Generator              # calibration and angle noise
+    tracker: np.random.Generator           # range and angle noise
+    plungers: np.random.Generator          # reading noise
+    cameras: np.random.Generator           # spawned once more per camera (calibration, pixels)
+    encoders: np.random.Generator          # reserved: the encoders quantise, they draw nothing
+    agv_stop: np.random.Generator          # where an AGV comes to rest: the docking AGV's parking
+                                           # scatter, the inspection AGV's stopping error
+    check_poses: np.random.Generator       # random poses of `twin hexapod-check`
+    surface: np.random.Generator           # the inspected product's deviation field
+    tour: np.random.Generator              # the measurement tour's GA–ACO
+
+
+def streams(seed: int) -> Streams:
+    names = [f.name for f in dataclasses.fields(Streams)]
+    children = np.random.SeedSequence(seed).spawn(len(names))
+    return Streams(**{n: np.random.default_rng(c) for n, c in zip(names, children)})
+
+
+def resolve_seed(scenario_seed: int, seed: int | None) -> int:
+    """The run's seed: the one asked for, else the scenario's; a bad one is a user error."""
+    if seed is None:
+        return scenario_seed
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= MAX_SEED:
+        raise TwinError(f"seed {seed!r} is not valid (valid: an integer from 0 to 2**63 − 1)")
+    return int(seed)

@@ -33,9 +33,6 @@ import numpy as np
 
 from twin.errors import TwinError
 
-#: The paper's final docking figures (abstract): 0.058 mm, 0.009°.
-PAPER_DOCK = (0.058, 0.009)
-
 
 def trial_seed(study_seed: int, index: int) -> int:
     """The seed of trial `index`: child `index` of SeedSequence(study_seed), as a 63-bit int."""
@@ -59,33 +56,11 @@ def run_trial(spec: TrialSpec) -> dict:
     row = {"point": spec.point, "index": spec.index, "seed": spec.seed,
            **{f"sweep.{k}": v for k, v in spec.overrides}}
     try:
+        from twin.jobs import for_scenario
         from twin.scenario import load_scenario
 
         scenario = load_scenario(spec.scenario, dict(spec.overrides))
-        if scenario.job == "dock":
-            from twin.jobs.dock import run_dock
-
-            r = run_dock(scenario, seed=spec.seed)
-            row |= {"status": r.status, "reason": r.reason, "iterations": r.iterations,
-                    "sim_time_s": r.sim_time}
-            stages = {st.name: st for st in r.stages}
-            final = r.stages[-1] if r.stages else None
-            for label, st in (("global", stages.get("global")), ("final", final)):
-                if st is None:
-                    continue
-                for kind in ("true", "estimated"):
-                    for k, v in (getattr(st, kind) or {}).items():
-                        row[f"{label}.{kind}.{k}"] = v
-            row["ok"] = r.status == "docked"
-        else:
-            from twin.jobs.inspect import run_inspect
-
-            r = run_inspect(scenario, seed=spec.seed).as_dict()
-            row |= {"status": r["status"], "reason": r["reason"], "sim_time_s": r["sim_time_s"]}
-            for k in ("points_measured", "fault_count", "positioning_accuracy_mm", "positioning_rms_mm",
-                      "manufacturing_error_rms_diff_mm", "points_per_minute", "max_error_mm", "min_error_mm"):
-                row[k] = r.get(k)
-            row["ok"] = r["status"] == "inspected"
+        row |= for_scenario(scenario.job).impl().trial(scenario, spec.seed)
     except TwinError as exc:
         row |= {"status": "failed", "reason": str(exc), "ok": False}
     except Exception as exc:  # a bug in one trial must not end the study; its row says what
@@ -254,9 +229,15 @@ def run_study(scenario: str, *, trials: int, seed: int, out: Path, workers: int 
     return summary
 
 
-def _metric_keys(job: str) -> tuple[str, str]:
-    return (("final.true.position_error_mm", "final.true.angle_error_deg") if job == "dock"
-            else ("positioning_rms_mm", "manufacturing_error_rms_diff_mm"))
+def _job(job: str):
+    """The study's job module: its metrics and the paper's figures for them."""
+    from twin.jobs import for_scenario
+
+    return for_scenario(job).impl()
+
+
+def _metric_keys(job: str) -> tuple[str, ...]:
+    return _job(job).METRICS
 
 
 def stable(rows, n_points, tol, job) -> bool:
@@ -305,9 +286,9 @@ def summarise(rows, points, job, meta) -> dict:
                           "p50": float(np.percentile(v, 50)), "p95": float(np.percentile(v, 95)),
                           "p99": float(np.percentile(v, 99)),
                           "p95_ci95": percentile_ci(v, 0.95), "p99_ci95": percentile_ci(v, 0.99)}
-        if job == "dock" and ok:
-            within = [r for r in ok if r["final.true.position_error_mm"] <= PAPER_DOCK[0]
-                      and r["final.true.angle_error_deg"] <= PAPER_DOCK[1]]
+        limits = _job(job).PAPER_LIMITS
+        if limits and ok:
+            within = [r for r in ok if all(r[k] <= v for k, v in limits.items())]
             entry["share_within_paper"] = len(within) / len(rs)
         entry["median_trial_wall_s"] = float(np.median([r["wall_time_s"] for r in rs])) if rs else None
         out["points"].append(entry)
@@ -331,10 +312,10 @@ def plots(out: Path, rows, summary, points, job) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    k_pos, k_ang = _metric_keys(job)
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    for ax, key, paper in ((axes[0], k_pos, PAPER_DOCK[0] if job == "dock" else None),
-                           (axes[1], k_ang, PAPER_DOCK[1] if job == "dock" else None)):
+    keys, limits = _metric_keys(job), _job(job).PAPER_LIMITS
+    fig, axes = plt.subplots(1, len(keys), figsize=(5 * len(keys), 4))
+    for ax, key in zip(np.atleast_1d(axes), keys):
+        paper = limits.get(key)
         label = key
         for pi, p in enumerate(points):
             v = np.sort([r[key] for r in rows if r["point"] == pi and r.get("ok") and r.get(key) is not None])
@@ -354,8 +335,8 @@ def plots(out: Path, rows, summary, points, job) -> None:
     if len(points) > 1 and len(points[0]) >= 1:
         key0 = points[0][0][0]
         xs = [dict(p)[key0] for p in points]
-        fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-        for ax, key in zip(axes, (k_pos, k_ang)):
+        fig, axes = plt.subplots(1, len(keys), figsize=(5 * len(keys), 4))
+        for ax, key in zip(np.atleast_1d(axes), keys):
             p95 = [e.get(key, {}).get("p95", np.nan) for e in summary["points"]]
             lo = [e.get(key, {}).get("p95_ci95", (np.nan, np.nan))[0] for e in summary["points"]]
             hi = [e.get(key, {}).get("p95_ci95", (np.nan, np.nan))[1] for e in summary["points"]]

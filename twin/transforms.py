@@ -111,3 +111,40 @@ def pose_error(T_ref: np.ndarray, T: np.ndarray) -> tuple[float, float]:
     dp = float(np.linalg.norm(T[:3, 3] - T_ref[:3, 3]))
     dR = T_ref[:3, :3].T @ T[:3, :3]
     return dp, float(np.linalg.norm(Rotation.from_matrix(dR).as_rotvec()))
+
+
+def interpolate_T(T0: np.ndarray, T1: np.ndarray, s: float) -> np.ndarray:
+    """The pose a fraction `s` of the way from T0 to T1: position linearly, rotation about
+    the single axis that takes R0 to R1 (both in the frame T0 and T1 are given in)."""
+    w = Rotation.from_matrix(T1[:3, :3] @ T0[:3, :3].T).as_rotvec()
+    return make_T(Rotation.from_rotvec(s * w).as_matrix() @ T0[:3, :3], T0[:3, 3] + s * (T1[:3, 3] - T0[:3, 3]))
+
+
+# --------------------------------------------------------------------------- units
+# Scenario keys carry their unit in the name (`clearance_mm`); everything inside is SI.
+# `SI_UNITS` is how a key's unit suffix becomes SI: (key suffix, SI-name suffix, scale).
+# The scenario's SI accessors (`forks.clearance` [m] for `forks.clearance_mm`,
+# `agv.stopping_error_rad` for `agv.stopping_error_deg`) use it.
+
+#: One second of arc [rad].
+ARCSEC = np.pi / (180.0 * 3600.0)
+
+SI_UNITS = (
+    ("_um_per_m", "_per_m", 1e-6),
+    ("_n_per_mm", "", 1e3),
+    ("_mm_s3", "", 1e-3),
+    ("_mm_s2", "", 1e-3),
+    ("_mm_s", "", 1e-3),
+    ("_um_s", "", 1e-6),
+    ("_mm", "", 1e-3),
+    ("_um", "", 1e-6),
+    ("_deg", "_rad", "radians"),
+    ("_arcsec", "_rad", ARCSEC),
+)
+
+
+def to_si(value, scale):
+    """A scenario value (number or tuple) in SI: `scale` from `SI_UNITS`."""
+    if scale == "radians":
+        return np.radians(value) if isinstance(value, (int, float)) else np.radians(np.asarray(value, float))
+    return value * scale if isinstance(value, (int, float)) else np.asarray(value, float) * scale

@@ -20,7 +20,8 @@ import dataclasses
 
 import numpy as np
 
-from twin.solvers.surface import BANDS, TriangleMesh
+from twin.mesh import TriangleMesh
+from twin.paper import BANDS
 
 WAVES = 12
 
@@ -130,19 +131,3 @@ def _samples(a: Aileron, n: int, rng: np.random.Generator):
     x = rng.uniform(0, a.span, n)
     y = rng.uniform(0, 1, n) * a.chord(x)
     return x, y
-
-
-def feature_points(a: Aileron, plan) -> tuple[np.ndarray, np.ndarray, list[str]]:
-    """Measurement points on chordwise feature lines (section curves) of the nominal CAD,
-    with their outward normals, product frame."""
-    m = plan.edge_margin_mm * 1e-3
-    xs = np.linspace(m, a.span - m, plan.feature_lines)
-    pts, names = [], []
-    for i, x in enumerate(xs):
-        c = float(a.chord(x))
-        for j, s in enumerate(np.linspace(m / c, 1 - m / c, plan.points_per_line)):
-            y = s * c
-            pts.append([x, y, float(a.z_nominal(x, y))])
-            names.append(f"L{i + 1:02d}P{j + 1:02d}")
-    pts = np.array(pts)
-    return pts, a.normal_nominal(pts[:, 0], pts[:, 1]), names

@@ -143,6 +143,17 @@ def plunger_geometry(s) -> dict:
             "stiffness": k, "springref": q_contact + pl.contact_force_n / k}
 
 
+def plunger_mounts(s) -> np.ndarray:
+    """(4, 3) design positions of a fork's plunger mounts in the fork frame: on the far ear's
+    outer face, at `forks.plunger_radius_mm` about the hole, 45° off the fork axes; each
+    plunger measures along +y (the hole axis)."""
+    gap = (s.part.lug_thickness_mm + s.forks.clearance_mm) * 1e-3
+    y_out = gap / 2.0 + s.forks.ear_thickness_mm * 1e-3
+    r = s.forks.plunger_radius_mm * 1e-3
+    angles = [np.pi / 4.0 + j * np.pi / 2.0 for j in range(4)]
+    return np.array([[r * np.cos(a), -y_out, r * np.sin(a)] for a in angles])
+
+
 def fork_fixture_spec(s, layout: CellLayout) -> mujoco.MjSpec:
     """The fork fixture, forks at the lug positions; plungers, sleeves, cameras placed."""
     p, f, cam = s.part, s.forks, s.camera
@@ -155,7 +166,7 @@ def fork_fixture_spec(s, layout: CellLayout) -> mujoco.MjSpec:
     y_ear = gap / 2.0 + t / 2.0
     y_out = gap / 2.0 + t
     back = meshes.EAR_BACK
-    r = f.plunger_radius_mm * 1e-3
+    mounts = plunger_mounts(s)
     sensor = (cam.width_px * cam.pixel_um * 1e-6, cam.height_px * cam.pixel_um * 1e-6)
     for k, centre in enumerate(layout.features.lug_holes, start=1):
         spec.body(f"fork{k}").pos = centre
@@ -170,8 +181,7 @@ def fork_fixture_spec(s, layout: CellLayout) -> mujoco.MjSpec:
         clevis = spec.geom(f"fork{k}_clevis")
         clevis.size = [0.05, y_out, hw]
         for j in range(4):
-            a = np.pi / 4.0 + j * np.pi / 2.0
-            pos = [r * np.cos(a), -y_out, r * np.sin(a)]
+            pos = mounts[j]
             spec.site(f"fork{k}_plunger{j + 1}").pos = pos
             spec.geom(f"fork{k}_sleeve{j + 1}").pos = pos
             name = f"fork{k}_plunger{j + 1}"
@@ -253,11 +263,3 @@ def compose_cell(s, layout: CellLayout) -> mujoco.MjSpec:
     spec.attach(fork_fixture_spec(s, layout), frame=fixture_frame, prefix="fixture/")
     add_obstacles(spec, s.obstacles)
     return spec
-
-
-def compile_spec(spec: mujoco.MjSpec, what: str) -> mujoco.MjModel:
-    """Compile, turning MuJoCo's compiler errors into one-line `ModelError`s."""
-    try:
-        return spec.compile()
-    except ValueError as exc:
-        raise ModelError(f"{what}: MuJoCo could not compile the model: {exc}".replace("\n", " ")) from None

@@ -14,9 +14,9 @@ import mujoco
 import numpy as np
 
 from twin.cell.aileron import Aileron, build_aileron
-from twin.cell.compose import _load, _set_pose, add_obstacles, compile_spec, shop_floor
-from twin.errors import ModelError
-from twin.seeding import streams
+from twin.cell.base import CellBase, compiled
+from twin.cell.compose import _load, _set_pose, add_obstacles, shop_floor
+from twin.seeding import resolve_seed, streams
 from twin.transforms import T_from_mujoco, make_T
 
 #: Position-hold gain of a parked AGV [1/s] (velocity command per metre of drift).
@@ -75,14 +75,8 @@ def T_world_product(s) -> np.ndarray:
 
 
 @dataclasses.dataclass
-class InspectionCell:
-    scenario: object
-    seed: int
+class InspectionCell(CellBase):
     aileron: Aileron
-    spec: mujoco.MjSpec
-    model: mujoco.MjModel
-    data: mujoco.MjData
-    rng: dict
     T_world_product: np.ndarray
 
     def __post_init__(self):
@@ -103,15 +97,13 @@ class InspectionCell:
         self.parked_at = self.data.sensordata[self.odometry].copy() if parked else None
 
     def step(self, n: int = 1) -> None:
+        """Advance n steps; a parked AGV's position loop runs at every step."""
         for _ in range(n):
             if self.parked_at is not None:
                 q = self.data.sensordata[self.odometry]
                 self.data.ctrl[self.drive_ctrl] = -PARK_GAIN * (q - self.parked_at)
             mujoco.mj_step(self.model, self.data)
-        counts = self.data.warning.number
-        if counts.any():
-            names = [mujoco.mjtWarning(i).name for i, c in enumerate(counts) if c]
-            raise ModelError(f"MuJoCo warning at t = {self.data.time:.3f} s: {', '.join(names)}")
+        self.raise_on_warning()
 
     def smr_touching(self) -> bool:
         d = self.data
@@ -127,11 +119,9 @@ class InspectionCell:
 
 
 def build_inspection_cell(scenario, *, seed: int | None = None) -> InspectionCell:
-    seed = scenario.seed if seed is None else seed
+    seed = resolve_seed(scenario.seed, seed)
     rng = streams(seed)
-    aileron = build_aileron(scenario.part, scenario.deviation, rng["surface"])
+    aileron = build_aileron(scenario.part, scenario.deviation, rng.surface)
     spec = compose_inspection(scenario, aileron)
-    model = compile_spec(spec, scenario.path)
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    return InspectionCell(scenario, seed, aileron, spec, model, data, rng, T_world_product(scenario))
+    model, data = compiled(spec, scenario.path)
+    return InspectionCell(scenario, seed, spec, model, data, rng, aileron, T_world_product(scenario))

@@ -51,6 +51,10 @@ class LegController:
         self.data.ctrl[self._pos] = q
         self.data.ctrl[self._vel] = qd
 
+    def setpoints(self) -> np.ndarray:
+        """The position set-points (6,) last written."""
+        return self.data.ctrl[self._pos]
+
     def hold(self, T_base_platform: np.ndarray) -> np.ndarray:
         """Command a standstill at `T_base_platform`; returns the set-points."""
         q, qd = self.plan(T_base_platform[None, :3, :3], T_base_platform[None, :3, 3])

@@ -4,8 +4,8 @@ A path moves a *control point* c (fixed in the platform, e.g. the lug-hole centr
 straight line and turns the platform about it by a single-axis rotation, so the lugs move
 on the intended path whatever the platform's own origin does. Two time laws:
 
-- `QuinticPosePath`: the paper's s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (zero velocity and acceleration
-  at both ends), timed so the legs stay within their limits;
+- `QuinticPosePath`: the paper's quintic (`twin.timelaw`), timed so the legs stay within
+  their limits;
 - `RuckigPosePath`: a jerk-limited, time-synchronised (phase-synchronised: a straight line
   in pose space) trajectory from ruckig over the six pose coordinates, with pose-space limits
   derived from the leg limits and checked against the legs by inverse kinematics.
@@ -24,9 +24,8 @@ from scipy.spatial.transform import Rotation
 
 from twin.errors import KinematicsError
 from twin.hexapod.geometry import HexapodGeometry, leg_vectors_along
+from twin.timelaw import quintic, quintic_duration, quintic_rate
 
-# Peaks of s(τ)'s derivatives over τ ∈ [0, 1]: 15/8, 10/√3, 60.
-_S1, _S2, _S3 = 1.875, 10.0 / np.sqrt(3.0), 60.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -72,10 +71,10 @@ class QuinticPosePath:
         t = np.asarray(times, dtype=float)
         if self.duration > 0:
             tau = np.clip(t / self.duration, 0.0, 1.0)
-            ds = 30.0 * tau**2 * (1.0 - tau) ** 2 / self.duration
+            ds = quintic_rate(tau) / self.duration
         else:
             tau, ds = np.ones_like(t), np.zeros_like(t)
-        s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
+        s = quintic(tau)
         dc, w = line.c1 - line.c0, line.w
         return line.poses(line.c0 + s[:, None] * dc, s[:, None] * w, ds[:, None] * dc, ds[:, None] * w)
 
@@ -96,8 +95,7 @@ def quintic_path(geometry: HexapodGeometry, T0: np.ndarray, T1: np.ndarray, *,
     travel = max(float(np.max(np.abs(L[-1] - L[0]))), float(np.max(np.abs(L - L[0])))) * 1.05
     if travel == 0.0:
         return QuinticPosePath(T0, T1, 0.0, pivot)
-    duration = max(_S1 * travel / max_velocity, np.sqrt(_S2 * travel / max_acceleration),
-                   np.cbrt(_S3 * travel / max_jerk))
+    duration = quintic_duration(travel, max_velocity, max_acceleration, max_jerk)
     return QuinticPosePath(T0, T1, float(duration), pivot)
 
 

@@ -19,9 +19,8 @@ import numpy as np
 from twin.instruments import sight
 from twin.instruments.calibration import calibrated_pose
 from twin.instruments.reading import Reading, invalid
-from twin.transforms import T_from_mujoco, inv_T, transform_points
+from twin.transforms import ARCSEC, T_from_mujoco, inv_T, transform_points
 
-ARCSEC = np.pi / (180.0 * 3600.0)
 QUANTITIES = ("azimuth_rad", "elevation_rad")
 
 
@@ -90,31 +89,3 @@ class IgpsNetwork:
                 else:
                     out.append(Reading(d.time, tx.name, name, QUANTITIES, true + noise[i], true, True))
         return out
-
-
-def locate_receivers(sweeps: list[list[Reading]], T_world_tx: dict[str, np.ndarray]):
-    """Receiver positions from one or more sweeps, with the transmitter poses the caller may
-    know (the calibrated ones, for estimation): per receiver, the angles of every
-    transmitter that saw it in *every* sweep are averaged, and the rays intersected.
-    Returns {receiver: (RayFix, transmitter origins (n, 3))}; receivers with < 2 usable rays
-    (or parallel ones) are left out — unmeasured, not guessed."""
-    from twin.errors import SolverError
-    from twin.solvers import rays
-
-    by_pair: dict[tuple[str, str], list[np.ndarray]] = {}
-    for sweep in sweeps:
-        for r in sweep:
-            if r.valid:
-                by_pair.setdefault((r.target, r.instrument), []).append(r.measured)
-    out = {}
-    for name in dict.fromkeys(t for t, _ in by_pair):
-        usable = {tx: np.mean(v, axis=0) for (t, tx), v in by_pair.items() if t == name and len(v) == len(sweeps)}
-        if len(usable) < 2:
-            continue
-        M = np.array([T_world_tx[tx][:3, 3] for tx in usable])
-        u = np.array([T_world_tx[tx][:3, :3] @ rays.ray_direction(*ae) for tx, ae in usable.items()])
-        try:
-            out[name] = (rays.intersect_rays(M, u), M)
-        except SolverError:
-            continue
-    return out

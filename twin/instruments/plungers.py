@@ -7,9 +7,9 @@ Gaussian noise and quantised to the resolution. A reading is a fault — NaN, wi
 — when the tip does not touch a lug (no contact force) or the rod is at either end of its
 stroke (nothing to measure against, or pressed solid), never a clipped number.
 
-Where the contact points lie: the tip's front at reading q is, in the fork frame,
-``mount + (tip_centre + r_tip + q) ŷ``; `contact_points` gives the solver exactly that, from
-the readings and the design geometry only.
+Where the contact points lie — the tip's front at reading q is, in the fork frame,
+``mount + (tip_centre + r_tip + q) ŷ`` — is estimation: `twin.solvers.plane_angles.contact_points`
+from the readings and the design geometry only.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from twin.cell.compose import PLUNGER_TIP_RADIUS, plunger_geometry
+from twin.cell.compose import plunger_geometry
 from twin.instruments.reading import Reading, invalid
 
 QUANTITIES = ("travel_m",)
@@ -86,9 +86,3 @@ class PlungerSet:
                 value = np.round((travel[i] + noise[i]) / q) * q
                 out.append(Reading(d.time, name, "lug_face", QUANTITIES, np.array([value]), true, True))
         return out
-
-    def contact_points(self, mount_points: np.ndarray, travels: np.ndarray) -> np.ndarray:
-        """Where the tips' fronts are, in the frame of `mount_points` (n, 3) (the design mount
-        positions of the plungers, axes +y), for readings `travels` (n,)."""
-        front = self.geometry["tip_centre"] + PLUNGER_TIP_RADIUS + np.asarray(travels, float)
-        return np.asarray(mount_points, float) + front[:, None] * np.array([0.0, 1.0, 0.0])

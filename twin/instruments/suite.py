@@ -1,10 +1,11 @@
-"""All instruments of the docking cell, built from a `Cell` and its seeded streams."""
+"""The instruments of each cell, built from the cell and its seeded streams: one builder per
+cell, so a job never constructs an instrument itself. Calibration errors are drawn here,
+once per run."""
 
 from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
 
 from twin.instruments.cameras import Camera
 from twin.instruments.encoders import Encoders
@@ -14,6 +15,8 @@ from twin.instruments.tracker import LaserTracker
 
 #: Camera names in the composed cell, in the (fixed) order their streams are spawned.
 CAMERAS = tuple(f"fixture/fork{k}_{kind}" for kind in ("measure", "monitor") for k in (1, 2, 3))
+#: The receivers on the moving part.
+RECEIVERS = tuple(f"P_A{i}" for i in range(1, 7))
 
 
 @dataclasses.dataclass
@@ -28,21 +31,37 @@ class DockingInstruments:
         next(iter(self.cameras.values())).close()  # the pool is shared
 
 
+@dataclasses.dataclass
+class InspectionInstruments:
+    tracker: LaserTracker
+    gantry_encoders: Encoders
+
+    def close(self) -> None:
+        pass
+
+
 def build_instruments(cell, receivers: tuple[str, ...] | None = None) -> DockingInstruments:
-    """The cell's instruments; calibration errors are drawn here, once per run."""
-    s, m, d = cell.scenario, cell.model, cell.data
-    names = receivers or tuple(f"P_A{i}" for i in range(1, 7))
-    igps = IgpsNetwork(m, d, s.igps, cell.rng["igps"], {n: m.site(f"part/{n}").id for n in names})
-    tracker = LaserTracker(m, d, s.tracker, cell.rng["tracker"])
-    plungers = PlungerSet(m, d, s, cell.rng["plungers"])
-    cam_rngs = cell.rng["cameras"].spawn(len(CAMERAS))
+    """The docking cell's instruments."""
+    s, m, d, rng = cell.scenario, cell.model, cell.data, cell.streams
+    names = receivers or RECEIVERS
+    igps = IgpsNetwork(m, d, s.igps, rng.igps, {n: m.site(f"part/{n}").id for n in names})
+    tracker = LaserTracker(m, d, s.tracker, rng.tracker)
+    plungers = PlungerSet(m, d, s, rng.plungers)
+    cam_rngs = rng.cameras.spawn(len(CAMERAS))
     renderers: dict = {}  # one renderer per resolution, shared
     cameras = {}
-    for name, rng in zip(CAMERAS, cam_rngs):
+    for name, cam_rng in zip(CAMERAS, cam_rngs):
         cameras[name] = Camera(m, d, name, downscale=s.camera.downscale, pixel_noise=s.camera.pixel_noise,
-                               rng=rng, position_sigma=s.camera.calibration_position_error_mm * 1e-3,
-                               angle_sigma=np.radians(s.camera.calibration_angle_error_deg),
+                               rng=cam_rng, position_sigma=s.camera.calibration_position_error,
+                               angle_sigma=s.camera.calibration_angle_error_rad,
                                mono=name.endswith("_measure"), renderers=renderers)
-    legs = Encoders(m, d, [f"hexapod/leg{k}_encoder" for k in range(1, 7)],
-                    s.hexapod.encoder_resolution_um * 1e-6)
+    legs = Encoders(m, d, [f"hexapod/leg{k}_encoder" for k in range(1, 7)], s.hexapod.encoder_resolution)
     return DockingInstruments(igps, tracker, plungers, cameras, legs)
+
+
+def build_inspection_instruments(cell) -> InspectionInstruments:
+    """The inspection cell's instruments: the tracker and the gantry's axis encoders."""
+    s, m, d = cell.scenario, cell.model, cell.data
+    tracker = LaserTracker(m, d, s.tracker, cell.streams.tracker)
+    encoders = Encoders(m, d, [f"agv/gantry_{a}_encoder" for a in "xyz"], s.gantry.encoder_resolution)
+    return InspectionInstruments(tracker, encoders)

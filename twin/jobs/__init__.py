@@ -1,1 +1,70 @@
-"""Jobs: whole runs of the cell that produce a report. The CLI is a thin layer over these."""
+"""Jobs: whole runs of a cell that produce a report, and the registry the CLI and the
+Monte Carlo study find them in.
+
+A job is one module (or package) implementing `JobModule`, plus one `Job` entry in `JOBS`.
+`twin.cli` makes a sub-command of every entry and `twin.study` runs any entry whose module
+has `trial`; neither holds a job-specific branch.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import importlib
+from typing import Protocol
+
+from twin.errors import ScenarioError
+
+
+class JobModule(Protocol):
+    """What a job module provides. The last four are for studies (`twin montecarlo`); a job
+    without `trial` cannot be studied."""
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        """Its command-line arguments after the scenario."""
+
+    def run_cli(self, scenario, args: argparse.Namespace) -> int:
+        """Run, write the outputs, print the summary; returns the exit status."""
+
+    def trial(self, scenario, seed: int) -> dict:
+        """One Monte Carlo trial: a flat row with "status", "reason", "ok" and the metrics."""
+
+    METRICS: tuple[str, ...]          # the row keys a study summarises (ECDF, p95, stability)
+    PAPER_LIMITS: dict[str, float]    # the paper's figure per metric, where it gives one
+
+
+@dataclasses.dataclass(frozen=True)
+class Job:
+    name: str        # the sub-command, `twin NAME SCENARIO …`
+    scenario: str    # the scenario schema it runs on (`job = "…"` in the file)
+    help: str
+    module: str      # the `JobModule`
+
+    def impl(self) -> JobModule:
+        return importlib.import_module(self.module)
+
+    def load(self, path, overrides: dict | None = None):
+        """The scenario at `path` if it is of this job's kind, else one clear line."""
+        from twin.scenario import load_scenario
+
+        scenario = load_scenario(path, overrides)
+        if scenario.job != self.scenario:
+            raise ScenarioError(f"{path}: job = {scenario.job!r}; this command needs job = \"{self.scenario}\"")
+        return scenario
+
+
+JOBS = {j.name: j for j in (
+    Job("dock", "dock", "the docking paper's closed-loop fork-lug docking, end to end in physics: "
+        "report.json and a rerun recording", "twin.jobs.dock"),
+    Job("inspect", "inspect", "the gantry paper's AGV-and-gantry surface inspection, end to end in "
+        "physics: report.json, points.csv and a rerun recording", "twin.jobs.inspect"),
+    Job("measure", "dock", "read every instrument of the docking cell once, truth beside each "
+        "reading; camera frames and readings.json into --out", "twin.jobs.measure"),
+    Job("hexapod-check", "dock", "drive the loaded hexapod through random poses and compare the true "
+        "settled pose with the commanded one", "twin.jobs.hexapod_check"),
+)}
+
+
+def for_scenario(job: str) -> Job:
+    """The studyable job that runs scenarios of kind `job` (a scenario names its job)."""
+    return JOBS[job]

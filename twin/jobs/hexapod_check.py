@@ -10,7 +10,10 @@ FK_true(L0_true + IK_nominal(T) − L0_nominal), so the two can be compared.
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
+import json
+import sys
 import time
 
 import numpy as np
@@ -90,7 +93,7 @@ def run_hexapod_check(scenario, *, poses: int = 20, geometry: str | None = None,
     settle(cell, cell.scenario.sim.settle_s, log=log)
     results = []
     T_prev = T_home
-    for i, T_cmd in enumerate(random_poses(cell.rng["check_poses"], poses, translation=translation,
+    for i, T_cmd in enumerate(random_poses(cell.streams.check_poses, poses, translation=translation,
                                            rotation=rotation, T_home=T_home)):
         check_workspace(given, T_cmd, f"check pose {i + 1}")
         move_to(cell, controller, T_prev, T_cmd, log=log)
@@ -107,3 +110,34 @@ def run_hexapod_check(scenario, *, poses: int = 20, geometry: str | None = None,
         T_prev = T_cmd
     return HexapodCheckReport(scenario.path, cell.seed, geometry, tuple(results), log.max_joint_residual,
                               log.sim_time, time.perf_counter() - t_wall)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--poses", type=int, default=20)
+    p.add_argument("--geometry", choices=("true", "nominal"),
+                   help="geometry the leg controller is given: true (calibrated) or nominal "
+                        "(default: the scenario's hexapod.controller_geometry)")
+    p.add_argument("--translation-mm", type=float, default=50.0)
+    p.add_argument("--rotation-deg", type=float, default=2.0)
+    p.add_argument("--seed", type=int)
+    p.add_argument("--json", action="store_true")
+
+
+def run_cli(scenario, args) -> int:
+    from twin.reports.hexapod import pose_rows, print_hexapod_check
+
+    def progress(i, n, dp, da):
+        if not args.json:
+            print(f"  pose {i:3d}/{n}: position error {dp * 1e6:9.3f} µm, "
+                  f"angle error {da * 1e6:9.3f} µrad", file=sys.stderr)
+
+    report = run_hexapod_check(scenario, poses=args.poses, geometry=args.geometry, seed=args.seed,
+                               translation=args.translation_mm * 1e-3,
+                               rotation=np.radians(args.rotation_deg), progress=progress)
+    summary = report.summary()
+    if args.json:
+        summary["per_pose"] = pose_rows(report.poses)
+        print(json.dumps(summary, indent=2))
+    else:
+        print_hexapod_check(summary, report, args.translation_mm, args.rotation_deg)
+    return 0

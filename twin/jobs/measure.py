@@ -8,6 +8,7 @@ Receivers seen by ≥ 2 transmitters are intersected with the *calibrated* trans
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import json
 from pathlib import Path
@@ -19,7 +20,7 @@ from twin.cell import build_cell
 from twin.errors import TwinError
 from twin.instruments.reading import ReadingLog
 from twin.instruments.suite import build_instruments
-from twin.instruments.igps import locate_receivers
+from twin.solvers.rays import locate_receivers
 
 
 @dataclasses.dataclass
@@ -77,3 +78,20 @@ def run_measure(scenario, *, seed: int | None = None, out: Path | None = None) -
         return report
     finally:
         ins.close()
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", help="directory for readings.json and the camera frames (PNG)")
+    p.add_argument("--seed", type=int)
+    p.add_argument("--json", action="store_true")
+
+
+def run_cli(scenario, args) -> int:
+    from twin.reports.measure import print_measure
+
+    report = run_measure(scenario, seed=args.seed, out=Path(args.out) if args.out else None)
+    if args.json:
+        print(json.dumps(report.as_dict(), indent=2))
+    else:
+        print_measure(report.as_dict(), args.scenario, args.out)
+    return 0

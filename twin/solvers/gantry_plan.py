@@ -1,4 +1,5 @@
-"""Measurement planning of the gantry paper: SMR offset and AGV stations (eq. 1–3, SPEC §5.2–5.3)."""
+"""Measurement planning of the gantry paper from the CAD: points on feature lines, the SMR
+offset and the AGV stations (eq. 1–3, SPEC §5.2–5.3)."""
 
 from __future__ import annotations
 
@@ -7,6 +8,22 @@ import dataclasses
 import numpy as np
 
 from twin.errors import SolverError
+
+
+def feature_line_points(cad, lines: int, per_line: int, margin: float) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Measurement points on `lines` chordwise feature lines (section curves) of the nominal
+    CAD surface `cad` (span, chord(x), z_nominal, normal_nominal, in its product frame), each
+    `margin` [m] inside the edges: points (n, 3), outward normals (n, 3) and names."""
+    xs = np.linspace(margin, cad.span - margin, lines)
+    pts, names = [], []
+    for i, x in enumerate(xs):
+        c = float(cad.chord(x))
+        for j, s in enumerate(np.linspace(margin / c, 1 - margin / c, per_line)):
+            y = s * c
+            pts.append([x, y, float(cad.z_nominal(x, y))])
+            names.append(f"L{i + 1:02d}P{j + 1:02d}")
+    pts = np.array(pts)
+    return pts, cad.normal_nominal(pts[:, 0], pts[:, 1]), names
 
 
 def smr_offset(points: np.ndarray, normals: np.ndarray, radius: float) -> np.ndarray:

@@ -75,6 +75,10 @@ class BursaWolf:
     def apply(self, points: np.ndarray) -> np.ndarray:
         return (1.0 + self.scale) * np.asarray(points, float) @ self.R.T + self.translation
 
+    def inverse(self, points: np.ndarray) -> np.ndarray:
+        """The points (n, 3) that `apply` maps onto `points`."""
+        return (np.asarray(points, float) - self.translation) @ self.R / (1.0 + self.scale)
+
     @property
     def rms(self) -> float:
         return float(np.sqrt(np.mean(np.sum(self.residuals ** 2, axis=1))))

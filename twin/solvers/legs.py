@@ -1,7 +1,12 @@
-"""Leg-length increments for a pose change (docking paper eq. 17, SPEC §4.6).
+"""The compensation step of the docking paper (eq. 17, SPEC §4.6) on top of the hexapod's
+kinematics (`twin.hexapod.geometry`): the leg increments K = L' − L of a pose change, and
+the B steps it is executed in.
 
-The inverse kinematics itself lives with the hexapod (`twin.hexapod.geometry`); this is
-the paper's compensation step on top of it: K = L' − L, executed in B equal steps.
+The paper steps the leg lengths, L + (b/B)·K. The twin steps the pose instead
+(`compensation_poses`: b/B of the way along the single-axis rotation and the straight
+line), and the controller follows each step as a pose path with inverse kinematics at every
+control cycle, so the platform, not each leg independently, moves on the intended line.
+For the small compensation moves the two agree to first order (a test checks it).
 """
 
 from __future__ import annotations
@@ -10,6 +15,7 @@ import numpy as np
 
 from twin.errors import SolverError
 from twin.hexapod.geometry import HexapodGeometry, check_workspace, leg_lengths
+from twin.transforms import interpolate_T
 
 
 def leg_increments(geometry: HexapodGeometry, T_base_platform: np.ndarray,
@@ -19,9 +25,8 @@ def leg_increments(geometry: HexapodGeometry, T_base_platform: np.ndarray,
     return leg_lengths(geometry, T_base_platform_new) - leg_lengths(geometry, T_base_platform)
 
 
-def stepped_lengths(lengths: np.ndarray, increments: np.ndarray, steps: int) -> np.ndarray:
-    """(B, 6) leg-length set-points L + (b/B)·K, b = 1..B: the paper's B small steps."""
+def compensation_poses(T_start: np.ndarray, T_goal: np.ndarray, steps: int) -> list[np.ndarray]:
+    """The B intermediate goals b/B of the way from T_start to T_goal, b = 1..B."""
     if steps < 1:
         raise SolverError(f"the number of compensation steps must be ≥ 1, got {steps}")
-    fractions = np.arange(1, steps + 1)[:, None] / steps
-    return np.asarray(lengths, float)[None, :] + fractions * np.asarray(increments, float)[None, :]
+    return [interpolate_T(T_start, T_goal, b / steps) for b in range(1, steps + 1)]

@@ -34,10 +34,12 @@ class FaceAngles:
     rms: float          # RMS distance of the contacts from the fitted plane [m]
 
 
-def contact_points(tips_zero: np.ndarray, axes: np.ndarray, readings: np.ndarray) -> np.ndarray:
-    """Contact points (n, 3) from each plunger's zero-reading tip position, unit axis
-    (direction in which the reading grows) and reading [m]."""
-    return np.asarray(tips_zero, float) + np.asarray(readings, float)[:, None] * np.asarray(axes, float)
+def contact_points(mounts: np.ndarray, axes: np.ndarray, zero_reach: float, readings: np.ndarray) -> np.ndarray:
+    """Contact points (n, 3) of plungers mounted at `mounts` (n, 3), measuring along unit
+    `axes` (n, 3 or 3,; the direction in which the reading grows), whose tip front is
+    `zero_reach` [m] from the mount at reading 0: mount + (zero_reach + reading) · axis."""
+    reach = zero_reach + np.asarray(readings, float)
+    return np.asarray(mounts, float) + reach[:, None] * np.asarray(axes, float)
 
 
 def face_angles(points: np.ndarray, nominal_offset: float = 0.0) -> FaceAngles:

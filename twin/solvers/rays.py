@@ -60,3 +60,29 @@ def intersect_rays(origins: np.ndarray, directions: np.ndarray) -> RayFix:
     P = np.linalg.solve(S, np.einsum("nij,nj->i", A, M))
     d = np.linalg.norm(np.einsum("nij,nj->ni", A, P - M), axis=1)
     return RayFix(point=P, distances=d, condition=cond, rays=len(M))
+
+
+def locate_receivers(sweeps: list, T_world_tx: dict[str, np.ndarray]) -> dict:
+    """Receiver positions from one or more iGPS sweeps (lists of readings: `target` the
+    receiver, `instrument` the transmitter, `measured` (azimuth, elevation), `valid`), with the transmitter poses the caller may
+    know (the calibrated ones, for estimation): per receiver, the angles of every
+    transmitter that saw it in *every* sweep are averaged, and the rays intersected.
+    Returns {receiver: (RayFix, transmitter origins (n, 3))}; receivers with < 2 usable rays
+    (or parallel ones) are left out — unmeasured, not guessed."""
+    by_pair: dict[tuple[str, str], list[np.ndarray]] = {}
+    for sweep in sweeps:
+        for r in sweep:
+            if r.valid:
+                by_pair.setdefault((r.target, r.instrument), []).append(r.measured)
+    out = {}
+    for name in dict.fromkeys(t for t, _ in by_pair):
+        usable = {tx: np.mean(v, axis=0) for (t, tx), v in by_pair.items() if t == name and len(v) == len(sweeps)}
+        if len(usable) < 2:
+            continue
+        M = np.array([T_world_tx[tx][:3, 3] for tx in usable])
+        u = np.array([T_world_tx[tx][:3, :3] @ ray_direction(*ae) for tx, ae in usable.items()])
+        try:
+            out[name] = (intersect_rays(M, u), M)
+        except SolverError:
+            continue
+    return out

@@ -1,6 +1,6 @@
 """Recordings for the rerun viewer (rerun-sdk 0.41): one `Recorder` per run.
 
-Entity layout (the blueprint below arranges it):
+Entity layout (`twin.record.blueprint` arranges it):
 - `cell/…`: the 3-D cell — the part (true pose over simulated time), the forks, the iGPS
   transmitters, rays from the transmitters to the measured receivers, measured and true
   feature points;
@@ -20,27 +20,10 @@ from pathlib import Path
 import cv2
 import numpy as np
 import rerun as rr
-import rerun.blueprint as rrb
 
 from twin.errors import TwinError
+from twin.record.blueprint import blueprint
 from twin.transforms import quat_xyzw_from_matrix
-
-
-def blueprint() -> rrb.Blueprint:
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Spatial3DView(origin="/cell", name="cell"),
-            rrb.Vertical(
-                rrb.Horizontal(*[rrb.Spatial2DView(origin=f"/cameras/fork{k}", name=f"fork {k}")
-                                 for k in (1, 2, 3)]),
-                rrb.TimeSeriesView(origin="/errors", name="docking errors"),
-                rrb.TimeSeriesView(origin="/legs/length", name="leg lengths"),
-                rrb.TimeSeriesView(origin="/plungers", name="plungers"),
-            ),
-            column_shares=[3, 2],
-        ),
-        collapse_panels=True,
-    )
 
 
 class Recorder:
@@ -87,9 +70,21 @@ class Recorder:
         self.rec.log(entity, rr.Boxes3D(centers=[centre], half_sizes=[half_size], colors=[colour]), static=True)
 
     def static_points(self, entity: str, pts: np.ndarray, colour, radius=0.01) -> None:
-        self.rec.log(entity, rr.Points3D(pts, colors=[colour], radii=radius), static=True)
+        """`colour`: one (r, g, b) for all points, or a list of one per point."""
+        colours = colour if isinstance(colour, list) else [colour]
+        self.rec.log(entity, rr.Points3D(pts, colors=colours, radii=radius), static=True)
+
+    def static_mesh(self, entity: str, vertices: np.ndarray, faces: np.ndarray, colour) -> None:
+        self.rec.log(entity, rr.Mesh3D(vertex_positions=vertices, triangle_indices=faces,
+                                       vertex_colors=[colour] * len(vertices)), static=True)
+
+    def static_loop(self, entity: str, pts: np.ndarray, colour, radius=0.001) -> None:
+        """A closed polyline through `pts` (a tour)."""
+        self.rec.log(entity, rr.LineStrips3D([np.vstack([pts, pts[:1]])], colors=[colour], radii=radius),
+                     static=True)
 
     def points(self, entity: str, pts: np.ndarray, colour, labels=None, radius=0.01) -> None:
+        """Points at the current time (they move over the timeline)."""
         self.rec.log(entity, rr.Points3D(pts, colors=[colour], radii=radius, labels=labels))
 
     def rays(self, entity: str, origins: np.ndarray, ends: np.ndarray, colour) -> None:

@@ -1,0 +1,70 @@
+"""The docking cell: scenario → layout → composed MuJoCo model and its state.
+
+`build_cell(scenario)` is the one entry point. The returned `Cell` owns the model and
+data, the run's random streams, and the ground truth (true poses straight from MuJoCo).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from twin.cell.base import CellBase, compiled
+from twin.cell.compose import compose_cell
+from twin.cell.layout import CellLayout, build_layout, check_reachable
+from twin.errors import ModelError
+from twin.seeding import resolve_seed, streams
+from twin.transforms import T_from_mujoco, inv_T
+
+
+@dataclasses.dataclass
+class Cell(CellBase):
+    layout: CellLayout
+
+    def __post_init__(self) -> None:
+        m = self.model
+        # Names resolved to ids once, never inside the loop.
+        self.platform_body = m.body("hexapod/platform").id
+        self.part_body = m.body("part/part").id
+        self.leg_top_sites = np.array([m.site(f"hexapod/leg{k}_top").id for k in range(1, 7)])
+        self.platform_anchor_sites = np.array(
+            [m.site(f"hexapod/platform_anchor{k}").id for k in range(1, 7)])
+
+    # ------------------------------------------------------------------ ground truth
+
+    def T_world_platform_true(self) -> np.ndarray:
+        d = self.data
+        return T_from_mujoco(d.xpos[self.platform_body], d.xmat[self.platform_body])
+
+    def T_world_part_true(self) -> np.ndarray:
+        d = self.data
+        return T_from_mujoco(d.xpos[self.part_body], d.xmat[self.part_body])
+
+    def T_base_platform_true(self) -> np.ndarray:
+        """True platform pose in the true (as-parked) base frame."""
+        return inv_T(self.layout.T_world_base_true) @ self.T_world_platform_true()
+
+    def leg_joint_residual(self) -> float:
+        """Largest gap [m] between a leg's top and its platform ball (constraint violation)."""
+        x = self.data.site_xpos
+        return float(np.max(np.linalg.norm(x[self.leg_top_sites] - x[self.platform_anchor_sites], axis=1)))
+
+
+def build_cell(scenario, *, seed: int | None = None, edit=None) -> Cell:
+    """Compose and compile the docking cell for `scenario` (its seed unless `seed` is
+    given). `edit(spec)`, if given, changes the composed spec before it is compiled (tests
+    add markers and obstacles this way)."""
+    check_reachable(scenario)
+    seed = resolve_seed(scenario.seed, seed)
+    rng = streams(seed)
+    layout = build_layout(scenario, rng.hexapod_geometry, rng.agv_stop)
+    spec = compose_cell(scenario, layout)
+    if edit is not None:
+        edit(spec)
+    model, data = compiled(spec, scenario.path)
+    cell = Cell(scenario, seed, spec, model, data, rng, layout)
+    if cell.leg_joint_residual() > 1e-9:
+        raise ModelError(f"{scenario.path}: composed hexapod does not close at home "
+                         f"({cell.leg_joint_residual():.3g} m)")
+    return cell

@@ -1,0 +1,50 @@
+"""`twin dock`: the docking paper's fork-lug docking (`run`), as a registered job."""
+
+from __future__ import annotations
+
+import json
+
+from twin.jobs.common import add_run_arguments, outputs, progress_printer
+from twin.jobs.dock.report import DOCKED
+from twin.jobs.dock.run import run_dock
+from twin.paper import LOCAL
+
+#: What a study summarises: the true final errors.
+METRICS = ("final.true.position_error_mm", "final.true.angle_error_deg")
+PAPER_LIMITS = dict(zip(METRICS, LOCAL))
+
+
+def add_arguments(p) -> None:
+    add_run_arguments(p, "dock")
+
+
+def run_cli(scenario, args) -> int:
+    from twin.reports.dock import print_dock
+
+    out, record = outputs(args, "dock")
+    report = run_dock(scenario, seed=args.seed, out=out, record=record, spawn=args.spawn,
+                      connect=args.connect, progress=progress_printer(args))
+    data = report.as_dict()
+    if args.json:
+        print(json.dumps(data, indent=2))
+    else:
+        print_dock(data, args.scenario, out, record)
+    return 0 if report.status == DOCKED else 3
+
+
+def trial(scenario, seed: int) -> dict:
+    r = run_dock(scenario, seed=seed)
+    row = {"status": r.status, "reason": r.reason, "iterations": r.iterations, "sim_time_s": r.sim_time}
+    stages = {st.name: st for st in r.stages}
+    final = r.stages[-1] if r.stages else None
+    for label, st in (("global", stages.get("global")), ("final", final)):
+        if st is None:
+            continue
+        for kind in ("true", "estimated"):
+            for k, v in (getattr(st, kind) or {}).items():
+                row[f"{label}.{kind}.{k}"] = v
+    row["ok"] = r.status == DOCKED
+    return row
+
+
+__all__ = ["METRICS", "PAPER_LIMITS", "add_arguments", "run_cli", "run_dock", "trial"]

@@ -1,0 +1,68 @@
+"""What the docking's estimation and control may know: the design (CAD) geometry of the part,
+the forks and the plungers, the planned target, and the run's settings — built once from the
+scenario and the cell's layout, so the stages never read raw scenario fields.
+
+Nothing here is ground truth: the as-built world lives in MuJoCo and in `truth`."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from twin.cell.compose import PLUNGER_TIP_RADIUS, plunger_geometry, plunger_mounts
+from twin.cell.layout import FeaturePoints
+from twin.solvers import docking_metrics, plane_angles
+from twin.transforms import make_T
+
+
+@dataclasses.dataclass(frozen=True)
+class DockDesign:
+    features: FeaturePoints          # P_A, P_E, P_R in the part frame
+    T_world_target: np.ndarray       # the docked pose of the part (= the fork frames' axes)
+    T_platform_part: np.ndarray      # the part on the hexapod's platform
+    T_base_platform_start: np.ndarray  # the set-point the controller holds at the start
+    plunger_mounts: np.ndarray       # (4, 3) per fork, fork frame
+    plunger_zero_reach: float        # tip front from the mount at reading 0 [m]
+    lug_half_thickness: float        # [m]
+    camera_depth: float              # measurement camera to the lug's near face [m]
+    hole_diameter_mm: float          # lug hole, as drawn
+    stand_off: float                 # pre-insertion distance along the fork axis [m]
+    dock: object                     # the scenario's `[dock]` settings
+    hexapod: object                  # the scenario's `[hexapod]` limits
+
+    @property
+    def R_world_fork(self) -> np.ndarray:
+        return self.T_world_target[:3, :3]
+
+    @property
+    def pivot_part(self) -> np.ndarray:
+        """The control point of every pose path: the lug-hole centroid, part frame."""
+        return self.features.lug_holes.mean(axis=0)
+
+    def standoff(self) -> tuple[np.ndarray, np.ndarray]:
+        """(aimed target, stand-off pose): the aim offset (fault scenarios) in the target frame,
+        the stand-off `forks.stand_off_mm` back along +x of it."""
+        T_aim = self.T_world_target @ make_T(p=self.dock.aim_offset)
+        return T_aim, T_aim @ make_T(p=[self.stand_off, 0.0, 0.0])
+
+    def quality(self, T_target_part: np.ndarray, d_alpha=None, d_gamma=None) -> dict:
+        """The paper's docking metrics (§4.7) of a pose relative to the target."""
+        if d_alpha is None:
+            d_alpha, d_gamma = plane_angles.normal_angles(T_target_part[:3, :3])
+        f = self.features
+        q = docking_metrics.docking_quality(T_target_part, f.attitude, f.evaluation, f.lug_holes, d_alpha, d_gamma)
+        return q.as_dict_mm_deg()
+
+
+def dock_design(scenario, layout) -> DockDesign:
+    s = scenario
+    t_half = s.part.lug_thickness / 2.0
+    return DockDesign(
+        features=layout.features, T_world_target=layout.T_world_part_target,
+        T_platform_part=layout.T_platform_part, T_base_platform_start=layout.T_base_platform_initial,
+        plunger_mounts=plunger_mounts(s),
+        plunger_zero_reach=plunger_geometry(s)["tip_centre"] + PLUNGER_TIP_RADIUS,
+        lug_half_thickness=t_half, camera_depth=s.forks.camera_distance - t_half,
+        hole_diameter_mm=s.part.hole_diameter_mm, dock=s.dock, hexapod=s.hexapod,
+        stand_off=s.forks.stand_off)

@@ -1,0 +1,137 @@
+"""The local stage (docking paper §3.2, SPEC §4.4–4.6): the plungers are released onto the
+lug faces — α, γ and the lugs' axial position per fork; the measurement cameras are
+rendered, the hole is fitted and back-projected onto the lug face plane the plungers
+measured — Δa, Δc per fork. The forks are fused with their weights, the correction pose
+composed (angles, the pitch β, then the translation) and executed in B steps; settle,
+measure again, until inside tolerance or the iteration limit."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from twin.errors import SolverError
+from twin.jobs.dock.global_stage import base_estimate, igps_pose
+from twin.jobs.dock.report import DOCKED, NOT_CONVERGED
+from twin.jobs.dock.safety import StopRun
+from twin.solvers import compensation, legs, monocular, plane_angles
+from twin.solvers.circle import find_circle
+from twin.transforms import inv_T, make_T, transform_points
+
+#: Plunger readings averaged per local measurement (1 ms apart: read at 1 kHz).
+PLUNGER_READS = 20
+#: Each plunger measures along +y of its fork (the hole axis).
+PLUNGER_AXIS = np.array([0.0, 1.0, 0.0])
+
+
+def plunger_travels(run) -> np.ndarray:
+    """(3, 4) averaged plunger readings per fork; a faulted plunger stops the run."""
+    samples = []
+    for i in range(PLUNGER_READS):
+        if i:
+            run.cell.step()
+        readings = run.ins.plungers.measure()
+        bad = [r for r in readings if not r.valid]
+        if bad:
+            raise StopRun(f"plunger {bad[0].instrument}: {bad[0].fault}")
+        samples.append([r.measured[0] for r in readings])
+    return np.mean(samples, axis=0).reshape(3, 4)
+
+
+def local_measure(run) -> dict:
+    """Plungers and cameras → per-fork α, γ, hole centres (world) → the correction."""
+    design, dock = run.design, run.design.dock
+    R_wf = design.R_world_fork
+    travel = plunger_travels(run)
+    t_half = design.lug_half_thickness
+    forks = []
+    design_world = transform_points(design.T_world_target, design.features.lug_holes)
+    measured_world = []
+    for k in range(3):
+        contacts = plane_angles.contact_points(design.plunger_mounts, PLUNGER_AXIS, design.plunger_zero_reach,
+                                               travel[k])
+        face = plane_angles.face_angles(contacts, nominal_offset=-t_half)
+        frame = run.ins.cameras[f"fixture/fork{k + 1}_measure"].capture()
+        r_px = frame.K[0, 0] * design.hole_diameter_mm * 1e-3 / 2.0 / design.camera_depth
+        try:
+            fit = find_circle(frame.image, radius_px=r_px, method="paper",
+                              radius_tolerance=dock.hole_radius_tolerance)
+        except SolverError as exc:
+            if run.rec is not None:
+                run.rec.image(f"cameras/fork{k + 1}", frame.image)
+            raise StopRun(f"measurement camera of fork {k + 1}: {exc}") from None
+        # the lug's near face, as the plungers see it: through (0, offset + t/2, 0), normal n2
+        fork_origin = design_world[k]
+        n2_world = R_wf @ face.normal
+        plane_pt = fork_origin + R_wf @ np.array([0.0, face.offset + t_half, 0.0])
+        near = monocular.back_project_plane(frame.K, fit.centre[None], frame.T_world_cam_calibrated,
+                                            plane_pt, n2_world)[0]
+        centre = near - t_half * n2_world                 # mid-plane hole centre
+        measured_world.append(centre)
+        delta = R_wf.T @ (centre - fork_origin)
+        forks.append({"fork": k + 1, "alpha_deg": float(np.degrees(face.alpha)),
+                      "gamma_deg": float(np.degrees(face.gamma)), "da_mm": delta[0] * 1e3,
+                      "db_mm": delta[1] * 1e3, "dc_mm": delta[2] * 1e3,
+                      "circle_px": [float(fit.centre[0]), float(fit.centre[1]), fit.radius],
+                      "circle_rms_px": fit.rms})
+        if run.rec is not None:
+            run.rec.at(run.cell.data.time)
+            run.rec.image(f"cameras/fork{k + 1}", frame.image, circle=(fit.centre, fit.radius))
+            for j in range(4):
+                run.rec.scalar(f"plungers/fork{k + 1}_plunger{j + 1}", run.cell.data.time, travel[k, j] * 1e3)
+    alpha = plane_angles.fuse(np.radians([f["alpha_deg"] for f in forks]), dock.angle_weights)
+    gamma = plane_angles.fuse(np.radians([f["gamma_deg"] for f in forks]), dock.angle_weights)
+    beta = None
+    if dock.pitch_source == "igps":
+        T_est, _ = igps_pose(run, sweeps=dock.local_igps_sweeps)
+        R_err = R_wf.T @ T_est[:3, :3]                 # part vs target, in fork axes
+        beta = float(np.arctan2(R_err[0, 2], R_err[2, 2]))  # rotation about y
+    to_F = R_wf.T
+    corr = compensation.correction(alpha, gamma, np.array(measured_world) @ to_F.T,
+                                   design_world @ to_F.T, np.asarray(dock.position_weights),
+                                   solve_beta=dock.pitch_source == "centres", beta=beta)
+    T_F = make_T(R_wf)
+    T_corr_world = T_F @ corr.T @ inv_T(T_F)
+    T_target = design.T_world_target
+    # what the local sensors say the part's pose is: the correction undone from the target
+    T_target_part_est = inv_T(T_target) @ inv_T(T_corr_world) @ T_target
+    # how far the correction moves each lug hole: what compensation can still do
+    moved = transform_points(T_corr_world, np.array(measured_world)) - np.array(measured_world)
+    return {"forks": forks, "alpha": alpha, "gamma": gamma, "T_corr_world": T_corr_world,
+            "correction_mm": float(np.max(np.linalg.norm(moved, axis=1)) * 1e3),
+            "estimated": design.quality(T_target_part_est, alpha, gamma), "beta": corr.beta}
+
+
+def local_stage(run) -> tuple[str, str | None]:
+    dock = run.design.dock
+    run.ins.plungers.retract(False)
+    run.settle(0.5)
+    T_wb = None
+    for it in range(dock.max_iterations + 1):
+        meas = local_measure(run)
+        true_forks = run.truth.forks()
+        table = [{"fork": e["fork"], "estimated": e, "true": t} for e, t in zip(meas["forks"], true_forks)]
+        if run.forks_before is None:
+            run.forks_before = table
+        run.forks_after = table
+        run.add_stage(f"local {it}" if it else "local start", meas["estimated"], forks=table)
+        # converged when the compensation left to do is inside tolerance: the angles and
+        # the largest move of a lug hole (per-fork residuals that no rigid motion can
+        # remove, e.g. from camera calibration, are reported, not chased)
+        worst_angle = max(abs(np.degrees(meas["alpha"])), abs(np.degrees(meas["gamma"])))
+        if worst_angle <= dock.tolerance_deg and meas["correction_mm"] <= dock.tolerance_mm:
+            return DOCKED, None
+        if it == dock.max_iterations:
+            return NOT_CONVERGED, (f"local stage: {it} iterations, the correction left is still "
+                                   f"{meas['correction_mm']:.4f} mm / {worst_angle:.5f}° (tolerance "
+                                   f"{dock.tolerance_mm} mm / {dock.tolerance_deg}°)")
+        run.iterations = it + 1
+        if T_wb is None:  # the base as the global stage left it (iGPS + encoders)
+            T_est, _ = igps_pose(run)
+            T_wb = base_estimate(run, T_est)
+        # T_bp' = T_wb⁻¹ T_corr T_wb T_bp, in B steps
+        T_goal = inv_T(T_wb) @ meas["T_corr_world"] @ T_wb @ run.T_bp_cmd
+        steps = legs.compensation_poses(run.T_bp_cmd, T_goal, dock.compensation_steps)
+        for b, T_b in enumerate(steps, start=1):
+            run.move(T_b, f"local compensation {it + 1}, step {b}")
+        run.settle()
+    return NOT_CONVERGED, "unreachable"

@@ -1,0 +1,91 @@
+"""The docking's report: per stage the estimated and the true docking metrics, the paper's
+per-fork tables before and after compensation, status, times and the software versions."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import platform
+from pathlib import Path
+
+import numpy as np
+
+from twin.transforms import transform_points
+
+#: Exit statuses of a run.
+DOCKED, NOT_CONVERGED, STOPPED = "docked", "not converged", "stopped"
+
+
+@dataclasses.dataclass
+class Stage:
+    name: str
+    sim_time: float
+    estimated: dict
+    true: dict
+    forks: list[dict] | None = None
+
+    def as_dict(self) -> dict:
+        out = {"name": self.name, "sim_time_s": self.sim_time, "estimated": self.estimated, "true": self.true}
+        if self.forks is not None:
+            out["forks"] = self.forks
+        return out
+
+
+@dataclasses.dataclass
+class DockReport:
+    scenario: str
+    seed: int
+    status: str
+    reason: str | None
+    stages: list[Stage]
+    iterations: int
+    wall_time: float
+    sim_time: float
+    stage_wall_times: dict
+    forks_before: list[dict] | None
+    forks_after: list[dict] | None
+    gross_errors: list[str]
+    recording: str | None
+
+    def as_dict(self) -> dict:
+        return {
+            "scenario": self.scenario, "seed": self.seed, "status": self.status, "reason": self.reason,
+            "iterations": self.iterations, "wall_time_s": self.wall_time, "sim_time_s": self.sim_time,
+            "stage_wall_times_s": self.stage_wall_times,
+            "stages": [s.as_dict() for s in self.stages],
+            "forks_before": self.forks_before, "forks_after": self.forks_after,
+            "igps_gross_errors": self.gross_errors, "recording": self.recording,
+            "software": software_versions(),
+        }
+
+    def write(self, out: Path) -> None:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "report.json").write_text(json.dumps(self.as_dict(), indent=1))
+
+
+def software_versions() -> dict:
+    import cv2
+    import mujoco
+    import rerun
+    import ruckig
+    import scipy
+
+    return {"python": platform.python_version(), "mujoco": mujoco.__version__, "numpy": np.__version__,
+            "scipy": scipy.__version__, "opencv": cv2.__version__, "ruckig": getattr(ruckig, "__version__", "?"),
+            "rerun": rerun.__version__}
+
+
+def record_static(run, rec) -> None:
+    """The cell's fixed content: the part's box (posed over time under `cell/part`), lugs,
+    forks and transmitters."""
+    p = run.cell.scenario.part
+    rec.at(0.0)
+    rec.static_box("cell/part/wing", [0.0, 0.0, p.height_m - p.wing_thickness_m / 2.0],
+                   [p.span_m / 2.0, p.chord_m / 2.0, p.wing_thickness_m / 2.0], (120, 150, 200))
+    f = run.design.features
+    rec.static_points("cell/part/lugs", f.lug_holes, (200, 80, 80), radius=0.015)
+    rec.static_points("cell/forks", transform_points(run.design.T_world_target, f.lug_holes), (90, 90, 110),
+                      radius=0.02)
+    rec.static_points("cell/igps/transmitters", np.array([t.T_world_true[:3, 3] for t in run.ins.igps.transmitters]),
+                      (230, 90, 30), radius=0.08)
+    rec.pose("cell/part", run.truth.T_world_part())

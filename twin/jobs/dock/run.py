@@ -1,0 +1,169 @@
+"""`twin dock`: the docking paper's closed-loop fork-lug docking, end to end in physics.
+
+A run is the global stage (`global_stage`), then the local stage (`local_stage`), under the
+safety watch (`safety`); `DockingRun` holds what both stages act through — the cell, its
+instruments, the leg controller and its motion, the design data — and records each stage's
+estimate beside the truth (`truth`) into the report (`report`).
+
+The estimation sees readings, calibrated instrument poses, the design (CAD) geometry and
+the hexapod's own (scenario-selected) geometry — never the simulation's truth.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from twin.cell import build_cell
+from twin.errors import WorkspaceError
+from twin.hexapod.controller import LegController
+from twin.hexapod.drive import DriveLog, follow, settle
+from twin.hexapod.motion import quintic_path, ruckig_path
+from twin.instruments.suite import build_instruments
+from twin.jobs.dock.design import dock_design
+from twin.jobs.dock.global_stage import global_stage
+from twin.jobs.dock.local_stage import local_stage
+from twin.jobs.dock.report import DOCKED, STOPPED, DockReport, Stage, record_static
+from twin.jobs.dock.safety import ContactWatch, StopRun
+from twin.jobs.dock.truth import Truth
+from twin.transforms import transform_points
+
+#: Simulated time between recorded poses and leg lengths [s]; the settle watch period.
+RECORD_PERIOD = 0.05
+
+
+class DockingRun:
+    """One docking run: the cell, its instruments, the leg controller and the estimates."""
+
+    def __init__(self, scenario, *, seed: int | None = None, recorder=None, progress=None):
+        self.cell = build_cell(scenario, seed=seed)
+        self.ins = build_instruments(self.cell)
+        self.design = dock_design(scenario, self.cell.layout)
+        self.truth = Truth(self.cell)
+        self.rec = recorder
+        self.progress = progress or (lambda msg: None)
+        L = self.cell.layout
+        geometry = L.hexapod_true if scenario.hexapod.controller_geometry == "true" else L.hexapod_nominal
+        self.ctl = LegController(self.cell.model, self.cell.data, geometry)
+        self.log = DriveLog()
+        self.watch = ContactWatch(self.cell.model, self.cell.data)
+        self.stages: list[Stage] = []
+        self.iterations = 0
+        self.gross_errors: list[str] = []
+        self.forks_before: list[dict] | None = None   # the paper's Tables 2 and 3, before …
+        self.forks_after: list[dict] | None = None    # … and after compensation
+        self.T_bp_cmd = self.design.T_base_platform_start  # what the controller holds
+        self.ctl.hold(self.T_bp_cmd)
+        m = self.cell.model
+        self._leg_sensor = np.array([m.sensor_adr[m.sensor(f"hexapod/leg{k}_encoder").id] for k in range(1, 7)])
+        self._last_record = -1.0
+
+    # ------------------------------------------------------------------ motion
+    def _monitor(self):
+        fault = self.watch.fault()
+        if self.rec is not None and self.cell.data.time - self._last_record >= RECORD_PERIOD:
+            self._record_motion()
+        return fault
+
+    def move(self, T_bp_goal: np.ndarray, what: str) -> None:
+        """Drive the legs to a platform goal (controller's base frame), contact-watched."""
+        hx, design = self.design.hexapod, self.design
+        pivot = transform_points(design.T_platform_part, design.pivot_part[None])[0]
+        make = ruckig_path if design.dock.trajectory == "ruckig" else quintic_path
+        try:
+            path = make(self.ctl.geometry, self.T_bp_cmd, T_bp_goal, max_velocity=hx.max_velocity,
+                        max_acceleration=hx.max_acceleration, max_jerk=hx.max_jerk, pivot=pivot)
+            reason = follow(self.cell, self.ctl, path, log=self.log, monitor=self._monitor)
+        except WorkspaceError as exc:
+            raise StopRun(f"{what}: {exc}") from None
+        if reason:
+            self.hold(0.2)  # the set-points where it stopped are already written
+            raise StopRun(f"{what}: {reason}")
+        self.T_bp_cmd = T_bp_goal
+
+    def hold(self, seconds: float) -> None:
+        """Hold the commanded set-points for `seconds` (not watched: an iGPS sweep period)."""
+        settle(self.cell, seconds, log=self.log)
+
+    def settle(self, seconds: float | None = None) -> None:
+        """Hold the set-points and let the cell settle, contact-watched."""
+        n = int(round((self.cell.scenario.sim.settle_s if seconds is None else seconds) / RECORD_PERIOD))
+        for _ in range(max(n, 1)):
+            settle(self.cell, RECORD_PERIOD, log=self.log)
+            fault = self._monitor()
+            if fault:
+                raise StopRun(f"while settling: {fault}")
+
+    # ------------------------------------------------------------------ report
+    def add_stage(self, name: str, estimated: dict, forks=None, reference: np.ndarray | None = None) -> Stage:
+        """Record a stage: the estimate as given, the truth from MuJoCo, both against
+        `reference` (the pose the stage aims at; the target by default)."""
+        ref = self.design.T_world_target if reference is None else reference
+        true = self.design.quality(self.truth.T_ref_part(ref))
+        st = Stage(name, float(self.cell.data.time), estimated, true, forks)
+        self.stages.append(st)
+        if self.rec is not None:
+            t = self.cell.data.time
+            for kind, q in (("true", true), ("estimated", estimated)):
+                if q:
+                    self.rec.scalar(f"errors/{kind}/position_mm", t, q["position_error_mm"])
+                    self.rec.scalar(f"errors/{kind}/angle_deg", t, q["angle_error_deg"])
+        self.progress(f"{name}: true ΔP {true['position_error_mm']:.4f} mm, Δθ {true['angle_error_deg']:.5f}°"
+                      + (f"; estimated {estimated['position_error_mm']:.4f} mm, {estimated['angle_error_deg']:.5f}°"
+                         if estimated else ""))
+        return st
+
+    def _record_motion(self) -> None:
+        d = self.cell.data
+        t = d.time
+        self._last_record = t
+        self.rec.at(t)
+        self.rec.pose("cell/part", self.truth.T_world_part())
+        travel = d.sensordata[self._leg_sensor]
+        cmd = self.ctl.setpoints()
+        for k in range(6):
+            self.rec.scalar(f"legs/length/leg{k + 1}", t, (self.ctl.L0[k] + travel[k]) * 1e3)
+            self.rec.scalar(f"legs/command/leg{k + 1}", t, (self.ctl.L0[k] + cmd[k]) * 1e3)
+
+    def close(self) -> None:
+        self.ins.close()
+
+
+def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, record: Path | None = None,
+             spawn: bool = False, connect: str | None = None, progress=None) -> DockReport:
+    """Run the docking; the report (and recording) are written even when the run stops."""
+    from twin.record import Recorder
+
+    t0 = time.perf_counter()
+    run = DockingRun(scenario, seed=seed, progress=progress)
+    if record is not None or spawn or connect:
+        run.rec = Recorder("twin_dock", seed=run.cell.seed, path=record, spawn=spawn, connect=connect)
+    walls = {}
+    status, reason = STOPPED, None
+    try:
+        if run.rec is not None:
+            record_static(run, run.rec)
+        t = time.perf_counter()
+        global_stage(run)
+        walls["global"] = time.perf_counter() - t
+        t = time.perf_counter()
+        status, reason = local_stage(run)
+        walls["local"] = time.perf_counter() - t
+    except StopRun as exc:
+        status, reason = STOPPED, str(exc)
+        if progress:
+            progress(f"stopped: {reason}")
+        run.add_stage("at stop", {})  # the truth where the run stopped
+    finally:
+        run.close()
+        if run.rec is not None:
+            run.rec.text("events", f"{status}: {reason or ''}", "INFO" if status == DOCKED else "WARN")
+            run.rec.close()
+    report = DockReport(scenario.path, run.cell.seed, status, reason, run.stages, run.iterations,
+                        time.perf_counter() - t0, float(run.cell.data.time), walls, run.forks_before,
+                        run.forks_after, run.gross_errors, str(record) if record else None)
+    if out is not None:
+        report.write(out)
+    return report

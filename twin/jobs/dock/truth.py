@@ -1,0 +1,46 @@
+"""Everything the docking reads from the simulation's ground truth, in one place, and only
+for reports and recordings: the estimation never calls into this module."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from twin.solvers import plane_angles
+from twin.transforms import inv_T, make_T
+
+
+class Truth:
+    def __init__(self, cell):
+        self.cell = cell
+        m = cell.model
+        self._lug_bodies = [m.body(f"part/lug{k}").id for k in (1, 2, 3)]
+        self._fork_bodies = [m.body(f"fixture/fork{k}").id for k in (1, 2, 3)]
+
+    def T_world_part(self) -> np.ndarray:
+        return self.cell.T_world_part_true()
+
+    def T_ref_part(self, T_world_ref: np.ndarray) -> np.ndarray:
+        """The part's true pose relative to a reference pose (the target, the stand-off)."""
+        return inv_T(T_world_ref) @ self.cell.T_world_part_true()
+
+    def receivers(self, sites: np.ndarray) -> np.ndarray:
+        """True positions (n, 3) of the iGPS receivers at `sites`."""
+        return np.array([self.cell.data.site_xpos[s] for s in sites])
+
+    def forks(self) -> list[dict]:
+        """Per fork: the lug's α, γ and hole-centre offset in the fork frame, and coaxiality
+        (radial offset of the lug hole axis and its tilt)."""
+        d = self.cell.data
+        out = []
+        for k in range(3):
+            T_wl = make_T(d.xmat[self._lug_bodies[k]].reshape(3, 3), d.xpos[self._lug_bodies[k]])
+            T_wf = make_T(d.xmat[self._fork_bodies[k]].reshape(3, 3), d.xpos[self._fork_bodies[k]])
+            T_fl = inv_T(T_wf) @ T_wl
+            a, g = plane_angles.normal_angles(T_fl[:3, :3])
+            c = T_fl[:3, 3]
+            axis = T_fl[:3, :3] @ np.array([0.0, 1.0, 0.0])
+            out.append({"fork": k + 1, "alpha_deg": float(np.degrees(a)), "gamma_deg": float(np.degrees(g)),
+                        "da_mm": c[0] * 1e3, "db_mm": c[1] * 1e3,
+                        "dc_mm": c[2] * 1e3, "coaxiality_mm": float(np.hypot(c[0], c[2]) * 1e3),
+                        "axis_tilt_deg": float(np.degrees(np.arccos(np.clip(axis[1], -1, 1))))})
+        return out

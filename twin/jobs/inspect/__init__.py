@@ -1,0 +1,45 @@
+"""`twin inspect`: the gantry paper's surface inspection (`run`), as a registered job."""
+
+from __future__ import annotations
+
+import json
+
+from twin.jobs.common import add_run_arguments, outputs, progress_printer
+from twin.jobs.inspect.run import run_inspect
+
+#: What a study summarises.
+METRICS = ("positioning_rms_mm", "manufacturing_error_rms_diff_mm")
+#: The paper gives no figure for these two (its 0.0555 mm is the norm of the mean error).
+PAPER_LIMITS: dict[str, float] = {}
+#: Row keys of a trial, beside status and reason.
+ROW_KEYS = ("points_measured", "fault_count", "positioning_accuracy_mm", "positioning_rms_mm",
+            "manufacturing_error_rms_diff_mm", "points_per_minute", "max_error_mm", "min_error_mm")
+
+
+def add_arguments(p) -> None:
+    add_run_arguments(p, "inspect")
+
+
+def run_cli(scenario, args) -> int:
+    from twin.reports.inspect import print_inspect
+
+    out, record = outputs(args, "inspect")
+    r = run_inspect(scenario, seed=args.seed, out=out, record=record, spawn=args.spawn,
+                    connect=args.connect, progress=progress_printer(args))
+    if args.json:
+        print(json.dumps({k: v for k, v in r.items() if k != "points"}, indent=2))
+    else:
+        print_inspect(r, args.scenario, out, record)
+    return 0 if r["status"] == "inspected" else 3
+
+
+def trial(scenario, seed: int) -> dict:
+    r = run_inspect(scenario, seed=seed)
+    row = {"status": r["status"], "reason": r["reason"], "sim_time_s": r["sim_time_s"]}
+    for k in ROW_KEYS:
+        row[k] = r.get(k)
+    row["ok"] = r["status"] == "inspected"
+    return row
+
+
+__all__ = ["METRICS", "PAPER_LIMITS", "add_arguments", "run_cli", "run_inspect", "trial"]

@@ -1,0 +1,126 @@
+"""The inspection's report (gantry paper eq. 13–17): noise points, projection onto the CAD,
+manufacturing error u and its bands, positioning accuracy (the paper's norm of the mean
+signed error and the RMS), points per minute of simulated time — estimated from the
+measurements, with the truth (the twin's deviation field) beside every point.
+
+This module and `measure_point`'s `true_centre` are the only places the inspection reads
+ground truth, and only for the report."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from twin.mesh import TriangleMesh
+from twin.paper import BANDS
+from twin.solvers import surface
+from twin.transforms import inv_T, transform_points
+
+BAND_LABELS = ["0–0.2", "0.2–0.4", "0.4–0.6", "0.6–0.8", ">0.8"]
+
+
+def post_process(run, results) -> dict:
+    """Eq. 13–17 on the measured points, and the truth beside each."""
+    s, c = run.s, run.cell
+    a = c.aileron
+    T_wp = c.T_world_product
+    mesh_p = a.cad_mesh(s.part.cad_grid)
+    mesh = TriangleMesh(transform_points(T_wp, mesh_p.vertices), mesh_p.faces)
+    ok = [r for r in results if r.measured is not None]
+    rows = []
+    out = {"points_planned": len(results), "points_measured": len(ok)}
+    if ok:
+        P = np.array([r.measured for r in ok])
+        Q = np.array([r.target for r in ok])
+        me = surface.manufacturing_error(mesh, P, Q, run.r, s.plan.noise_threshold)
+        proj_p = transform_points(inv_T(T_wp), me.projected)
+        u_true = a.deviation(proj_p[:, 0], proj_p[:, 1])   # truth
+        standoff = np.array([r.standoff_error for r in ok])
+        mean_norm, rms = surface.positioning_accuracy(standoff)
+        good = ~me.noise
+        diff = (me.error - u_true)[good]
+        est_counts = me.band_counts
+        true_counts, _ = np.histogram(np.abs(u_true[good]), bins=np.array(BANDS))
+        n_good = max(int(good.sum()), 1)
+        times = np.array([r.time for r in ok])
+        minutes = (times.max() - times.min()) / 60.0 if len(ok) > 1 else np.nan
+        out |= {
+            "positioning_accuracy_mm": mean_norm * 1e3,   # the paper's Table 1 statistic
+            "positioning_mean_error_mm": (standoff.mean(axis=0) * 1e3).tolist(),
+            "positioning_rms_mm": rms * 1e3,              # the honest figure
+            "noise_points": int(me.noise.sum()),
+            "manufacturing_error_rms_diff_mm": float(np.sqrt(np.mean(diff ** 2)) * 1e3),
+            "bands_mm": BAND_LABELS,
+            "bands_estimated_percent": (100.0 * est_counts / n_good).tolist(),
+            "bands_true_percent": (100.0 * true_counts / n_good).tolist(),
+            "max_error_mm": float(me.error[good].max() * 1e3), "min_error_mm": float(me.error[good].min() * 1e3),
+            "max_true_error_mm": float(u_true[good].max() * 1e3), "min_true_error_mm": float(u_true[good].min() * 1e3),
+            "points_per_minute": len(ok) / minutes if minutes and minutes > 0 else None,
+        }
+    by_name = {r.name: i for i, r in enumerate(ok)}
+    for r in results:
+        i = by_name.get(r.name)
+        row = {"name": r.name, "station": r.station,
+               "target_x_mm": r.target[0] * 1e3, "target_y_mm": r.target[1] * 1e3, "target_z_mm": r.target[2] * 1e3,
+               "measured_x_mm": None, "measured_y_mm": None, "measured_z_mm": None,
+               "projected_x_mm": None, "projected_y_mm": None, "projected_z_mm": None,
+               "standoff_error_mm": None, "estimated_error_mm": None, "true_error_mm": None,
+               "noise": None, "fault": r.fault, "tries": r.tries}
+        if i is not None:
+            row |= {"measured_x_mm": P[i, 0] * 1e3, "measured_y_mm": P[i, 1] * 1e3, "measured_z_mm": P[i, 2] * 1e3,
+                    "projected_x_mm": me.projected[i, 0] * 1e3, "projected_y_mm": me.projected[i, 1] * 1e3,
+                    "projected_z_mm": me.projected[i, 2] * 1e3,
+                    "standoff_error_mm": float(np.linalg.norm(standoff[i]) * 1e3),
+                    "estimated_error_mm": float(me.error[i] * 1e3), "true_error_mm": float(u_true[i] * 1e3),
+                    "noise": bool(me.noise[i])}
+        rows.append(row)
+    out["points"] = rows
+    return out
+
+
+def write(out: Path, data: dict) -> None:
+    """`out/report.json` (everything but the points) and `out/points.csv` (every point)."""
+    out.mkdir(parents=True, exist_ok=True)
+    points = data["points"]
+    summary = {k: v for k, v in data.items() if k != "points"}
+    (out / "report.json").write_text(json.dumps(summary | {"points_file": "points.csv"}, indent=1))
+    with open(out / "points.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(points[0].keys()) if points else ["name"])
+        w.writeheader()
+        w.writerows(points)
+
+
+def _colour(u_mm: float):
+    a = min(abs(u_mm) / 0.8, 1.0)
+    return (int(255 * a), int(200 * (1 - a)), int(255 * (1 - a)) if u_mm < 0 else 60)
+
+
+def record_results(rec, results, data: dict) -> None:
+    """The measured points coloured by manufacturing error; u estimated and true over time."""
+    ok = [r for r in results if r.measured is not None]
+    if ok:
+        u = np.array([p["estimated_error_mm"] for p in data["points"] if p["estimated_error_mm"] is not None])
+        rec.static_points("cell/measured", np.array([r.measured for r in ok]), [_colour(v) for v in u],
+                          radius=0.004)
+    rows = {p["name"]: p for p in data["points"]}
+    for r in ok:  # manufacturing error, estimated and true, at the time each point was read
+        rec.scalar("errors/manufacturing/estimated_mm", r.time, rows[r.name]["estimated_error_mm"])
+        rec.scalar("errors/manufacturing/true_mm", r.time, rows[r.name]["true_error_mm"])
+
+
+def record_static(run, rec) -> None:
+    """The CAD surface, the true surface (deviation ×100) and the tracker."""
+    c = run.cell
+    m = c.aileron.cad_mesh(run.s.part.cad_grid)
+    V = transform_points(c.T_world_product, m.vertices)
+    rec.at(0.0)
+    rec.static_mesh("cell/product/cad", V, m.faces, (200, 205, 190))
+    # the true (manufactured) surface on the same grid, its deviation exaggerated ×100
+    p = transform_points(inv_T(c.T_world_product), V)
+    dz = c.aileron.z_true(p[:, 0], p[:, 1]) - c.aileron.z_nominal(p[:, 0], p[:, 1])
+    Vt = V + np.outer(99.0 * dz, [0.0, 0.0, 1.0])
+    rec.static_mesh("cell/product/true_x100", Vt, m.faces, (230, 150, 120))
+    rec.static_points("cell/tracker", run.tracker.T_world_head[:3, 3][None], (220, 220, 200), radius=0.05)

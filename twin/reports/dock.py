@@ -1,0 +1,29 @@
+"""The terminal summary of a `twin dock` report, beside the paper's Tables 2 and 3."""
+
+from __future__ import annotations
+
+from twin import paper
+
+
+def print_dock(r: dict, scenario: str, out, record) -> None:
+    print(f"twin dock {scenario} (seed {r['seed']}): {r['status']}" + (f" — {r['reason']}" if r["reason"] else ""))
+    print(f"{'stage':14s}{'true ΔP mm':>12s}{'true Δθ °':>12s}{'est. ΔP mm':>12s}{'est. Δθ °':>12s}")
+    for st in r["stages"]:
+        e, t = st["estimated"], st["true"]
+        print(f"{st['name']:14s}{t['position_error_mm']:12.4f}{t['angle_error_deg']:12.5f}"
+              + (f"{e['position_error_mm']:12.4f}{e['angle_error_deg']:12.5f}" if e else ""))
+    print(f"paper: after global {paper.GLOBAL[0]} mm / {paper.GLOBAL[1]}°, after local "
+          f"{paper.LOCAL[0]} mm / {paper.LOCAL[1]}°")
+    if r["forks_before"] and r["forks_after"]:
+        print("per fork, |estimated| (true) against the paper's Tables 2 and 3, before → after:")
+        for b, a in zip(r["forks_before"], r["forks_after"]):
+            k = b["fork"]
+            pa, pc = paper.ANGLES_DEG[k], paper.CENTRES_MM[k]
+            for key, label, pk, i in (("alpha_deg", "α °", pa, 0), ("gamma_deg", "γ °", pa, 1),
+                                      ("da_mm", "Δa mm", pc, 0), ("db_mm", "Δb mm", pc, 1),
+                                      ("dc_mm", "Δc mm", pc, 2)):
+                print(f"  fork {k} {label:6s} twin {abs(b['estimated'][key]):.4f} ({b['true'][key]:+.4f}) → "
+                      f"{abs(a['estimated'][key]):.4f} ({a['true'][key]:+.4f})    paper "
+                      f"{pk['before'][i]:.4f} → {pk['after'][i]:.4f}")
+    print(f"{r['iterations']} local iteration(s); {r['sim_time_s']:.1f} s simulated in "
+          f"{r['wall_time_s']:.1f} s; report {out / 'report.json'}" + (f", recording {record}" if record else ""))

@@ -1,0 +1,28 @@
+"""The terminal summary of `twin hexapod-check`: simulated against predicted error."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _mm_deg(pose):
+    return [*(np.asarray(pose[:3]) * 1e3).tolist(), *np.degrees(pose[3:]).tolist()]
+
+
+def pose_rows(poses) -> list[dict]:
+    return [{"commanded_mm_deg": _mm_deg(p.commanded), "true_mm_deg": _mm_deg(p.true),
+             "position_error_um": p.position_error * 1e6, "angle_error_urad": p.angle_error * 1e6,
+             "predicted_position_error_um": p.predicted_position_error * 1e6,
+             "predicted_angle_error_urad": p.predicted_angle_error * 1e6} for p in poses]
+
+
+def print_hexapod_check(summary: dict, report, translation_mm: float, rotation_deg: float) -> None:
+    print(f"hexapod check: {summary['poses']} poses within ±{translation_mm:g} mm / "
+          f"±{rotation_deg:g}° of home, controller geometry '{report.geometry}', seed {summary['seed']}")
+    print(f"{'':28s}{'simulated (truth)':>20s}{'predicted by kinematics':>26s}")
+    print(f"{'max position error':28s}{summary['max_position_error_um']:17.3f} µm"
+          f"{summary['max_predicted_position_error_um']:23.3f} µm")
+    print(f"{'max angle error':28s}{summary['max_angle_error_urad']:15.3f} µrad"
+          f"{max(p.predicted_angle_error for p in report.poses) * 1e6:21.3f} µrad")
+    print(f"max leg-joint constraint residual {summary['max_joint_residual_um']:.3f} µm; "
+          f"simulated {summary['sim_time_s']:.1f} s in {summary['wall_time_s']:.1f} s wall")

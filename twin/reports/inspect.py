@@ -1,0 +1,28 @@
+"""The terminal summary of a `twin inspect` report, beside the paper's Tables 1 and 2."""
+
+from __future__ import annotations
+
+from twin import paper
+
+
+def print_inspect(r: dict, scenario: str, out, record) -> None:
+    print(f"twin inspect {scenario} (seed {r['seed']}): {r['status']}" + (f" — {r['reason']}" if r["reason"] else ""))
+    print(f"points: {r['points_measured']} measured of {r['points_planned']} planned, "
+          f"{r['fault_count']} faults, {r.get('noise_points', 0)} noise points")
+    if r["points_measured"]:
+        print(f"SMR positioning: {r['positioning_accuracy_mm']:.4f} mm (the paper's |mean error|; paper "
+              f"{paper.POSITIONING_MM} mm), RMS 3-D {r['positioning_rms_mm']:.4f} mm")
+        print(f"manufacturing error: estimated {r['min_error_mm']:+.3f} … {r['max_error_mm']:+.3f} mm, true "
+              f"{r['min_true_error_mm']:+.3f} … {r['max_true_error_mm']:+.3f} mm; RMS(estimated − true) "
+              f"{r['manufacturing_error_rms_diff_mm']:.4f} mm")
+        print(f"{'band mm':>10s}{'estimated %':>13s}{'true %':>9s}{'paper %':>9s}")
+        for b, e, t, p in zip(r["bands_mm"], r["bands_estimated_percent"], r["bands_true_percent"],
+                              paper.BAND_SHARES_PERCENT):
+            print(f"{b:>10s}{e:13.2f}{t:9.2f}{p:9.2f}")
+        ppm = r["points_per_minute"]
+        lo, hi = paper.POINTS_PER_MINUTE
+        print(f"{ppm:.1f} points per minute of simulated time (paper {lo}–{hi})" if ppm else "")
+    for t in r["tours"]:
+        print(f"station {t['station']}: {t['points']} points, tour {t['length_mm']:.1f} mm ({t['method']})")
+    print(f"{r['sim_time_s']:.1f} s simulated in {r['wall_time_s']:.1f} s; {out / 'report.json'}, "
+          f"{out / 'points.csv'}" + (f", {record}" if record else ""))

@@ -1,0 +1,25 @@
+"""The terminal summary of a `twin montecarlo` study."""
+
+from __future__ import annotations
+
+
+def _with_unit(key: str, value: float) -> str:
+    return f"{value:g} mm" if key.endswith("_mm") else f"{value:g}°" if key.endswith("_deg") else f"{value:g}"
+
+
+def print_study(summary: dict, scenario: str, seed: int, out, paper_limits: dict) -> None:
+    """`paper_limits`: the job's figure per metric (`JobModule.PAPER_LIMITS`)."""
+    within = " / ".join(_with_unit(k, v) for k, v in paper_limits.items())
+    print(f"{scenario}: study seed {seed}, job {summary['job']}, results in {out}")
+    for e in summary["points"]:
+        sweep = ", ".join(f"{k} = {v:g}" for k, v in e["sweep"].items()) or "no sweep"
+        print(f"  {sweep}: {e['succeeded']} of {e['trials']} trials succeeded"
+              + (f", {e['share_within_paper'] * 100:.1f} % within the paper's {within}"
+                 if "share_within_paper" in e else ""))
+        for key, st in e.items():
+            if isinstance(st, dict) and "p95" in st:
+                lo, hi = st["p95_ci95"]
+                print(f"    {key:36s} mean {st['mean']:.5f}  p50 {st['p50']:.5f}  p95 {st['p95']:.5f} "
+                      f"[{lo:.5f}, {hi:.5f}]  p99 {st['p99']:.5f}")
+        for reason in e["failures"][:3]:
+            print(f"    failure: {reason}")

@@ -1,0 +1,49 @@
+"""Scenario files: TOML → frozen dataclasses, validated strictly (`twin.scenario.schema`).
+
+One schema per job (`SCHEMAS`): a file's `job = "…"` picks it. A top-level
+`base = "other.toml"` (relative to the file) starts from that scenario: tables merge key
+by key, other values replace. Checks that need the cell's geometry (can the hexapod reach
+the target?) are the cell build's, not the parser's.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+from twin.errors import ScenarioError
+from twin.scenario import dock, inspect
+from twin.scenario.dock import DockScenario
+from twin.scenario.inspect import InspectionScenario
+from twin.scenario.schema import apply_overrides, parse_table, read_table
+
+#: job name → (schema, cross-field check).
+SCHEMAS = {"dock": (DockScenario, dock.check), "inspect": (InspectionScenario, inspect.check)}
+
+
+def parse_scenario(text: str, *, source: str = "<memory>", overrides: dict | None = None):
+    """Parse scenario TOML text; `source` names the file in error messages; `overrides`
+    sets dotted keys (`igps.angle_noise_arcsec`) before validation."""
+    table = apply_overrides(read_table(text, source), overrides, source)
+    job = table.get("job")
+    if job not in SCHEMAS:
+        raise ScenarioError(f"{source}: job = {job!r} is not valid (valid: {', '.join(SCHEMAS)})")
+    schema, check = SCHEMAS[job]
+    scenario = dataclasses.replace(parse_table(table, schema, "", source), path=source)
+    check(scenario)
+    return scenario
+
+
+def load_scenario(path: str | Path, overrides: dict | None = None):
+    """Read and validate a scenario file (`overrides`: a Monte Carlo sweep point)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such scenario file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{path}: cannot read scenario file ({exc})") from None
+    return parse_scenario(text, source=str(path), overrides=overrides)
+
+
+__all__ = ["SCHEMAS", "DockScenario", "InspectionScenario", "load_scenario", "parse_scenario"]

@@ -1,0 +1,189 @@
+"""The docking scenario (`job = "dock"`): the part, forks, hexapod, AGV, target, iGPS,
+cameras, plungers and the docking run's own settings (docking paper, SPEC §2–4)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+from twin.errors import ScenarioError
+from twin.scenario.common import ObstacleConfig, SimConfig, SiteConfig, TrackerConfig
+from twin.scenario.schema import Section
+from twin.scenario.schema import field as _f
+
+
+@dataclasses.dataclass(frozen=True)
+class PartConfig(Section):
+    mass_kg: float = _f(lo=1.0, hi=50000.0, doc="wing part with its fixture")
+    wing_mass_fraction: float = _f(lo=0.05, hi=0.95, doc="share of the mass in the wing box")
+    span_m: float = _f(lo=0.5, hi=20.0)
+    chord_m: float = _f(lo=0.2, hi=10.0)
+    height_m: float = _f(lo=0.2, hi=5.0, doc="platform top to wing top, fixture included")
+    wing_thickness_m: float = _f(lo=0.05, hi=2.0)
+    lug_thickness_mm: float = _f(lo=2.0, hi=200.0)
+    lug_width_mm: float = _f(lo=10.0, hi=500.0)
+    lug_reach_mm: float = _f(lo=10.0, hi=1000.0, doc="root face to hole centre")
+    hole_diameter_mm: float = _f(lo=2.0, hi=300.0)
+    lug_yz_m: tuple[tuple[float, ...], ...] = _f(length=3, doc="(y, z) of the 3 lug hole centres")
+
+
+@dataclasses.dataclass(frozen=True)
+class ForkConfig(Section):
+    clearance_mm: float = _f(lo=0.0, hi=20.0, lo_open=True, doc="fork gap minus lug thickness")
+    ear_thickness_mm: float = _f(lo=2.0, hi=200.0)
+    hole_diameter_mm: float = _f(lo=2.0, hi=300.0)
+    stand_off_mm: float = _f(lo=0.0, hi=1000.0, doc="pre-insertion distance along the fork axis")
+    plunger_radius_mm: float = _f(lo=1.0, hi=500.0, doc="radius of the 4 plunger tips about the hole")
+    camera_distance_mm: float = _f(lo=20.0, hi=2000.0, doc="measurement camera to fork hole")
+
+
+@dataclasses.dataclass(frozen=True)
+class HexapodConfig(Section):
+    base_radius_m: float = _f(lo=0.05, hi=10.0)
+    platform_radius_m: float = _f(lo=0.05, hi=10.0)
+    base_half_angle_deg: float = _f(lo=0.5, hi=59.0, doc="half the angle between a base pair")
+    platform_half_angle_deg: float = _f(lo=0.5, hi=59.0)
+    home_height_m: float = _f(lo=0.1, hi=10.0)
+    stroke_mm: float = _f(lo=1.0, hi=5000.0, lo_open=True, doc="total leg stroke")
+    max_joint_angle_deg: float = _f(lo=1.0, hi=89.0)
+    platform_mass_kg: float = _f(lo=1.0, hi=10000.0)
+    leg_mass_kg: float = _f(lo=0.1, hi=1000.0)
+    leg_armature_kg: float = _f(lo=0.0, hi=1e5, doc="reflected inertia of the ball screw")
+    leg_force_limit_n: float = _f(lo=1.0, hi=1e7, lo_open=True)
+    servo_stiffness_n_per_m: float = _f(lo=1.0, hi=1e12, lo_open=True)
+    servo_damping_n_s_per_m: float = _f(lo=0.0, hi=1e10)
+    servo_integral_n_per_m_s: float = _f(lo=0.0, hi=1e14)
+    anchor_error_mm: float = _f(lo=0.0, hi=10.0, doc="1σ per coordinate of the as-built anchors")
+    leg_zero_error_mm: float = _f(lo=0.0, hi=10.0, doc="1σ of each leg's homing (encoder zero) error")
+    controller_geometry: str = _f(choices=("nominal", "true"),
+                                  doc="geometry the leg controller's IK uses")
+    max_velocity_mm_s: float = _f(lo=0.0, hi=1e4, lo_open=True)
+    max_acceleration_mm_s2: float = _f(lo=0.0, hi=1e5, lo_open=True)
+    max_jerk_mm_s3: float = _f(lo=0.0, hi=1e7, lo_open=True)
+    encoder_resolution_um: float = _f(lo=0.0, hi=1000.0, lo_open=True,
+                                      doc="quantisation step of the leg-length encoders")
+
+
+@dataclasses.dataclass(frozen=True)
+class AgvConfig(Section):
+    parking_error_mm: tuple[float, ...] = _f(length=3, lo=-100.0, hi=100.0)
+    parking_error_deg: tuple[float, ...] = _f(length=3, lo=-5.0, hi=5.0, doc="extrinsic X-Y-Z")
+    parking_scatter_mm: float = _f(lo=0.0, hi=50.0, doc="1σ per axis of each run's parking around parking_error_mm")
+    parking_scatter_deg: float = _f(lo=0.0, hi=2.0, doc="1σ per axis of each run's parking attitude")
+
+
+@dataclasses.dataclass(frozen=True)
+class TargetConfig(Section):
+    position_m: tuple[float, ...] = _f(length=3, lo=-100.0, hi=100.0,
+                                       doc="docked pose of the part frame in world")
+    angles_deg: tuple[float, ...] = _f(length=3, lo=-180.0, hi=180.0, doc="extrinsic X-Y-Z")
+
+
+@dataclasses.dataclass(frozen=True)
+class TransmitterConfig(Section):
+    position_m: tuple[float, ...] = _f(length=3, lo=-100.0, hi=100.0)
+    yaw_deg: float = _f(lo=-360.0, hi=360.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class IgpsConfig(Section):
+    transmitters: tuple[TransmitterConfig, ...] = _f(doc="array of tables [[igps.transmitters]]")
+    angle_noise_arcsec: float = _f(lo=0.0, hi=3600.0, doc="1σ of each azimuth and elevation")
+    range_m: tuple[float, ...] = _f(length=2, lo=0.0, hi=1000.0,
+                                    doc="min and max transmitter-to-receiver distance")
+    elevation_limit_deg: float = _f(lo=1.0, hi=90.0, doc="half-angle of the fan beams' vertical field")
+    calibration_position_error_mm: float = _f(lo=0.0, hi=100.0,
+                                              doc="1σ per axis of each transmitter's calibrated position")
+    calibration_angle_error_arcsec: float = _f(lo=0.0, hi=36000.0,
+                                               doc="1σ per axis of each transmitter's calibrated orientation")
+
+
+@dataclasses.dataclass(frozen=True)
+class CameraConfig(Section):
+    width_px: int = _f(lo=16, hi=20000)
+    height_px: int = _f(lo=16, hi=20000)
+    pixel_um: float = _f(lo=0.1, hi=100.0, lo_open=True)
+    focal_mm: float = _f(lo=0.1, hi=1000.0, lo_open=True)
+    pixel_noise: float = _f(lo=0.0, hi=100.0, doc="1σ of the pixel noise, grey levels of 255")
+    downscale: float = _f(lo=0.01, hi=1.0, doc="render at this fraction of the resolution (1 = full)")
+    calibration_position_error_mm: float = _f(lo=0.0, hi=100.0,
+                                              doc="1σ per axis of each camera's calibrated position")
+    calibration_angle_error_deg: float = _f(lo=0.0, hi=10.0,
+                                            doc="1σ per axis of each camera's calibrated orientation")
+
+
+@dataclasses.dataclass(frozen=True)
+class PlungerConfig(Section):
+    stroke_mm: float = _f(lo=0.1, hi=100.0, doc="travel of each plunger tip")
+    noise_um: float = _f(lo=0.0, hi=100.0, doc="1σ of a reading")
+    resolution_um: float = _f(lo=0.0, hi=100.0, lo_open=True, doc="quantisation step of a reading")
+    spring_rate_n_per_mm: float = _f(lo=0.0, hi=100.0, lo_open=True)
+    contact_force_n: float = _f(lo=0.0, hi=100.0, lo_open=True,
+                                doc="spring force at the nominal contact (measuring force)")
+    retract_force_n: float = _f(lo=0.0, hi=1000.0, lo_open=True, doc="air-retract pull")
+    retract_clearance_mm: float = _f(lo=0.0, hi=50.0, lo_open=True,
+                                     doc="tip behind the ear's inner face when retracted")
+
+
+@dataclasses.dataclass(frozen=True)
+class DockConfig(Section):
+    trajectory: str = _f(choices=("ruckig", "quintic"),
+                         doc="global-stage time law: jerk-limited ruckig or the paper's quintic")
+    igps_sweeps: int = _f(lo=1, hi=1000, doc="iGPS sweeps averaged per measurement")
+    global_iterations: int = _f(lo=1, hi=10, doc="measure–move cycles at the stand-off pose")
+    angle_weights: tuple[float, ...] = _f(length=3, lo=0.0, hi=1.0, doc="ω1..ω3 of the plunger angles")
+    position_weights: tuple[float, ...] = _f(length=3, lo=0.0, hi=1.0, doc="ω4..ω6 of the hole centres")
+    tolerance_mm: float = _f(lo=0.0, hi=10.0, lo_open=True, doc="local stage: hole-centre error")
+    tolerance_deg: float = _f(lo=0.0, hi=10.0, lo_open=True, doc="local stage: α and γ")
+    max_iterations: int = _f(lo=1, hi=50, doc="local compensation cycles at most")
+    compensation_steps: int = _f(lo=1, hi=100, doc="B: steps a compensation is executed in")
+    hole_radius_tolerance: float = _f(lo=0.005, hi=0.5, doc="circle search window, fraction of the expected radius")
+    pitch_source: str = _f(choices=("igps", "centres", "none"),
+                           doc="what compensates β (about the hole axes): averaged iGPS, the 3 hole centres, nothing")
+    local_igps_sweeps: int = _f(lo=1, hi=10000, doc="iGPS sweeps averaged for β in the local stage")
+    aim_offset_mm: tuple[float, ...] = _f(length=3, lo=-100.0, hi=100.0,
+                                          doc="error in the planned target (fault scenarios), target frame")
+
+
+@dataclasses.dataclass(frozen=True)
+class DockScenario(Section):
+    """One scenario file, parsed. `path` is where it came from (for messages)."""
+
+    name: str
+    job: str = _f(choices=("dock",))
+    seed: int = _f(lo=0, hi=2**63 - 1)
+    sim: SimConfig = _f()
+    site: SiteConfig = _f()
+    part: PartConfig = _f()
+    forks: ForkConfig = _f()
+    hexapod: HexapodConfig = _f()
+    agv: AgvConfig = _f()
+    target: TargetConfig = _f()
+    igps: IgpsConfig = _f()
+    tracker: TrackerConfig = _f()
+    camera: CameraConfig = _f()
+    plungers: PlungerConfig = _f()
+    dock: DockConfig = _f()
+    obstacles: tuple[ObstacleConfig, ...] = _f(default=(), doc="array of tables [[obstacles]]")
+    path: str = dataclasses.field(default="<memory>", compare=False)
+
+
+def check(s: DockScenario) -> None:
+    """Cross-field checks that no single key's range can express."""
+    src = s.path
+    if len(s.igps.transmitters) < 2:
+        raise ScenarioError(f"{src}: igps.transmitters needs at least 2 entries, got "
+                            f"{len(s.igps.transmitters)}")
+    for i, yz in enumerate(s.part.lug_yz_m):
+        if len(yz) != 2:
+            raise ScenarioError(f"{src}: part.lug_yz_m[{i}] must be [y, z], got {list(yz)}")
+    if s.forks.hole_diameter_mm < s.part.hole_diameter_mm:
+        raise ScenarioError(f"{src}: forks.hole_diameter_mm ({s.forks.hole_diameter_mm}) is smaller "
+                            f"than part.hole_diameter_mm ({s.part.hole_diameter_mm}); the camera "
+                            "must see the lug hole through the ear hole")
+    if s.part.hole_diameter_mm >= s.part.lug_width_mm:
+        raise ScenarioError(f"{src}: part.hole_diameter_mm must be smaller than part.lug_width_mm")
+    if s.forks.plunger_radius_mm * 2 <= s.forks.hole_diameter_mm:
+        raise ScenarioError(f"{src}: forks.plunger_radius_mm must put the tips outside the ear hole "
+                            f"(> {s.forks.hole_diameter_mm / 2} mm)")
+    if s.hexapod.platform_radius_m >= s.hexapod.base_radius_m * 1.5:
+        raise ScenarioError(f"{src}: hexapod.platform_radius_m must be < 1.5 × base_radius_m")
