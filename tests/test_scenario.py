@@ -81,3 +81,37 @@ def test_cli_reports_one_line_and_exit_2(tmp_path, capsys):
     assert err.count("\n") == 0 and "seed" in err and "Traceback" not in err
     assert main(["info", str(tmp_path / "missing.toml")]) == 2
     assert "no such scenario file" in capsys.readouterr().err
+
+
+def test_si_accessors_convert_by_the_unit_in_the_key(default_scenario):
+    s = default_scenario
+    assert s.forks.clearance == s.forks.clearance_mm * 1e-3 == 0.0005
+    assert s.hexapod.max_velocity == s.hexapod.max_velocity_mm_s * 1e-3
+    assert s.igps.angle_noise_rad == pytest.approx(s.igps.angle_noise_arcsec / 206264.806, rel=1e-9)
+    assert s.agv.parking_error_rad == pytest.approx([x * 3.141592653589793 / 180 for x in s.agv.parking_error_deg])
+    assert s.tracker.transverse_mpe_per_m == s.tracker.transverse_mpe_um_per_m * 1e-6
+    assert s.plungers.spring_rate == s.plungers.spring_rate_n_per_mm * 1e3
+    with pytest.raises(AttributeError, match="no key or SI accessor 'clearence'"):
+        s.forks.clearence
+
+
+def test_every_table_has_unambiguous_si_names():
+    import dataclasses
+    import typing
+
+    from twin.scenario import SCHEMAS
+
+    seen = 0
+    for schema, _ in SCHEMAS.values():
+        for name, tp in typing.get_type_hints(schema).items():
+            if dataclasses.is_dataclass(tp):
+                seen += len(tp._si_names())  # raises on two keys with one SI name
+    assert seen > 40
+
+
+def test_non_finite_numbers_and_bad_seeds_are_one_clear_line(tmp_path, capsys):
+    msg = _error(TEXT.replace("angle_noise_arcsec = 4.0", "angle_noise_arcsec = nan"))
+    assert "igps.angle_noise_arcsec" in msg and "not a finite number" in msg
+    assert main(["info", str(DEFAULT), "--seed", "-1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "seed -1 is not valid" in err and "Traceback" not in err

@@ -317,3 +317,21 @@ def test_pose_vector_is_extrinsic_xyz():
         T = T_from_pose_vector(v)
         assert np.allclose(T[:3, :3], Rz @ Ry @ Rx, atol=1e-14)
         assert np.allclose(pose_vector_from_T(T), v, atol=1e-12)
+
+
+def test_plunger_contact_points_lie_on_a_known_face_and_give_its_angles_back():
+    """Readings of plungers on a tilted face (α = 0.02°, γ = −0.015°, 0.1 mm out) → contact
+    points on that plane → the face's angles and offset, from design mounts only."""
+    alpha, gamma, offset = np.radians(0.02), np.radians(-0.015), 1e-4
+    n = np.array([-np.sin(gamma) * np.cos(alpha), np.cos(gamma) * np.cos(alpha), np.sin(alpha)])
+    r = 0.032
+    mounts = np.array([[r * np.cos(a), -0.045, r * np.sin(a)] for a in np.pi / 4 + np.arange(4) * np.pi / 2])
+    reach = 0.02
+    # the face passes through (0, offset, 0) with normal n: the plunger along +y from each
+    # mount touches it where n·(m + (reach + q) ŷ − (0, offset, 0)) = 0
+    q = (offset * n[1] - mounts @ n) / n[1] - reach
+    pts = plane_angles.contact_points(mounts, np.array([0.0, 1.0, 0.0]), reach, q)
+    assert np.allclose((pts - [0.0, offset, 0.0]) @ n, 0.0, atol=1e-15)
+    f = plane_angles.face_angles(pts)
+    assert abs(f.alpha - alpha) < 1e-12 and abs(f.gamma - gamma) < 1e-12
+    assert abs(f.offset - offset) < 1e-9

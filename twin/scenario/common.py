@@ -1,4 +1,5 @@
-"""Scenario tables every job shares: the simulation, the site, the tracker, obstacles."""
+"""What every scenario shares: its name, job and seed, and the simulation, site, tracker and
+obstacle tables."""
 
 from __future__ import annotations
 
@@ -43,3 +44,16 @@ class ObstacleConfig(Section):
     half_size_m: tuple[float, ...] = _f(length=3, lo=1e-4, hi=50.0)
 
 
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class ScenarioBase(Section):
+    """The keys of every scenario file; each job's schema adds its own tables. `path` is
+    where the file came from (for messages)."""
+
+    name: str
+    job: str = _f(choices=(), doc="which job's schema the file follows")
+    seed: int = _f(lo=0, hi=2**63 - 1)
+    sim: SimConfig = _f()
+    site: SiteConfig = _f()
+    tracker: TrackerConfig = _f()
+    obstacles: tuple[ObstacleConfig, ...] = _f(default=(), doc="array of tables [[obstacles]]")
+    path: str = dataclasses.field(default="<memory>", compare=False)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import dataclasses
 
 from twin.errors import ScenarioError
-from twin.scenario.common import ObstacleConfig, SimConfig, SiteConfig, TrackerConfig
+from twin.scenario.common import ScenarioBase
 from twin.scenario.schema import Section
 from twin.scenario.schema import field as _f
 
@@ -144,27 +144,20 @@ class DockConfig(Section):
                                           doc="error in the planned target (fault scenarios), target frame")
 
 
-@dataclasses.dataclass(frozen=True)
-class DockScenario(Section):
-    """One scenario file, parsed. `path` is where it came from (for messages)."""
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class DockScenario(ScenarioBase):
+    """A docking scenario (job = "dock"), parsed."""
 
-    name: str
     job: str = _f(choices=("dock",))
-    seed: int = _f(lo=0, hi=2**63 - 1)
-    sim: SimConfig = _f()
-    site: SiteConfig = _f()
     part: PartConfig = _f()
     forks: ForkConfig = _f()
     hexapod: HexapodConfig = _f()
     agv: AgvConfig = _f()
     target: TargetConfig = _f()
     igps: IgpsConfig = _f()
-    tracker: TrackerConfig = _f()
     camera: CameraConfig = _f()
     plungers: PlungerConfig = _f()
     dock: DockConfig = _f()
-    obstacles: tuple[ObstacleConfig, ...] = _f(default=(), doc="array of tables [[obstacles]]")
-    path: str = dataclasses.field(default="<memory>", compare=False)
 
 
 def check(s: DockScenario) -> None:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import dataclasses
 
 from twin.errors import ScenarioError
-from twin.scenario.common import ObstacleConfig, SimConfig, SiteConfig, TrackerConfig
+from twin.scenario.common import ScenarioBase
 from twin.scenario.schema import Section
 from twin.scenario.schema import field as _f
 
@@ -70,23 +70,16 @@ class PlanConfig(Section):
     retries: int = _f(lo=0, hi=20, doc="re-tries of a point whose tracker beam is broken")
 
 
-@dataclasses.dataclass(frozen=True)
-class InspectionScenario(Section):
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class InspectionScenario(ScenarioBase):
     """An inspection scenario (job = "inspect"), parsed."""
 
-    name: str
     job: str = _f(choices=("inspect",))
-    seed: int = _f(lo=0, hi=2**63 - 1)
-    sim: SimConfig = _f()
-    site: SiteConfig = _f()
     part: AileronConfig = _f()
     deviation: DeviationConfig = _f()
     agv: InspectAgvConfig = _f()
     gantry: GantryConfig = _f()
-    tracker: TrackerConfig = _f()
     plan: PlanConfig = _f()
-    obstacles: tuple[ObstacleConfig, ...] = _f(default=(), doc="array of tables [[obstacles]]")
-    path: str = dataclasses.field(default="<memory>", compare=False)
 
 
 def check(s: InspectionScenario) -> None:
