@@ -20,7 +20,9 @@ def default_scenario():
 
 class _Runs:
     """Job runs through the CLI, made once per session and shared by the tests that read
-    them (the golden comparison and the job tests): `get(seed)` → (exit status, out dir)."""
+    them (the golden comparison and the job tests): `get(seed)` → (exit status, out dir).
+    The suite runs one file per xdist worker (pyproject: `--dist loadfile`), so the tests of
+    one kind of run live in one file (test_dock.py, test_inspect.py) to make each run once."""
 
     def __init__(self, root: Path, job: str, scenario: Path, recorded: set[int]):
         self.root, self.job, self.scenario, self.recorded = root, job, scenario, recorded

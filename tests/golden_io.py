@@ -52,6 +52,27 @@ def save(name: str, data: dict) -> None:
     (GOLDEN / f"{name}.json").write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
 
 
+def diff(a, b, where="") -> str | None:
+    """The first place where two JSON trees differ, for a readable failure."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in sorted(set(a) | set(b)):
+            if k not in a or k not in b:
+                return f"{where}.{k}: only in {'golden' if k in a else 'run'}"
+            d = diff(a[k], b[k], f"{where}.{k}")
+            if d:
+                return d
+        return None
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return f"{where}: {len(a)} entries in golden, {len(b)} in run"
+        for i, (x, y) in enumerate(zip(a, b)):
+            d = diff(x, y, f"{where}[{i}]")
+            if d:
+                return d
+        return None
+    return None if a == b and type(a) is type(b) else f"{where}: golden {a!r}, run {b!r}"
+
+
 def _regenerate(root: Path) -> None:
     """Re-run the golden jobs through the CLI into `root` and save their normalised reports."""
     import sys

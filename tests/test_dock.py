@@ -6,9 +6,17 @@ import numpy as np
 import pytest
 
 from conftest import DEFAULT, ROOT
+import golden_io
 from twin.cli import main
 
 FAULTS = ROOT / "scenarios" / "faults"
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_dock_reports_equal_the_golden_ones(dock_runs, seed):
+    """Behaviour pinned (test_golden.py): seeds 0–4 as before the layout change."""
+    _, out = dock_runs.get(seed)
+    assert golden_io.diff(golden_io.load(f"dock_seed{seed}"), golden_io.dock_report(out)) is None
 
 
 @pytest.fixture(scope="module")

@@ -7,6 +7,7 @@ import json
 import pytest
 
 from conftest import ROOT
+import golden_io
 from twin.cli import main
 
 PAPER_BANDS = (19.12, 43.63, 25.98, 7.35, 3.92)
@@ -16,6 +17,13 @@ def _run(tmp_path_factory, name, scenario):
     out = tmp_path_factory.mktemp(name)
     rc = main(["inspect", str(ROOT / "scenarios" / scenario), "--out", str(out), "--no-record"])
     return rc, json.loads((out / "report.json").read_text()), out
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_inspect_reports_equal_the_golden_ones(inspect_runs, seed):
+    """Behaviour pinned (test_golden.py): seeds 0–1 as before the layout change."""
+    _, out = inspect_runs.get(seed)
+    assert golden_io.diff(golden_io.load(f"inspect_seed{seed}"), golden_io.inspect_report(out)) is None
 
 
 @pytest.fixture(scope="module")

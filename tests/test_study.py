@@ -88,3 +88,11 @@ def test_bad_sweeps_are_one_clear_error(tmp_path):
         run_study(str(DEFAULT), trials=1, seed=0, out=tmp_path, sweeps=["igps.noise=1,2"])
     with pytest.raises(TwinError, match="must be numbers"):
         run_study(str(DEFAULT), trials=1, seed=0, out=tmp_path / "b", sweeps=["igps.angle_noise_arcsec=a,b"])
+
+
+def test_montecarlo_outputs_equal_the_golden_ones(tmp_path):
+    """Behaviour pinned (test_golden.py): a 4-trial study of seed 0 as before the layout change."""
+    import golden_io
+
+    run_study(str(DEFAULT), trials=4, seed=0, out=tmp_path, workers=2)
+    assert golden_io.diff(golden_io.load("montecarlo_4"), golden_io.study_outputs(tmp_path)) is None
