@@ -29,10 +29,8 @@ def move_to(cell, controller: LegController, T_from: np.ndarray, T_to: np.ndarra
     """Move the platform from pose `T_from` to `T_to` (both in `base`) on the quintic path
     within the scenario's leg limits; returns the path duration [s]."""
     hx = cell.scenario.hexapod
-    path = quintic_path(controller.geometry, T_from, T_to,
-                        max_velocity=hx.max_velocity_mm_s * 1e-3,
-                        max_acceleration=hx.max_acceleration_mm_s2 * 1e-3,
-                        max_jerk=hx.max_jerk_mm_s3 * 1e-3)
+    path = quintic_path(controller.geometry, T_from, T_to, max_velocity=hx.max_velocity,
+                        max_acceleration=hx.max_acceleration, max_jerk=hx.max_jerk)
     follow(cell, controller, path, log=log, monitor_every=monitor_every)
     return path.duration
 

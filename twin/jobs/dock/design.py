@@ -26,7 +26,7 @@ class DockDesign:
     plunger_zero_reach: float        # tip front from the mount at reading 0 [m]
     lug_half_thickness: float        # [m]
     camera_depth: float              # measurement camera to the lug's near face [m]
-    hole_diameter_mm: float          # lug hole, as drawn
+    hole_radius: float               # lug hole, as drawn [m]
     stand_off: float                 # pre-insertion distance along the fork axis [m]
     dock: object                     # the scenario's `[dock]` settings
     hexapod: object                  # the scenario's `[hexapod]` limits
@@ -64,5 +64,5 @@ def dock_design(scenario, layout) -> DockDesign:
         plunger_mounts=plunger_mounts(s),
         plunger_zero_reach=plunger_geometry(s)["tip_centre"] + PLUNGER_TIP_RADIUS,
         lug_half_thickness=t_half, camera_depth=s.forks.camera_distance - t_half,
-        hole_diameter_mm=s.part.hole_diameter_mm, dock=s.dock, hexapod=s.hexapod,
+        hole_radius=s.part.hole_diameter / 2.0, dock=s.dock, hexapod=s.hexapod,
         stand_off=s.forks.stand_off)

@@ -51,7 +51,7 @@ def local_measure(run) -> dict:
                                                travel[k])
         face = plane_angles.face_angles(contacts, nominal_offset=-t_half)
         frame = run.ins.cameras[f"fixture/fork{k + 1}_measure"].capture()
-        r_px = frame.K[0, 0] * design.hole_diameter_mm * 1e-3 / 2.0 / design.camera_depth
+        r_px = frame.K[0, 0] * design.hole_radius / design.camera_depth  # expected radius in the image
         try:
             fit = find_circle(frame.image, radius_px=r_px, method="paper",
                               radius_tolerance=dock.hole_radius_tolerance)

@@ -93,7 +93,7 @@ def measure_point(run, pt, bw: helmert.BursaWolf) -> None:
     pt.standoff_error = S - P_S
     # slow work feed along −n until contact
     feed = g.feed_speed * c.model.opt.timestep
-    steps = int(np.ceil((g.stand_off_mm + g.feed_stroke_mm) * 1e-3 / feed))
+    steps = int(np.ceil((g.stand_off + g.feed_stroke) / feed))
     touched = False
     for _ in range(steps):
         goal = goal - n_axes * feed
