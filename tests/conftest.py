@@ -9,6 +9,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = sorted((ROOT / "scenarios").rglob("*.toml"))
 DEFAULT = ROOT / "scenarios" / "fork_lug_docking.toml"
+#: The perfect world (no as-built deviations), kept for regression: tests/golden/.
+IDEAL = ROOT / "scenarios" / "ideal.toml"
 
 
 @pytest.fixture(scope="session")
@@ -16,6 +18,15 @@ def default_scenario():
     from twin.scenario import load_scenario
 
     return load_scenario(DEFAULT)
+
+
+@pytest.fixture(scope="session")
+def ideal_scenario():
+    """The default cell as designed (every as-built source off): for tests of the
+    instruments and the model against exact design values."""
+    from twin.scenario import load_scenario
+
+    return load_scenario(IDEAL)
 
 
 class _Runs:
@@ -41,9 +52,15 @@ class _Runs:
 
 
 @pytest.fixture(scope="session")
+def ideal_runs(tmp_path_factory):
+    """`twin dock` on the ideal scenario; seed 3 is recorded (the recording tests read it)."""
+    return _Runs(tmp_path_factory.mktemp("ideal_runs"), "dock", IDEAL, {3})
+
+
+@pytest.fixture(scope="session")
 def dock_runs(tmp_path_factory):
-    """`twin dock` on the default scenario; seed 3 is recorded (the recording tests read it)."""
-    return _Runs(tmp_path_factory.mktemp("dock_runs"), "dock", DEFAULT, {3})
+    """`twin dock` on the default (as-built) scenario."""
+    return _Runs(tmp_path_factory.mktemp("dock_runs"), "dock", DEFAULT, set())
 
 
 @pytest.fixture(scope="session")

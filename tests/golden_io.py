@@ -78,19 +78,19 @@ def _regenerate(root: Path) -> None:
     import sys
 
     sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from conftest import DEFAULT, ROOT
+    from conftest import IDEAL, ROOT
     from twin.cli import main
     from twin.study import run_study
 
     for seed in range(5):
-        main(["dock", str(DEFAULT), "--seed", str(seed), "--out", str(root / f"dock{seed}"), "--no-record"])
+        main(["dock", str(IDEAL), "--seed", str(seed), "--out", str(root / f"dock{seed}"), "--no-record"])
         save(f"dock_seed{seed}", dock_report(root / f"dock{seed}"))
     for seed in range(2):
         out = root / f"inspect{seed}"
         main(["inspect", str(ROOT / "scenarios" / "aileron_inspection.toml"), "--seed", str(seed),
               "--out", str(out), "--no-record"])
         save(f"inspect_seed{seed}", inspect_report(out))
-    run_study(str(DEFAULT), trials=4, seed=0, out=root / "mc", workers=2)
+    run_study(str(IDEAL), trials=4, seed=0, out=root / "mc", workers=2)
     save("montecarlo_4", study_outputs(root / "mc"))
 
 

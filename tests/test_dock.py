@@ -13,20 +13,21 @@ FAULTS = ROOT / "scenarios" / "faults"
 
 
 @pytest.mark.parametrize("seed", range(5))
-def test_dock_reports_equal_the_golden_ones(dock_runs, seed):
-    """Behaviour pinned (test_golden.py): seeds 0–4 as before the layout change."""
-    _, out = dock_runs.get(seed)
+def test_dock_reports_equal_the_golden_ones(ideal_runs, seed):
+    """Behaviour pinned (test_golden.py): the ideal scenario's seeds 0–4 as the perfect world
+    docked before the layout change and before the as-built sources came."""
+    _, out = ideal_runs.get(seed)
     assert golden_io.diff(golden_io.load(f"dock_seed{seed}"), golden_io.dock_report(out)) is None
 
 
 @pytest.fixture(scope="module")
-def docked_run(dock_runs):
-    """Seed 3 of the shared runs (recorded): its report as written, and the output directory."""
-    rc, out = dock_runs.get(3)
+def docked_run(ideal_runs):
+    """Seed 3 of the shared ideal runs (recorded): its report as written, and the output directory."""
+    rc, out = ideal_runs.get(3)
     return rc, json.loads((out / "report.json").read_text()), out
 
 
-def test_default_docking_reaches_the_papers_accuracy(docked_run):
+def test_ideal_docking_reaches_the_papers_accuracy(docked_run):
     rc, report, out = docked_run
     assert rc == 0 and report["status"] == "docked", report["reason"]
     stages = {s["name"]: s for s in report["stages"]}

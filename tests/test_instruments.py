@@ -40,10 +40,10 @@ def _base_pose(cell, T_world_part):
 
 
 @pytest.fixture(scope="module")
-def docked(default_scenario):
+def docked(ideal_scenario):
     """The cell with the lugs driven into their forks by the legs (true geometry: the test
     harness knows where the forks are), plungers released onto the lug faces."""
-    cell = build_cell(default_scenario)
+    cell = build_cell(ideal_scenario)
     ins = build_instruments(cell)
     L = cell.layout
     ctl = LegController(cell.model, cell.data, L.hexapod_true)
@@ -62,20 +62,20 @@ def docked(default_scenario):
 
 # --- iGPS -----------------------------------------------------------------------------
 
-def test_igps_angle_noise_matches_model(default_scenario):
-    cell = build_cell(default_scenario, seed=11)
+def test_igps_angle_noise_matches_model(ideal_scenario):
+    cell = build_cell(ideal_scenario, seed=11)
     ins = build_instruments(cell)
     readings = [r for _ in range(70) for r in ins.igps.measure() if r.valid]
     err = np.array([r.measured - r.true for r in readings])
-    sigma = default_scenario.igps.angle_noise_arcsec * ARCSEC
+    sigma = ideal_scenario.igps.angle_noise_arcsec * ARCSEC
     _within_model(err[:, 0], sigma, "azimuth")
     _within_model(err[:, 1], sigma, "elevation")
 
 
-def test_igps_point_error_is_about_0_12_mm(default_scenario):
+def test_igps_point_error_is_about_0_12_mm(ideal_scenario):
     """P_A3 seen by all 6 transmitters: 3-D RMS error of the ray intersection (true poses).
     (P_A1 and P_A2 are hidden from transmitter 1 by the fixture's frame wall at stand-off.)"""
-    cell = build_cell(default_scenario, seed=12)
+    cell = build_cell(ideal_scenario, seed=12)
     ins = build_instruments(cell)
     tx = {t.name: t.T_world_true for t in ins.igps.transmitters}
     truth = cell.data.site_xpos[cell.model.site("part/P_A3").id]
@@ -91,16 +91,16 @@ def test_igps_point_error_is_about_0_12_mm(default_scenario):
     assert 0.10e-3 < rms < 0.14e-3, f"iGPS point error {rms * 1e3:.4f} mm"
 
 
-def test_igps_calibrated_poses_differ_by_the_configured_error(default_scenario):
-    cell = build_cell(default_scenario, seed=13)
+def test_igps_calibrated_poses_differ_by_the_configured_error(ideal_scenario):
+    cell = build_cell(ideal_scenario, seed=13)
     ins = build_instruments(cell)
     dp = [t.T_world_calibrated[:3, 3] - t.T_world_true[:3, 3] for t in ins.igps.transmitters]
-    assert 0 < np.abs(dp).max() < 6 * default_scenario.igps.calibration_position_error_mm * 1e-3
+    assert 0 < np.abs(dp).max() < 6 * ideal_scenario.igps.calibration_position_error_mm * 1e-3
 
 
-def test_occluded_receiver_and_smr_are_not_seen(default_scenario):
+def test_occluded_receiver_and_smr_are_not_seen(ideal_scenario):
     """A block between transmitter 3 and P_A3, and between the tracker and one of two SMRs."""
-    probe = build_cell(default_scenario, seed=7)
+    probe = build_cell(ideal_scenario, seed=7)
     baseline = {(r.instrument, r.target) for r in build_instruments(probe).igps.measure() if not r.valid}
     M1 = probe.data.xpos[probe.model.body("igps3/transmitter").id].copy()
     PA1 = probe.data.site_xpos[probe.model.site("part/P_A3").id].copy()
@@ -116,7 +116,7 @@ def test_occluded_receiver_and_smr_are_not_seen(default_scenario):
             b = spec.worldbody.add_body(name=name, pos=p)
             b.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01905, 0, 0], contype=0, conaffinity=0)
 
-    cell = _custom_cell(default_scenario, edit)
+    cell = _custom_cell(ideal_scenario, edit)
     ins = build_instruments(cell)
     readings = ins.igps.measure()
     blocked = [r for r in readings if not r.valid]
@@ -132,19 +132,19 @@ def test_occluded_receiver_and_smr_are_not_seen(default_scenario):
 
 # --- laser tracker --------------------------------------------------------------------
 
-def test_tracker_noise_matches_mpe_model(default_scenario):
+def test_tracker_noise_matches_mpe_model(ideal_scenario):
     def edit(spec):
         b = spec.worldbody.add_body(name="smr", pos=[0.0, 1.0, 1.2])
         b.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01905, 0, 0], contype=0, conaffinity=0)
 
-    cell = _custom_cell(default_scenario, edit, seed=14)
-    tr = LaserTracker(cell.model, cell.data, default_scenario.tracker, cell.streams.tracker)
+    cell = _custom_cell(ideal_scenario, edit, seed=14)
+    tr = LaserTracker(cell.model, cell.data, ideal_scenario.tracker, cell.streams.tracker)
     smr = cell.model.body("smr").id
     rs = [tr.measure(smr, 0.01905) for _ in range(2500)]
     assert all(r.valid for r in rs)
     err = np.array([r.measured - r.true for r in rs])
     rho, _, phi = rs[0].true
-    c = default_scenario.tracker
+    c = ideal_scenario.tracker
     s_r = (c.radial_mpe_um + c.radial_mpe_um_per_m * rho) * 1e-6 / c.mpe_coverage_k
     s_t = (c.transverse_mpe_um + c.transverse_mpe_um_per_m * rho) * 1e-6 / c.mpe_coverage_k
     _within_model(err[:, 0], s_r, "radial")
@@ -152,7 +152,7 @@ def test_tracker_noise_matches_mpe_model(default_scenario):
     _within_model(err[:, 2] * rho, s_t, "transverse (elevation)")
 
 
-def test_tracker_refuses_a_moving_smr_and_gantry_encoders_quantise(default_scenario):
+def test_tracker_refuses_a_moving_smr_and_gantry_encoders_quantise(ideal_scenario):
     """The gantry carries the SMR (agv_gantry model, physics): moving → no reading; still → a
     reading. Gantry axis encoders over the motion: quantisation error uniform, q/√12."""
     spec = mujoco.MjSpec.from_file(str(models_dir() / "agv_gantry" / "scene.xml"))
@@ -161,7 +161,7 @@ def test_tracker_refuses_a_moving_smr_and_gantry_encoders_quantise(default_scena
     model = spec.compile()
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    tr = LaserTracker(model, data, default_scenario.tracker, np.random.default_rng(3))
+    tr = LaserTracker(model, data, ideal_scenario.tracker, np.random.default_rng(3))
     q = 1e-6
     enc = Encoders(model, data, ["gantry_x_encoder", "gantry_y_encoder", "gantry_z_encoder"], q)
     smr = model.body("smr").id
@@ -188,19 +188,19 @@ def test_tracker_refuses_a_moving_smr_and_gantry_encoders_quantise(default_scena
 
 # --- plungers -------------------------------------------------------------------------
 
-def test_plungers_touch_and_noise_matches_model(docked, default_scenario):
+def test_plungers_touch_and_noise_matches_model(docked, ideal_scenario):
     cell, ins, _, _ = docked
     readings = [r for _ in range(200) for r in ins.plungers.measure()]
     assert all(r.valid for r in readings), {r.fault for r in readings}
     err = np.array([r.measured[0] - r.true[0] for r in readings])
-    c = default_scenario.plungers
+    c = ideal_scenario.plungers
     sigma = np.hypot(c.noise_um, c.resolution_um / np.sqrt(12)) * 1e-6
     _within_model(err, sigma, "plunger reading")
     # the tip sits where the design says the docked lug face is (sink < 1 µm)
     from twin.cell.compose import plunger_geometry
 
     travel = np.array([r.true[0] for r in readings[:12]])
-    assert np.abs(travel - plunger_geometry(default_scenario)["q_contact"]).max() < 1e-6
+    assert np.abs(travel - plunger_geometry(ideal_scenario)["q_contact"]).max() < 1e-6
 
 
 def test_plunger_readings_follow_a_known_lug_motion_then_fault_out_of_stroke(docked):
@@ -245,8 +245,8 @@ def _plunger_motion(cell, ins, ctl, T_docked, T_now):
 
 # --- leg encoders ---------------------------------------------------------------------
 
-def test_leg_encoders_quantise_to_their_resolution(default_scenario):
-    cell = build_cell(default_scenario, seed=15)
+def test_leg_encoders_quantise_to_their_resolution(ideal_scenario):
+    cell = build_cell(ideal_scenario, seed=15)
     ins = build_instruments(cell)
     L = cell.layout
     ctl = LegController(cell.model, cell.data, L.hexapod_true)
@@ -254,7 +254,7 @@ def test_leg_encoders_quantise_to_their_resolution(default_scenario):
     T1 = T0 @ make_T(p=[0.0, 0.0, 0.02])
     from twin.hexapod.motion import quintic_path
 
-    hx = default_scenario.hexapod
+    hx = ideal_scenario.hexapod
     path = quintic_path(L.hexapod_true, T0, T1, max_velocity=hx.max_velocity_mm_s * 1e-3,
                         max_acceleration=hx.max_acceleration_mm_s2 * 1e-3, max_jerk=hx.max_jerk_mm_s3 * 1e-3)
     dt = cell.model.opt.timestep
@@ -273,12 +273,12 @@ def test_leg_encoders_quantise_to_their_resolution(default_scenario):
 # --- cameras --------------------------------------------------------------------------
 
 @pytest.mark.parametrize("downscale", [1.0, 0.25])
-def test_camera_projection_matches_rendered_markers(default_scenario, downscale):
+def test_camera_projection_matches_rendered_markers(ideal_scenario, downscale):
     """Thin red discs facing the measurement camera at known 3-D points: the centroid of each
     rendered disc against its projection through K and the true pose, ≤ 0.1 px."""
     import cv2
 
-    probe = build_cell(default_scenario, seed=7)
+    probe = build_cell(ideal_scenario, seed=7)
     cid = probe.model.camera("fixture/fork1_measure").id
     mujoco.mj_camlight(probe.model, probe.data)
     cpos = probe.data.cam_xpos[cid].copy()
@@ -297,7 +297,7 @@ def test_camera_projection_matches_rendered_markers(default_scenario, downscale)
                                         contype=0, conaffinity=0)
             g.quat = [np.cos(np.pi / 4), np.sin(np.pi / 4), 0, 0]  # disc axis along the view
 
-    cell = _custom_cell(default_scenario, edit)
+    cell = _custom_cell(ideal_scenario, edit)
     cam = Camera(cell.model, cell.data, "fixture/fork1_measure", downscale=downscale, pixel_noise=0.0,
                  rng=np.random.default_rng(0), position_sigma=0.0, angle_sigma=0.0)
     frame = cam.capture()
@@ -317,22 +317,22 @@ def test_camera_projection_matches_rendered_markers(default_scenario, downscale)
     assert worst <= 0.1, f"worst marker {worst:.4f} px"
 
 
-def test_camera_pixel_noise_and_the_lug_hole_is_a_rendered_edge(docked, default_scenario):
+def test_camera_pixel_noise_and_the_lug_hole_is_a_rendered_edge(docked, ideal_scenario):
     cell, ins, _, _ = docked
     src = ins.cameras["fixture/fork1_measure"]
     assert src.mono  # the AVT F503B is a monochrome camera
-    cam = Camera(cell.model, cell.data, src.name, downscale=0.25, pixel_noise=default_scenario.camera.pixel_noise,
+    cam = Camera(cell.model, cell.data, src.name, downscale=0.25, pixel_noise=ideal_scenario.camera.pixel_noise,
                  rng=np.random.default_rng(9), position_sigma=0.0, angle_sigma=0.0, mono=src.mono)
     frame = cam.capture(keep_clean=True)
     cam.close()
     clean = frame.clean.astype(float)
     ok = (clean > 10) & (clean < 245)
     err = (frame.image.astype(float) - clean)[ok]
-    sigma = np.sqrt(default_scenario.camera.pixel_noise ** 2 + 1 / 12)  # noise + 8-bit rounding
+    sigma = np.sqrt(ideal_scenario.camera.pixel_noise ** 2 + 1 / 12)  # noise + 8-bit rounding
     _within_model(err, sigma, "pixel noise")
     # the lug's near face is 140 mm from the camera: its Ø30 mm hole is ~97 px in radius here
     fx = frame.K[0, 0]
-    r_expected = fx * 15e-3 / (default_scenario.forks.camera_distance_mm * 1e-3 - 0.010)
+    r_expected = fx * 15e-3 / (ideal_scenario.forks.camera_distance_mm * 1e-3 - 0.010)
     fit = find_circle(frame.image, radius_px=r_expected, radius_tolerance=0.04)
     # the lug hole (docked, coaxial) projects to the principal point
     T_cam_hole = inv_T(frame.T_world_cam_true) @ cell.T_world_part_true()
@@ -344,9 +344,9 @@ def test_camera_pixel_noise_and_the_lug_hole_is_a_rendered_edge(docked, default_
     assert abs(fit.radius - r_expected) < 0.5
 
 
-def test_readings_are_bit_identical_under_a_seed(default_scenario):
+def test_readings_are_bit_identical_under_a_seed(ideal_scenario):
     def run(seed):
-        cell = build_cell(default_scenario, seed=seed)
+        cell = build_cell(ideal_scenario, seed=seed)
         ins = build_instruments(cell)
         log = ReadingLog(cell.seed)
         log.extend(ins.igps.measure())
@@ -377,5 +377,9 @@ def test_measure_command_writes_readings_and_frames(tmp_path):
     plungers = [r for r in report["readings"] if "plunger" in r["instrument"]]
     assert len(plungers) == 12 and not any(r["valid"] for r in plungers)
     assert all(r["measured"] == [None] for r in plungers)
-    errors = [e["error_mm"] for e in report["receivers"]]
+    errors = [e["error_mm"] for e in report["receivers"] if e["name"].startswith("P_A")]
     assert len(errors) == 6 and max(errors) < 0.6  # 0.12 mm RMS noise + calibration error
+    # the fixed side's receivers are measured too (the two low on the wall by 2 transmitters)
+    fixed = {e["name"]: e for e in report["receivers"] if e["name"].startswith("P_F")}
+    assert sorted(fixed) == ["P_F1", "P_F2", "P_F3", "P_F4"]
+    assert all(e["transmitters"] >= 2 and e["error_mm"] < 1.0 for e in fixed.values())

@@ -65,7 +65,7 @@ def test_cell_counts_pinned(default_scenario):
         "equalities": 6,   # leg-to-platform ball joints
         "cameras": 6,      # 3 measurement + 3 monitoring
         "sensors": 18,     # leg encoders + plunger readings
-        "sites": 52,
+        "sites": 56,        # + the fixture's iGPS receivers P_F1..4
         "geoms": 97,       # + 12 plunger rods and 12 tips
         "meshes": 2,
     }
@@ -96,7 +96,7 @@ def test_scenario_numbers_reach_the_model():
     mid, geom = m.mesh("part/lug").id, m.geom("part/lug1_visual").id
     verts = m.mesh_vert[m.mesh_vertadr[mid]: m.mesh_vertadr[mid] + m.mesh_vertnum[mid]]
     world = verts @ d.geom_xmat[geom].reshape(3, 3).T + d.geom_xpos[geom]
-    axis = changed.T_world_part_true()[:3, 1]
+    axis = d.xmat[m.body("part/lug1").id].reshape(3, 3)[:, 1]  # the lug's hole axis, as built
     rel = world - d.site_xpos[m.site("part/P_R1").id]
     radii = np.linalg.norm(rel - np.outer(rel @ axis, axis), axis=1)
     assert np.isclose(radii.min(), 0.013, atol=1e-6)
@@ -104,9 +104,9 @@ def test_scenario_numbers_reach_the_model():
     assert np.isclose(np.linalg.norm(cam(changed)), 0.120) and np.isclose(np.linalg.norm(cam(base)), 0.150)
 
 
-def test_feature_sites_match_layout(default_scenario):
-    cell = build_cell(default_scenario)
-    f = feature_points(default_scenario.part)
+def test_feature_sites_match_layout(ideal_scenario):
+    cell = build_cell(ideal_scenario)
+    f = feature_points(ideal_scenario.part)
     T = cell.T_world_part_true()
     for name, p in f.named().items():
         x = cell.data.site_xpos[cell.model.site(f"part/{name}").id]

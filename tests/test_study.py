@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from conftest import DEFAULT
+from conftest import IDEAL as DEFAULT  # the study's machinery, on the perfect world: every trial docks
 from twin.errors import TwinError
 from twin.study import read_journal, run_study, trial_seed
 

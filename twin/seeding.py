@@ -34,6 +34,7 @@ class Streams:
     check_poses: np.random.Generator       # random poses of `twin hexapod-check`
     surface: np.random.Generator           # the inspected product's deviation field
     tour: np.random.Generator              # the measurement tour's GA–ACO
+    as_built: np.random.Generator          # the docking cell's as-built deviations from CAD
 
 
 def streams(seed: int) -> Streams:

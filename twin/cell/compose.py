@@ -93,8 +93,16 @@ def hexapod_spec(s, layout: CellLayout) -> mujoco.MjSpec:
     return spec
 
 
-def wing_part_spec(s) -> mujoco.MjSpec:
-    """The wing part with the scenario's sizes, masses, lugs and feature points."""
+def _place_as_built(body, design_pos: np.ndarray, T_dev: np.ndarray) -> None:
+    """A body at its design position moved by its as-built deviation (in its own frame)."""
+    body.pos = design_pos + T_dev[:3, 3]
+    if not np.array_equal(T_dev[:3, :3], np.eye(3)):
+        body.quat = quat_wxyz_from_matrix(T_dev[:3, :3])
+
+
+def wing_part_spec(s, as_built) -> mujoco.MjSpec:
+    """The wing part with the scenario's sizes, masses, lugs and feature points, the lugs and
+    receivers as built."""
     p = s.part
     spec = _load("wing_part/wing_part.xml")
     fixture_h = p.height_m - p.wing_thickness_m
@@ -111,14 +119,15 @@ def wing_part_spec(s) -> mujoco.MjSpec:
     steel = 7850.0  # kg/m³
     features = feature_points(p)
     for k, centre in enumerate(features.lug_holes, start=1):
-        spec.body(f"lug{k}").pos = centre
+        _place_as_built(spec.body(f"lug{k}"), centre, as_built.T_lug_dev[k - 1])
         box = spec.geom(f"lug{k}_collision")
         box.size = [(reach + hw) / 2.0, t / 2.0, hw]
         box.pos = [(reach - hw) / 2.0, 0.0, 0.0]
         box.mass = steel * (reach + hw) * t * 2.0 * hw
+    mounts = {f"P_A{i}": d for i, d in enumerate(as_built.receivers, start=1)}
     for name, point in features.named().items():
         if not name.startswith("P_R"):  # P_R sites sit at their lug body's origin
-            spec.site(name).pos = point
+            spec.site(name).pos = point + mounts[name] if name in mounts else point
     return spec
 
 
@@ -155,7 +164,8 @@ def plunger_mounts(s) -> np.ndarray:
 
 
 def fork_fixture_spec(s, layout: CellLayout) -> mujoco.MjSpec:
-    """The fork fixture, forks at the lug positions; plungers, sleeves, cameras placed."""
+    """The fork fixture, forks at the lug positions; plungers, sleeves, cameras and the fixed
+    side's iGPS receivers placed — the forks, plungers and receivers as built."""
     p, f, cam = s.part, s.forks, s.camera
     pg = plunger_geometry(s)
     spec = _load("fork_fixture/fork_fixture.xml")
@@ -168,8 +178,12 @@ def fork_fixture_spec(s, layout: CellLayout) -> mujoco.MjSpec:
     back = meshes.EAR_BACK
     mounts = plunger_mounts(s)
     sensor = (cam.width_px * cam.pixel_um * 1e-6, cam.height_px * cam.pixel_um * 1e-6)
+    as_built = layout.as_built
+    fixture = spec.body("fixture")
+    for i, (point, dev) in enumerate(zip(layout.features.fixture_receivers, as_built.fixture_receivers), start=1):
+        fixture.add_site(name=f"P_F{i}", pos=point + dev, group=4, size=[0.012, 0, 0], rgba=[0.1, 0.8, 0.2, 1])
     for k, centre in enumerate(layout.features.lug_holes, start=1):
-        spec.body(f"fork{k}").pos = centre
+        _place_as_built(spec.body(f"fork{k}"), centre, as_built.T_fork_dev[k - 1])
         for side, sign in (("near", 1.0), ("far", -1.0)):
             spec.geom(f"fork{k}_ear_{side}_visual").pos = [0.0, sign * y_ear, 0.0]
             ear = spec.geom(f"fork{k}_ear_{side}")
@@ -181,7 +195,7 @@ def fork_fixture_spec(s, layout: CellLayout) -> mujoco.MjSpec:
         clevis = spec.geom(f"fork{k}_clevis")
         clevis.size = [0.05, y_out, hw]
         for j in range(4):
-            pos = mounts[j]
+            pos = mounts[j] + as_built.plungers[k - 1, j]
             spec.site(f"fork{k}_plunger{j + 1}").pos = pos
             spec.geom(f"fork{k}_sleeve{j + 1}").pos = pos
             name = f"fork{k}_plunger{j + 1}"
@@ -256,10 +270,10 @@ def compose_cell(s, layout: CellLayout) -> mujoco.MjSpec:
     base_frame = spec.worldbody.add_frame()
     _set_pose(base_frame, layout.T_world_base_true)
     spec.attach(hexapod_spec(s, layout), frame=base_frame, prefix="hexapod/")
-    spec.attach(wing_part_spec(s), site=spec.site("hexapod/part_mount"), prefix="part/")
+    spec.attach(wing_part_spec(s, layout.as_built), site=spec.site("hexapod/part_mount"), prefix="part/")
 
     fixture_frame = spec.worldbody.add_frame()
-    _set_pose(fixture_frame, layout.T_world_part_target)
+    _set_pose(fixture_frame, layout.T_world_fixture_true)
     spec.attach(fork_fixture_spec(s, layout), frame=fixture_frame, prefix="fixture/")
     add_obstacles(spec, s.obstacles)
     return spec

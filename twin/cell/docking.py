@@ -58,7 +58,7 @@ def build_cell(scenario, *, seed: int | None = None, edit=None) -> Cell:
     check_reachable(scenario)
     seed = resolve_seed(scenario.seed, seed)
     rng = streams(seed)
-    layout = build_layout(scenario, rng.hexapod_geometry, rng.agv_stop)
+    layout = build_layout(scenario, rng.hexapod_geometry, rng.agv_stop, rng.as_built)
     spec = compose_cell(scenario, layout)
     if edit is not None:
         edit(spec)

@@ -21,6 +21,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from twin.errors import ScenarioError, WorkspaceError
 from twin.hexapod.geometry import (HexapodGeometry, check_workspace, forward_kinematics,
@@ -34,15 +35,24 @@ PLATFORM_TO_PART = 0.06
 RECEIVER_POST = 0.05
 #: Feature points sit this far in from the wing's edges [m].
 EDGE_INSET = 0.2
+#: The fixed side's iGPS receivers P_F1..4, fixture (= target) frame [m]: two on 50 mm posts
+#: on top of the fixture's frame wall (top at z = 1.65, x = −2.27), two on 50 mm posts on its
+#: front face (x = −2.22) low down, all outboard of the forks (models/mjcf/fork_fixture).
+FIXTURE_RECEIVERS = np.array([[-2.27, -1.1, 1.70], [-2.27, 1.1, 1.70], [-2.17, -1.1, 0.85], [-2.17, 1.1, 0.85]])
 
 
 @dataclasses.dataclass(frozen=True)
 class FeaturePoints:
-    """Design coordinates in `part` [m]: P_A1..6, P_E1..8, P_R1..3, each (N, 3)."""
+    """Design coordinates in `part` [m]: P_A1..6, P_E1..8, P_R1..3, each (N, 3); and the
+    fixed side's receivers P_F1..4 in the fixture (target) frame."""
 
     attitude: np.ndarray
     evaluation: np.ndarray
     lug_holes: np.ndarray
+    fixture_receivers: np.ndarray = dataclasses.field(default_factory=lambda: FIXTURE_RECEIVERS.copy())
+
+    def fixture_named(self) -> dict[str, np.ndarray]:
+        return {f"P_F{i}": p for i, p in enumerate(self.fixture_receivers, start=1)}
 
     def named(self) -> dict[str, np.ndarray]:
         out = {}
@@ -106,6 +116,49 @@ def hexapod_as_built(cfg, rng: np.random.Generator) -> HexapodGeometry:
     return nominal.with_errors(base, platform, rng.normal(0.0, cfg.leg_zero_error_mm * 1e-3, 6))
 
 
+def _deviation(rng: np.random.Generator, position_sigma: float, angle_sigma: float) -> np.ndarray:
+    """A rigid deviation from CAD: N(0, σ²) per axis in position and in small rotation (a
+    rotation vector). Exactly the identity when both σ are 0, so the perfect world is built
+    bit for bit as before."""
+    p = rng.normal(0.0, position_sigma, 3)
+    w = rng.normal(0.0, angle_sigma, 3)
+    R = np.eye(3) if not w.any() else Rotation.from_rotvec(w).as_matrix()
+    return make_T(R, p)
+
+
+@dataclasses.dataclass(frozen=True)
+class AsBuilt:
+    """The docking cell as built, against its CAD (each drawn from the run's "as_built" stream,
+    in this order): ground truth, for the model builder and reports only."""
+
+    T_target_fixture: np.ndarray   # the fork fixture's pose in its design (target) frame
+    T_fork_dev: np.ndarray         # (3, 4, 4) each fork as machined, in its design fork frame
+    T_lug_dev: np.ndarray          # (3, 4, 4) each lug as machined, in its design lug frame
+    receivers: np.ndarray          # (6, 3) P_A1..6 optical centres minus their CAD points (part)
+    fixture_receivers: np.ndarray  # (4, 3) the same for P_F1..4 (fixture)
+    plungers: np.ndarray           # (3, 4, 3) each plunger mount minus its CAD position (fork)
+
+    @property
+    def ideal(self) -> bool:
+        eye = np.eye(4)
+        return (np.array_equal(self.T_target_fixture, eye) and all(np.array_equal(T, eye) for T in self.T_fork_dev)
+                and all(np.array_equal(T, eye) for T in self.T_lug_dev) and not self.receivers.any()
+                and not self.fixture_receivers.any() and not self.plungers.any())
+
+
+def draw_as_built(cfg, rng: np.random.Generator) -> AsBuilt:
+    """The run's as-built deviations from the scenario's `[as_built]` 1σ values."""
+    fixture = _deviation(rng, cfg.fixture_position, cfg.fixture_angle_rad)
+    forks = np.array([_deviation(rng, cfg.feature_position, cfg.feature_angle_rad) for _ in range(3)])
+    lugs = np.array([_deviation(rng, cfg.feature_position, cfg.feature_angle_rad) for _ in range(3)])
+    receivers = rng.normal(0.0, cfg.receiver_mount, (6, 3))
+    fixture_receivers = rng.normal(0.0, cfg.receiver_mount, (4, 3))
+    plungers = np.concatenate([rng.normal(0.0, cfg.plunger_mount, (3, 4, 1)),
+                               rng.normal(0.0, cfg.plunger_zero, (3, 4, 1)),
+                               rng.normal(0.0, cfg.plunger_mount, (3, 4, 1))], axis=2)
+    return AsBuilt(fixture, forks, lugs, receivers, fixture_receivers, plungers)
+
+
 @dataclasses.dataclass(frozen=True)
 class CellLayout:
     """Frames of the cell for one scenario and seed. Ground truth lives here too
@@ -120,6 +173,12 @@ class CellLayout:
     T_world_base_nominal: np.ndarray
     T_world_base_true: np.ndarray
     T_base_platform_initial: np.ndarray
+    as_built: AsBuilt
+
+    @property
+    def T_world_fixture_true(self) -> np.ndarray:
+        """Where the fork fixture really is: its design pose (the target) moved as built."""
+        return self.T_world_part_target @ self.as_built.T_target_fixture
 
 
 def _target(s) -> np.ndarray:
@@ -155,9 +214,11 @@ def _frames(s, nominal: HexapodGeometry, parking_rng: np.random.Generator | None
     return _Frames(T_platform_part, T_target, standoff, base_nominal, base_nominal @ _parking(s, parking_rng))
 
 
-def build_layout(s, rng: np.random.Generator, parking_rng: np.random.Generator | None = None) -> CellLayout:
+def build_layout(s, rng: np.random.Generator, parking_rng: np.random.Generator | None = None,
+                 as_built_rng: np.random.Generator | None = None) -> CellLayout:
     """All frames of the cell; `rng` is the run's `hexapod_geometry` stream, `parking_rng`
-    its "agv" stream (the parking scatter)."""
+    its "agv_stop" stream (the parking scatter), `as_built_rng` its "as_built" stream (none:
+    the cell as designed)."""
     nominal = hexapod_nominal(s.hexapod)
     true = hexapod_as_built(s.hexapod, rng)
     return CellLayout(
@@ -168,6 +229,8 @@ def build_layout(s, rng: np.random.Generator, parking_rng: np.random.Generator |
         # With every encoder at 0 the true machine sits at FK_true(L0_true): the state
         # the model is built in (qpos0), not the nominal home.
         T_base_platform_initial=forward_kinematics(true, true.encoder_zero),
+        as_built=(draw_as_built(s.as_built, as_built_rng) if as_built_rng is not None
+                  else draw_as_built(_ZERO, np.random.default_rng(0))),
     )
 
 
@@ -196,3 +259,13 @@ def check_reachable(s) -> None:
             check_workspace(nominal, T_base_platform, what)
         except WorkspaceError as exc:
             raise ScenarioError(f"{s.path}: {exc}") from None
+
+
+class _Zero:
+    """`[as_built]` with every source off (a layout without an as-built stream)."""
+
+    def __getattr__(self, name):
+        return 0.0
+
+
+_ZERO = _Zero()

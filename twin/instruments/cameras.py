@@ -61,7 +61,10 @@ def intrinsics_from_model(model: mujoco.MjModel, cam: int, width: int, height: i
 class Camera:
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, name: str, *, downscale: float,
                  pixel_noise: float, rng: np.random.Generator, position_sigma: float, angle_sigma: float,
-                 mono: bool = False, renderers: dict | None = None):
+                 mono: bool = False, renderers: dict | None = None, calibrated_in: np.ndarray | None = None):
+        """`calibrated_in`: the frame the calibration reports the camera in, as a transform of
+        world (a camera calibrated against its fork reports where it sits relative to the
+        fork, placed at the fork's design pose); none: world itself."""
         self.model, self.data, self.name = model, data, name
         self.id = model.camera(name).id
         res = model.cam_resolution[self.id]
@@ -75,8 +78,8 @@ class Camera:
         calib_rng, self._noise = rng.spawn(2)
         mujoco.mj_kinematics(model, data)
         mujoco.mj_camlight(model, data)   # camera poses are not part of mj_kinematics
-        self.T_world_cam_calibrated = calibrated_pose(self.T_world_cam_true(), calib_rng,
-                                                      position_sigma, angle_sigma)
+        T_true = self.T_world_cam_true() if calibrated_in is None else calibrated_in @ self.T_world_cam_true()
+        self.T_world_cam_calibrated = calibrated_pose(T_true, calib_rng, position_sigma, angle_sigma)
         self._renderers = {} if renderers is None else renderers
 
     def T_world_cam_true(self) -> np.ndarray:

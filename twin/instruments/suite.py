@@ -6,17 +6,21 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
+
 
 from twin.instruments.cameras import Camera
 from twin.instruments.encoders import Encoders
 from twin.instruments.igps import IgpsNetwork
 from twin.instruments.plungers import PlungerSet
 from twin.instruments.tracker import LaserTracker
+from twin.transforms import inv_T, make_T
 
 #: Camera names in the composed cell, in the (fixed) order their streams are spawned.
 CAMERAS = tuple(f"fixture/fork{k}_{kind}" for kind in ("measure", "monitor") for k in (1, 2, 3))
-#: The receivers on the moving part.
+#: The receivers on the moving part, and on the fixed side (the fork fixture).
 RECEIVERS = tuple(f"P_A{i}" for i in range(1, 7))
+FIXTURE_RECEIVERS = tuple(f"P_F{i}" for i in range(1, 5))
 
 
 @dataclasses.dataclass
@@ -44,7 +48,8 @@ def build_instruments(cell, receivers: tuple[str, ...] | None = None) -> Docking
     """The docking cell's instruments."""
     s, m, d, rng = cell.scenario, cell.model, cell.data, cell.streams
     names = receivers or RECEIVERS
-    igps = IgpsNetwork(m, d, s.igps, rng.igps, {n: m.site(f"part/{n}").id for n in names})
+    sites = {n: m.site(f"part/{n}").id for n in names} | {n: m.site(f"fixture/{n}").id for n in FIXTURE_RECEIVERS}
+    igps = IgpsNetwork(m, d, s.igps, rng.igps, sites)
     tracker = LaserTracker(m, d, s.tracker, rng.tracker)
     plungers = PlungerSet(m, d, s, rng.plungers)
     cam_rngs = rng.cameras.spawn(len(CAMERAS))
@@ -54,9 +59,23 @@ def build_instruments(cell, receivers: tuple[str, ...] | None = None) -> Docking
         cameras[name] = Camera(m, d, name, downscale=s.camera.downscale, pixel_noise=s.camera.pixel_noise,
                                rng=cam_rng, position_sigma=s.camera.calibration_position_error,
                                angle_sigma=s.camera.calibration_angle_error_rad,
-                               mono=name.endswith("_measure"), renderers=renderers)
+                               mono=name.endswith("_measure"), renderers=renderers,
+                               calibrated_in=_fork_calibration_frame(cell.layout, int(name[len("fixture/fork")]) - 1))
     legs = Encoders(m, d, [f"hexapod/leg{k}_encoder" for k in range(1, 7)], s.hexapod.encoder_resolution)
     return DockingInstruments(igps, tracker, plungers, cameras, legs)
+
+
+def _fork_calibration_frame(layout, k: int) -> np.ndarray | None:
+    """A fork camera is calibrated against its fork (hand-eye to the fork's bore): what it
+    knows is its pose relative to the fork as built, reported at the fork's design pose. This
+    is the transform that takes the as-built fork onto its design pose (none when nothing
+    deviates, so the perfect world stays exact)."""
+    if layout.as_built.ideal:
+        return None
+    T_fork = make_T(p=layout.features.lug_holes[k])
+    design = layout.T_world_part_target @ T_fork
+    as_built = layout.T_world_fixture_true @ T_fork @ layout.as_built.T_fork_dev[k]
+    return design @ inv_T(as_built)
 
 
 def build_inspection_instruments(cell) -> InspectionInstruments:

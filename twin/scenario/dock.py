@@ -142,6 +142,27 @@ class DockConfig(Section):
     local_igps_sweeps: int = _f(lo=1, hi=10000, doc="iGPS sweeps averaged for β in the local stage")
     aim_offset_mm: tuple[float, ...] = _f(length=3, lo=-100.0, hi=100.0,
                                           doc="error in the planned target (fault scenarios), target frame")
+    fixture_reference: str = _f(choices=("measured", "design"),
+                                doc="where the global stage takes the forks to be: the fixture as its iGPS "
+                                    "receivers measure it (the paper), or its design pose")
+    fixture_igps_sweeps: int = _f(lo=1, hi=10000, doc="iGPS sweeps averaged to measure the fixed fixture")
+
+
+@dataclasses.dataclass(frozen=True)
+class AsBuiltConfig(Section):
+    """How far the as-built cell is from its CAD: each a 1σ per axis, drawn per run from the
+    run's seed (models/mjcf/cell/README.md says where each number comes from). 0 switches a
+    source off; all 0 is the perfect world (scenarios/ideal.toml)."""
+
+    fixture_position_mm: float = _f(lo=0.0, hi=10.0, doc="the fork fixture's pose against its design pose")
+    fixture_angle_deg: float = _f(lo=0.0, hi=1.0)
+    feature_position_um: float = _f(lo=0.0, hi=1000.0,
+                                    doc="each lug (hole and faces) and each fork (ear bores and faces) as machined")
+    feature_angle_deg: float = _f(lo=0.0, hi=1.0)
+    receiver_mount_um: float = _f(lo=0.0, hi=1000.0,
+                                  doc="each iGPS receiver's optical centre against its CAD point")
+    plunger_mount_um: float = _f(lo=0.0, hi=1000.0, doc="each plunger sleeve, across its measuring axis")
+    plunger_zero_um: float = _f(lo=0.0, hi=100.0, doc="each plunger's zero, along its axis, against its master")
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -156,6 +177,7 @@ class DockScenario(ScenarioBase):
     target: TargetConfig = _f()
     igps: IgpsConfig = _f()
     camera: CameraConfig = _f()
+    as_built: AsBuiltConfig = _f()
     plungers: PlungerConfig = _f()
     dock: DockConfig = _f()
 

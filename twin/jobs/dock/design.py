@@ -40,10 +40,10 @@ class DockDesign:
         """The control point of every pose path: the lug-hole centroid, part frame."""
         return self.features.lug_holes.mean(axis=0)
 
-    def standoff(self) -> tuple[np.ndarray, np.ndarray]:
-        """(aimed target, stand-off pose): the aim offset (fault scenarios) in the target frame,
-        the stand-off `forks.stand_off_mm` back along +x of it."""
-        T_aim = self.T_world_target @ make_T(p=self.dock.aim_offset)
+    def standoff(self, T_world_target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(aimed target, stand-off pose) for a target: the aim offset (fault scenarios) in the
+        target frame, the stand-off `forks.stand_off_mm` back along +x of it."""
+        T_aim = T_world_target @ make_T(p=self.dock.aim_offset)
         return T_aim, T_aim @ make_T(p=[self.stand_off, 0.0, 0.0])
 
     def quality(self, T_target_part: np.ndarray, d_alpha=None, d_gamma=None) -> dict:

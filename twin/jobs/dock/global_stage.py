@@ -11,6 +11,7 @@ import numpy as np
 
 from twin.errors import SolverError
 from twin.hexapod.geometry import forward_kinematics
+from twin.instruments.suite import FIXTURE_RECEIVERS, RECEIVERS
 from twin.jobs.dock.safety import StopRun
 from twin.solvers import registration
 from twin.solvers.rays import locate_receivers
@@ -26,42 +27,58 @@ def encoder_pose(run) -> np.ndarray:
     return forward_kinematics(run.ctl.geometry, run.ctl.L0 + travel, T_guess=run.T_bp_cmd)
 
 
-def igps_pose(run, sweeps: int | None = None) -> tuple[np.ndarray, dict]:
-    """The part's pose in world from averaged iGPS sweeps and registration (the iGPS runs
-    at 40 Hz: consecutive sweeps are 25 ms of simulated time apart)."""
+def locate(run, names, design_by_name: dict, sweeps: int, what: str, entity: str) -> tuple[np.ndarray, dict]:
+    """The pose of the body carrying receivers `names` (design coordinates `design_by_name`)
+    from `sweeps` averaged iGPS sweeps and a robust registration (the iGPS runs at 40 Hz:
+    consecutive sweeps are 25 ms of simulated time apart)."""
     igps = run.ins.igps
-    k = run.design.dock.igps_sweeps if sweeps is None else sweeps
     taken = []
-    for i in range(k):
+    for i in range(sweeps):
         if i:
             run.hold(IGPS_PERIOD)
-        taken.append(igps.measure())
+        taken.append(igps.measure(list(names)))
     fixes = locate_receivers(taken, igps.calibrated_poses())
-    design_all = run.design.features.named()
-    names = [n for n in igps.receivers if n in fixes]
-    pts = [fixes[n][0].point for n in names]
-    design = [design_all[n] for n in names]
-    rays_out = [(o, fixes[n][0].point) for n in names for o in fixes[n][1]]
-    if len(names) < 3:
-        seen = ", ".join(names) or "none"
-        raise StopRun(f"too few iGPS receivers in view: {len(names)} of {len(igps.receivers)} "
-                      f"measured ({seen}); a pose needs 3")
+    seen = [n for n in names if n in fixes]
+    pts = [fixes[n][0].point for n in seen]
+    design = [design_by_name[n] for n in seen]
+    rays_out = [(o, fixes[n][0].point) for n in seen for o in fixes[n][1]]
+    if len(seen) < 3:
+        listed = ", ".join(seen) or "none"
+        raise StopRun(f"too few iGPS receivers in view{what}: {len(seen)} of {len(names)} "
+                      f"measured ({listed}); a pose needs 3")
     try:
         result = registration.robust_fit(np.array(design), np.array(pts))
     except SolverError as exc:
-        raise StopRun(f"iGPS registration: {exc}") from None
-    gross = [names[i] for i in result.gross_errors]
+        raise StopRun(f"iGPS registration{what}: {exc}") from None
+    gross = [seen[i] for i in result.gross_errors]
     for g in gross:
         if g not in run.gross_errors:
             run.gross_errors.append(g)
     T = make_T(result.fit.R, result.fit.t)
     if run.rec is not None:
         run.rec.at(run.cell.data.time)
-        run.rec.points("cell/igps/measured", np.array(pts), (255, 140, 0), labels=names)
-        run.rec.points("cell/igps/true", run.truth.receivers([igps.receivers[n] for n in names]), (40, 200, 40))
-        run.rec.rays("cell/igps/rays", np.array([o for o, _ in rays_out]),
+        run.rec.points(f"{entity}/measured", np.array(pts), (255, 140, 0), labels=seen)
+        run.rec.points(f"{entity}/true", run.truth.receivers([igps.receivers[n] for n in seen]), (40, 200, 40))
+        run.rec.rays(f"{entity}/rays", np.array([o for o, _ in rays_out]),
                      np.array([e for _, e in rays_out]), (255, 200, 80))
-    return T, {"receivers": names, "gross_errors": gross, "rms_mm": result.fit.rms * 1e3}
+    return T, {"receivers": seen, "gross_errors": gross, "rms_mm": result.fit.rms * 1e3}
+
+
+def igps_pose(run, sweeps: int | None = None) -> tuple[np.ndarray, dict]:
+    """The part's pose in world from its receivers P_A1..6."""
+    k = run.design.dock.igps_sweeps if sweeps is None else sweeps
+    return locate(run, RECEIVERS, run.design.features.named(), k, "", "cell/igps")
+
+
+def fixture_pose(run) -> np.ndarray:
+    """Where the forks are taken to be (the target): the fixture as its receivers P_F1..4
+    measure it (`dock.fixture_reference = "measured"`, the paper), or its design pose."""
+    design = run.design
+    if design.dock.fixture_reference == "design":
+        return design.T_world_target
+    T, _ = locate(run, FIXTURE_RECEIVERS, design.features.fixture_named(), design.dock.fixture_igps_sweeps,
+                  " on the fixture", "cell/igps/fixture")
+    return T
 
 
 def base_estimate(run, T_world_part_est: np.ndarray) -> np.ndarray:
@@ -77,10 +94,10 @@ def platform_goal(run, T_world_base_est: np.ndarray, T_world_part_goal: np.ndarr
 
 def global_stage(run) -> None:
     design = run.design
-    T_target = design.T_world_target
-    T_target_aim, T_standoff = design.standoff()
     run.ins.plungers.retract(True)
     run.settle(0.3)
+    T_target = run.target = fixture_pose(run)
+    T_target_aim, T_standoff = design.standoff(T_target)
     T_est, _ = igps_pose(run)
     run.add_stage("initial", design.quality(inv_T(T_target) @ T_est))
     pivot = design.pivot_part
@@ -95,7 +112,8 @@ def global_stage(run) -> None:
         run.move(platform_goal(run, T_wb, T_standoff), f"global position move {it + 1}")
         run.settle()
         T_est, _ = igps_pose(run)
-    run.add_stage("stand-off", design.quality(inv_T(T_standoff) @ T_est), reference=T_standoff)
+    run.add_stage("stand-off", design.quality(inv_T(T_standoff) @ T_est),
+                  reference=design.standoff(run.truth.T_world_target)[1])
     # insertion along the forks' axis, from the base as measured at the stand-off
     T_wb = base_estimate(run, T_est)
     run.move(platform_goal(run, T_wb, T_target_aim), "insertion into the forks")

@@ -83,7 +83,7 @@ def local_measure(run) -> dict:
     beta = None
     if dock.pitch_source == "igps":
         T_est, _ = igps_pose(run, sweeps=dock.local_igps_sweeps)
-        R_err = R_wf.T @ T_est[:3, :3]                 # part vs target, in fork axes
+        R_err = run.target[:3, :3].T @ T_est[:3, :3]   # part vs target, in fork axes
         beta = float(np.arctan2(R_err[0, 2], R_err[2, 2]))  # rotation about y
     to_F = R_wf.T
     corr = compensation.correction(alpha, gamma, np.array(measured_world) @ to_F.T,

@@ -55,6 +55,7 @@ class DockingRun:
         self.forks_before: list[dict] | None = None   # the paper's Tables 2 and 3, before …
         self.forks_after: list[dict] | None = None    # … and after compensation
         self.T_bp_cmd = self.design.T_base_platform_start  # what the controller holds
+        self.target = self.design.T_world_target  # where the forks are taken to be (global stage)
         self.ctl.hold(self.T_bp_cmd)
         m = self.cell.model
         self._leg_sensor = np.array([m.sensor_adr[m.sensor(f"hexapod/leg{k}_encoder").id] for k in range(1, 7)])
@@ -98,9 +99,10 @@ class DockingRun:
 
     # ------------------------------------------------------------------ report
     def add_stage(self, name: str, estimated: dict, forks=None, reference: np.ndarray | None = None) -> Stage:
-        """Record a stage: the estimate as given, the truth from MuJoCo, both against
-        `reference` (the pose the stage aims at; the target by default)."""
-        ref = self.design.T_world_target if reference is None else reference
+        """Record a stage: the estimate as given (against what the estimator aims at), the truth
+        from MuJoCo against `reference`, the true pose the stage aims at (the true target, the
+        fixture as built, by default)."""
+        ref = self.truth.T_world_target if reference is None else reference
         true = self.design.quality(self.truth.T_ref_part(ref))
         st = Stage(name, float(self.cell.data.time), estimated, true, forks)
         self.stages.append(st)

@@ -12,6 +12,9 @@ from twin.transforms import inv_T, make_T
 class Truth:
     def __init__(self, cell):
         self.cell = cell
+        #: the docked pose the run really aims at: the fixture as built (its design pose, the
+        #: target, moved by its as-built deviation)
+        self.T_world_target = cell.layout.T_world_fixture_true
         m = cell.model
         self._lug_bodies = [m.body(f"part/lug{k}").id for k in (1, 2, 3)]
         self._fork_bodies = [m.body(f"fixture/fork{k}").id for k in (1, 2, 3)]
