@@ -1,0 +1,163 @@
+"""The as-built docking cell (issue 12): each source, switched on alone, changes what it should
+by the amount it should and nothing else; and the default scenario's errors stay as large as
+its sources imply (a linearised prediction), so a test fails if a source silently stops
+acting — or if the twin becomes too good."""
+
+import json
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from conftest import DEFAULT
+from twin.cell import build_cell
+from twin.scenario import load_scenario
+from twin.transforms import inv_T, pose_error
+
+SOURCES = ("fixture_position_mm", "fixture_angle_deg", "feature_position_um", "feature_angle_deg",
+           "receiver_mount_um", "plunger_mount_um", "plunger_zero_um")
+
+
+def _only(**on):
+    """The default scenario with every as-built source off but the ones given."""
+    return load_scenario(DEFAULT, {f"as_built.{k}": on.get(k, 0.0) for k in SOURCES})
+
+
+def _local(cell, body):
+    """A body's pose in its parent's frame, from MuJoCo (as built)."""
+    m, d = cell.model, cell.data
+    i = m.body(body).id
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = d.xmat[i].reshape(3, 3), d.xpos[i]
+    p = m.body_parentid[i]
+    Tp = np.eye(4)
+    Tp[:3, :3], Tp[:3, 3] = d.xmat[p].reshape(3, 3), d.xpos[p]
+    return inv_T(Tp) @ T
+
+
+def test_receiver_mounts_move_only_the_receivers():
+    cell = build_cell(_only(receiver_mount_um=25.0), seed=4)
+    ideal = build_cell(_only(), seed=4)
+    ab = cell.layout.as_built
+    T = cell.T_world_part_true()
+    for i, d in enumerate(ab.receivers, start=1):
+        x = cell.data.site_xpos[cell.model.site(f"part/P_A{i}").id]
+        design = cell.layout.features.named()[f"P_A{i}"]
+        assert np.allclose(inv_T(T)[:3, :3] @ x + inv_T(T)[:3, 3] - design, d, atol=1e-12)
+    assert 5e-6 < np.abs(ab.receivers).max() < 125e-6          # drawn at 25 µm 1σ
+    for name in ("part/lug1", "part/lug3", "fixture/fork2"):    # nothing else moved
+        assert max(pose_error(_local(ideal, name), _local(cell, name))) < 1e-12
+
+
+def test_a_fixture_offset_shows_up_in_the_measured_fixture_pose_within_its_noise():
+    """The fixture displaced by ~0.5 mm / 0.05°: its receivers measure it, so the estimate's
+    error is the same iGPS noise as for the fixture at its design pose, whatever the offset."""
+    from twin.jobs.dock.global_stage import fixture_pose
+    from twin.jobs.dock.run import DockingRun
+
+    errors = []
+    for scenario in (_only(fixture_position_mm=0.5, fixture_angle_deg=0.05), _only()):
+        assert scenario.dock.fixture_reference == "measured"
+        run = DockingRun(scenario, seed=9)
+        try:
+            T_true = run.cell.layout.T_world_fixture_true
+            moved = pose_error(run.design.T_world_target, T_true)
+            errors.append((pose_error(T_true, fixture_pose(run)), moved))
+        finally:
+            run.close()
+    (err_off, moved), (err_0, none) = errors
+    print(f"fixture moved {moved[0] * 1e3:.3f} mm / {np.degrees(moved[1]):.4f}°; estimate off by "
+          f"{err_off[0] * 1e3:.4f} mm / {np.degrees(err_off[1]):.5f}° (at design: {err_0[0] * 1e3:.4f} mm)")
+    assert none == (0.0, 0.0) and moved[0] > 0.3e-3 and np.degrees(moved[1]) > 0.03
+    assert err_off[0] < 0.3e-3 and np.degrees(err_off[1]) < 0.02      # the offset is measured …
+    assert abs(err_off[0] - err_0[0]) < 10e-6                          # … to the same noise
+
+
+def _dock_true_geometry(cell, ins):
+    """Drive the lugs into their forks with the true geometry (the harness knows where the
+    forks are), release the plungers."""
+    from twin.hexapod.controller import LegController
+    from twin.hexapod.drive import DriveLog, move_to, settle
+
+    L = cell.layout
+    ctl = LegController(cell.model, cell.data, L.hexapod_true)
+    log = DriveLog()
+    ctl.hold(L.T_base_platform_initial)
+    ins.plungers.retract(True)
+    base = lambda T: inv_T(L.T_world_base_true) @ T @ inv_T(L.T_platform_part)  # noqa: E731
+    T1 = base(L.T_world_fixture_true @ inv_T(L.T_world_part_target) @ L.T_world_part_standoff)
+    move_to(cell, ctl, L.T_base_platform_initial, T1, log=log)
+    move_to(cell, ctl, T1, base(L.T_world_fixture_true), log=log)
+    ins.plungers.retract(False)
+    settle(cell, 1.0, log=log)
+
+
+def test_lug_and_fork_face_tilts_show_up_in_that_forks_plunger_angles():
+    from twin.cell.compose import plunger_mounts
+    from twin.instruments.suite import build_instruments
+    from twin.jobs.dock.design import dock_design
+    from twin.jobs.dock.local_stage import PLUNGER_AXIS, plunger_travels
+    from twin.jobs.dock.truth import Truth
+    from twin.solvers import plane_angles
+
+    scenario = _only(feature_angle_deg=0.02)
+    cell = build_cell(scenario, seed=2)
+    ins = build_instruments(cell)
+    try:
+        _dock_true_geometry(cell, ins)
+
+        class Run:  # what plunger_travels reads
+            pass
+        run = Run()
+        run.cell, run.ins = cell, ins
+        travel = plunger_travels(run)
+        design = dock_design(scenario, cell.layout)
+        truth = Truth(cell).forks()
+        measured = []
+        for k in range(3):
+            pts = plane_angles.contact_points(plunger_mounts(scenario), PLUNGER_AXIS, design.plunger_zero_reach,
+                                              travel[k])
+            f = plane_angles.face_angles(pts)
+            measured.append((np.degrees(f.alpha), np.degrees(f.gamma)))
+        measured = np.array(measured)
+        true = np.array([(t["alpha_deg"], t["gamma_deg"]) for t in truth])
+    finally:
+        ins.close()
+    print("per fork α, γ measured:", measured.round(5).tolist(), "true:", true.round(5).tolist())
+    # each fork's plungers see its own lug-against-fork tilt (1 µm noise averaged 20×)
+    assert np.abs(measured - true).max() < 0.001
+    # … and the forks differ: the tilts are each fitting's own (0.02° 1σ per axis)
+    assert np.ptp(true, axis=0).max() > 0.01
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_default_final_attitude_is_the_one_its_as_built_faces_imply(dock_runs, seed):
+    """The local stage zeroes the fused plunger angles, so the part ends turned by the mean,
+    over the forks, of the fork-face tilt less the lug-face tilt, less the tilt the plungers'
+    zero errors fake (linearised). The run must land there: not better (a source gone), not
+    worse (an unexplained error)."""
+    from twin.cell.compose import plunger_mounts
+    from twin.solvers import plane_angles
+
+    _, out = dock_runs.get(seed)
+    r = json.loads((out / "report.json").read_text())
+    s = load_scenario(DEFAULT)
+    ab = build_cell(s, seed=seed).layout.as_built
+    rotvecs = lambda Ts: np.array([Rotation.from_matrix(T[:3, :3]).as_rotvec() for T in Ts])  # noqa: E731
+    w = rotvecs(ab.T_fork_dev) - rotvecs(ab.T_lug_dev)
+    mounts, axis = plunger_mounts(s), np.array([0.0, 1.0, 0.0])
+
+    def tilt(q):
+        f = plane_angles.face_angles(plane_angles.contact_points(mounts, axis, 0.02, q))
+        return np.array([f.alpha, f.gamma])
+    fake = np.array([tilt(-ab.plungers[k, :, 1]) - tilt(np.zeros(4)) for k in range(3)])
+    predicted = np.degrees(w.mean(axis=0)[[0, 2]] - fake.mean(axis=0))
+    final = r["stages"][-1]["true"]
+    got = np.array([final["d_alpha_deg"], final["d_gamma_deg"]])
+    print(f"seed {seed}: final α, γ {got.round(5)} predicted {predicted.round(5)}")
+    assert r["status"] == "docked"
+    assert np.abs(got - predicted).max() < 0.001
+    assert np.abs(predicted).max() > 0.003  # the sources act at the size they were given
+    # before compensation the forks' lugs sit differently tilted: the paper's Table 2 spread
+    before = np.array([(f["true"]["alpha_deg"], f["true"]["gamma_deg"]) for f in r["forks_before"]])
+    assert np.ptp(before, axis=0).max() >= 0.002
