@@ -161,3 +161,57 @@ def test_default_final_attitude_is_the_one_its_as_built_faces_imply(dock_runs, s
     # before compensation the forks' lugs sit differently tilted: the paper's Table 2 spread
     before = np.array([(f["true"]["alpha_deg"], f["true"]["gamma_deg"]) for f in r["forks_before"]])
     assert np.ptp(before, axis=0).max() >= 0.002
+
+
+def test_k1_moves_rendered_points_by_the_distortion_formula(ideal_scenario):
+    """Thin discs near the image corners, rendered through a lens with k1 = −0.05: each disc's
+    centroid is where OpenCV's Brown–Conrady formula puts it (≤ 0.15 px), several pixels from
+    where the pinhole would (the lens acts, and acts as the formula says)."""
+    import cv2
+    import mujoco
+
+    from twin.instruments.cameras import Camera
+    from twin.solvers.monocular import project, undistort_points
+
+    probe = build_cell(ideal_scenario, seed=7)
+    cid = probe.model.camera("fixture/fork1_measure").id
+    mujoco.mj_camlight(probe.model, probe.data)
+    cpos = probe.data.cam_xpos[cid].copy()
+    Z = 0.07
+    pts = [cpos + np.array([dx * Z, -Z, dz * Z]) for dx in (-0.3, 0.3) for dz in (-0.22, 0.22)]
+
+    def edit(spec):
+        spec.add_material(name="marker", rgba=[1, 0, 0, 1], emission=1.0, specular=0.0, shininess=0.0,
+                          reflectance=0.0)
+        for i, p in enumerate(pts):
+            g = spec.worldbody.add_geom(name=f"marker{i}", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                                        size=[0.001, 5e-8, 0], pos=p, material="marker", contype=0, conaffinity=0)
+            g.quat = [np.cos(np.pi / 4), np.sin(np.pi / 4), 0, 0]
+
+    cell = build_cell(ideal_scenario, seed=7, edit=edit)
+    dist = np.array([-0.05, 0.0, 0.0, 0.0])
+    cam = Camera(cell.model, cell.data, "fixture/fork1_measure", downscale=0.5, pixel_noise=0.0,
+                 rng=np.random.default_rng(0), position_sigma=0.0, angle_sigma=0.0, distortion=dist)
+    frame = cam.capture()
+    cam.close()
+    np.testing.assert_array_equal(frame.dist, dist)      # no calibration error asked for
+    red = np.clip(frame.image[..., 0].astype(float) - frame.image[..., 1], 0, None)
+    P = np.array(pts) @ inv_T(frame.T_world_cam_true)[:3, :3].T + inv_T(frame.T_world_cam_true)[:3, 3]
+    pinhole = project(frame.K, P)
+    formula, _ = cv2.projectPoints(P, np.zeros(3), np.zeros(3), frame.K, dist)
+    formula = formula.reshape(-1, 2)
+    n, labels = cv2.connectedComponents((red > 30).astype(np.uint8))
+    assert n - 1 == len(pts)
+    worst, moved = 0.0, []
+    for k in range(1, n):
+        ys, xs = np.nonzero(labels == k)
+        w = red[ys, xs]
+        c = np.array([xs @ w, ys @ w]) / w.sum()
+        i = int(np.argmin(np.linalg.norm(formula - c, axis=1)))
+        worst = max(worst, float(np.linalg.norm(formula[i] - c)))
+        moved.append(float(np.linalg.norm(pinhole[i] - c)))
+    print(f"k1 = −0.05 at 1/2 resolution: centroids {worst:.3f} px from the formula, "
+          f"{min(moved):.2f}–{max(moved):.2f} px from the pinhole projection")
+    assert worst <= 0.15 and min(moved) > 3.0
+    # and the solver's undistortion takes the rendered points back onto the pinhole projection
+    assert np.abs(undistort_points(formula, frame.K, dist) - pinhole).max() < 1e-6

@@ -39,6 +39,7 @@ class Frame:
     T_world_cam_calibrated: np.ndarray
     T_world_cam_true: np.ndarray  # truth, for reports
     clean: np.ndarray | None = None  # the noise-free render, when asked for (tests)
+    dist: np.ndarray | None = None   # calibrated Brown–Conrady k1, k2, p1, p2 of this image (with K)
 
 
 def intrinsics_from_model(model: mujoco.MjModel, cam: int, width: int, height: int) -> np.ndarray:
@@ -58,13 +59,38 @@ def intrinsics_from_model(model: mujoco.MjModel, cam: int, width: int, height: i
     return np.array([[fx, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]])
 
 
+#: Distortion maps, one per (intrinsics, lens, size): building one costs 0.7 s at full
+#: resolution, and the measurement cameras share theirs (and keep it for the next run).
+_MAPS: dict = {}
+
+
+def distortion_map(K: np.ndarray, dist: np.ndarray, width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
+    """For every pixel of the distorted image, where it comes from in the pinhole image: the
+    pixel undistorted through (K, dist), for `cv2.remap`."""
+    key = (K.tobytes(), np.asarray(dist, float).tobytes(), width, height)
+    if key not in _MAPS:
+        u, v = np.meshgrid(np.arange(width, dtype=np.float64), np.arange(height, dtype=np.float64))
+        pts = np.stack([u.ravel(), v.ravel()], axis=1).reshape(-1, 1, 2)
+        und = cv2.undistortImagePoints(pts, K, np.asarray(dist, float),
+                                       (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 20, 1e-9))
+        und = und.reshape(height, width, 2).astype(np.float32)
+        if len(_MAPS) > 4:
+            _MAPS.clear()
+        _MAPS[key] = (und[..., 0].copy(), und[..., 1].copy())
+    return _MAPS[key]
+
+
 class Camera:
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, name: str, *, downscale: float,
                  pixel_noise: float, rng: np.random.Generator, position_sigma: float, angle_sigma: float,
-                 mono: bool = False, renderers: dict | None = None, calibrated_in: np.ndarray | None = None):
+                 mono: bool = False, renderers: dict | None = None, calibrated_in: np.ndarray | None = None,
+                 distortion=(0.0, 0.0, 0.0, 0.0), focal_sigma: float = 0.0, principal_sigma_px: float = 0.0,
+                 distortion_sigma: float = 0.0):
         """`calibrated_in`: the frame the calibration reports the camera in, as a transform of
         world (a camera calibrated against its fork reports where it sits relative to the
-        fork, placed at the fork's design pose); none: world itself."""
+        fork, placed at the fork's design pose); none: world itself. `distortion`: the lens
+        as built (k1, k2, p1, p2); the `*_sigma` are the intrinsic calibration's residuals
+        (relative focal length, principal point in full-resolution pixels, each coefficient)."""
         self.model, self.data, self.name = model, data, name
         self.id = model.camera(name).id
         res = model.cam_resolution[self.id]
@@ -72,7 +98,8 @@ class Camera:
         self.height = max(1, int(round(res[1] * downscale)))
         if self.width > model.vis.global_.offwidth or self.height > model.vis.global_.offheight:
             raise ModelError(f"camera {name}: {self.width}×{self.height} exceeds the off-screen buffer")
-        self.K = intrinsics_from_model(model, self.id, self.width, self.height)
+        self.K_true = intrinsics_from_model(model, self.id, self.width, self.height)
+        self.dist_true = np.asarray(distortion, float)
         self.pixel_noise = pixel_noise
         self.mono = mono
         calib_rng, self._noise = rng.spawn(2)
@@ -80,6 +107,16 @@ class Camera:
         mujoco.mj_camlight(model, data)   # camera poses are not part of mj_kinematics
         T_true = self.T_world_cam_true() if calibrated_in is None else calibrated_in @ self.T_world_cam_true()
         self.T_world_cam_calibrated = calibrated_pose(T_true, calib_rng, position_sigma, angle_sigma)
+        # the intrinsic calibration: an estimate of K and of the distortion, drawn after the
+        # pose so the pose's draws stay what they were
+        df = calib_rng.normal(0.0, focal_sigma, 2)
+        dc = calib_rng.normal(0.0, principal_sigma_px * self.width / res[0], 2)
+        self.K = self.K_true.copy()
+        self.K[0, 0] *= 1.0 + df[0]
+        self.K[1, 1] *= 1.0 + df[1]
+        self.K[0, 2] += dc[0]
+        self.K[1, 2] += dc[1]
+        self.dist = self.dist_true + calib_rng.normal(0.0, distortion_sigma, 4)
         self._renderers = {} if renderers is None else renderers
 
     def T_world_cam_true(self) -> np.ndarray:
@@ -100,6 +137,9 @@ class Camera:
         clean = r.render()
         if self.mono:
             clean = cv2.cvtColor(clean, cv2.COLOR_RGB2GRAY)
+        if self.dist_true.any():  # the lens: the pinhole render resampled through the distortion
+            clean = cv2.remap(clean, *distortion_map(self.K_true, self.dist_true, self.width, self.height),
+                              cv2.INTER_CUBIC, borderMode=cv2.BORDER_REPLICATE)
         if self.pixel_noise > 0:
             noisy = self._noise.standard_normal(clean.shape, dtype=np.float32)
             noisy *= self.pixel_noise
@@ -108,7 +148,7 @@ class Camera:
         else:
             image = clean.copy()
         return Frame(self.data.time, self.name, image, self.K.copy(), self.T_world_cam_calibrated.copy(),
-                     self.T_world_cam_true(), clean.copy() if keep_clean else None)
+                     self.T_world_cam_true(), clean.copy() if keep_clean else None, self.dist.copy())
 
     def close(self) -> None:
         """Close the renderers of this camera's pool (shared: closes them for every camera)."""

@@ -60,7 +60,10 @@ def build_instruments(cell, receivers: tuple[str, ...] | None = None) -> Docking
                                rng=cam_rng, position_sigma=s.camera.calibration_position_error,
                                angle_sigma=s.camera.calibration_angle_error_rad,
                                mono=name.endswith("_measure"), renderers=renderers,
-                               calibrated_in=_fork_calibration_frame(cell.layout, int(name[len("fixture/fork")]) - 1))
+                               calibrated_in=_fork_calibration_frame(cell.layout, int(name[len("fixture/fork")]) - 1),
+                               distortion=s.camera.distortion, focal_sigma=s.camera.calibration_focal,
+                               principal_sigma_px=s.camera.calibration_principal_px,
+                               distortion_sigma=s.camera.calibration_distortion)
     legs = Encoders(m, d, [f"hexapod/leg{k}_encoder" for k in range(1, 7)], s.hexapod.encoder_resolution)
     return DockingInstruments(igps, tracker, plungers, cameras, legs)
 

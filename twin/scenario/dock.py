@@ -109,6 +109,12 @@ class CameraConfig(Section):
                                               doc="1σ per axis of each camera's calibrated position")
     calibration_angle_error_deg: float = _f(lo=0.0, hi=10.0,
                                             doc="1σ per axis of each camera's calibrated orientation")
+    distortion: tuple[float, ...] = _f(length=4, lo=-1.0, hi=1.0,
+                                       doc="the lens as built: Brown–Conrady k1, k2, p1, p2 (OpenCV order)")
+    calibration_focal_ppm: float = _f(lo=0.0, hi=1e5, doc="1σ of the calibrated fx, fy, relative")
+    calibration_principal_px: float = _f(lo=0.0, hi=100.0,
+                                         doc="1σ of the calibrated cx, cy, pixels of the full-resolution image")
+    calibration_distortion: float = _f(lo=0.0, hi=1.0, doc="1σ of each calibrated k1, k2, p1, p2")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -166,8 +166,10 @@ def _coverage(points: np.ndarray, centre: np.ndarray) -> float:
 
 
 def find_circle(image: np.ndarray, radius_px: float | None = None, method: str = "geometric",
-                radius_tolerance: float = 0.15, ransac_iterations: int = 400) -> CircleFit:
-    """The hole edge in `image`: centre, radius, inliers, RMS. `SolverError` if none is found."""
+                radius_tolerance: float = 0.15, ransac_iterations: int = 400, undistort=None) -> CircleFit:
+    """The hole edge in `image`: centre, radius, inliers, RMS. `SolverError` if none is found.
+    `undistort(points) → points`, if given, maps the sub-pixel edge points out of the lens's
+    distortion before the final fit: the circle is then the pinhole camera's."""
     if method not in METHODS:
         raise SolverError(f"unknown circle method {method!r}; choose one of {', '.join(METHODS)}")
     if method == "paper" and radius_px is None:
@@ -220,6 +222,8 @@ def find_circle(image: np.ndarray, radius_px: float | None = None, method: str =
         raise SolverError(f"no circle found: only {len(inl)} edge points agree on one circle")
     sub, ok = _subpixel(gray, inl)
     sub = sub[ok]
+    if undistort is not None:
+        sub = undistort(sub)
     if len(sub) < MIN_POINTS:
         raise SolverError("no circle found: the edge has no usable intensity profile")
     fixed = radius_px if method == "paper" else None

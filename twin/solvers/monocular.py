@@ -69,3 +69,14 @@ def back_project_plane(K: np.ndarray, uv: np.ndarray, T_frame_cam: np.ndarray,
 def to_frame(T_frame_cam: np.ndarray, points_cam: np.ndarray) -> np.ndarray:
     """Eq. 12: ^G P = ^G R ^C P + ^G T, with the calibrated (never the true) camera pose."""
     return transform_points(T_frame_cam, points_cam)
+
+
+def undistort_points(points: np.ndarray, K: np.ndarray, dist: np.ndarray) -> np.ndarray:
+    """Pixel points (n, 2) of a distorted image → where the pinhole camera (K) would have seen
+    them, through the Brown–Conrady coefficients `dist` (k1, k2, p1, p2; OpenCV's model)."""
+    import cv2
+
+    p = np.asarray(points, float).reshape(-1, 1, 2)
+    out = cv2.undistortImagePoints(p, np.asarray(K, float), np.asarray(dist, float),
+                                   (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 20, 1e-9))
+    return out.reshape(-1, 2)

@@ -52,9 +52,12 @@ def local_measure(run) -> dict:
         face = plane_angles.face_angles(contacts, nominal_offset=-t_half)
         frame = run.ins.cameras[f"fixture/fork{k + 1}_measure"].capture()
         r_px = frame.K[0, 0] * design.hole_radius / design.camera_depth  # expected radius in the image
+        undistort = None
+        if frame.dist is not None and frame.dist.any():  # the edge points out of the lens, then the fit
+            undistort = lambda p, f=frame: monocular.undistort_points(p, f.K, f.dist)  # noqa: E731
         try:
             fit = find_circle(frame.image, radius_px=r_px, method="paper",
-                              radius_tolerance=dock.hole_radius_tolerance)
+                              radius_tolerance=dock.hole_radius_tolerance, undistort=undistort)
         except SolverError as exc:
             if run.rec is not None:
                 run.rec.image(f"cameras/fork{k + 1}", frame.image)
