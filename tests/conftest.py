@@ -65,6 +65,6 @@ def dock_runs(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def inspect_runs(tmp_path_factory):
-    """`twin inspect` on the default inspection scenario; seed 0 is recorded."""
+    """`twin inspect` on the ideal inspection scenario (the golden one); seed 0 is recorded."""
     return _Runs(tmp_path_factory.mktemp("inspect_runs"), "inspect",
-                 ROOT / "scenarios" / "aileron_inspection.toml", {0})
+                 ROOT / "scenarios" / "ideal_inspection.toml", {0})

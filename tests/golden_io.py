@@ -52,13 +52,17 @@ def save(name: str, data: dict) -> None:
     (GOLDEN / f"{name}.json").write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
 
 
-def diff(a, b, where="") -> str | None:
-    """The first place where two JSON trees differ, for a readable failure."""
+def diff(a, b, where="", new_keys_allowed=False) -> str | None:
+    """The first place where two JSON trees differ, for a readable failure. With
+    `new_keys_allowed`, keys that only the run has (a report that gained a field since the
+    golden) are not a difference; every golden key must still be there, bit for bit."""
     if isinstance(a, dict) and isinstance(b, dict):
         for k in sorted(set(a) | set(b)):
+            if k not in a and new_keys_allowed:
+                continue
             if k not in a or k not in b:
                 return f"{where}.{k}: only in {'golden' if k in a else 'run'}"
-            d = diff(a[k], b[k], f"{where}.{k}")
+            d = diff(a[k], b[k], f"{where}.{k}", new_keys_allowed)
             if d:
                 return d
         return None
@@ -66,7 +70,7 @@ def diff(a, b, where="") -> str | None:
         if len(a) != len(b):
             return f"{where}: {len(a)} entries in golden, {len(b)} in run"
         for i, (x, y) in enumerate(zip(a, b)):
-            d = diff(x, y, f"{where}[{i}]")
+            d = diff(x, y, f"{where}[{i}]", new_keys_allowed)
             if d:
                 return d
         return None

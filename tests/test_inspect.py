@@ -21,19 +21,22 @@ def _run(tmp_path_factory, name, scenario):
 
 @pytest.mark.parametrize("seed", range(2))
 def test_inspect_reports_equal_the_golden_ones(inspect_runs, seed):
-    """Behaviour pinned (test_golden.py): seeds 0–1 as before the layout change."""
+    """Behaviour pinned (test_golden.py): the ideal inspection's seeds 0–1 as the perfect world
+    inspected before the layout change and the as-built sources; the report has since gained
+    fields (the true positioning error), which the comparison allows."""
     _, out = inspect_runs.get(seed)
-    assert golden_io.diff(golden_io.load(f"inspect_seed{seed}"), golden_io.inspect_report(out)) is None
+    assert golden_io.diff(golden_io.load(f"inspect_seed{seed}"), golden_io.inspect_report(out),
+                          new_keys_allowed=True) is None
 
 
 @pytest.fixture(scope="module")
 def default_run(inspect_runs):
-    """Seed 0 of the shared runs (recorded; also a golden seed)."""
+    """Seed 0 of the shared ideal runs (recorded; also a golden seed)."""
     rc, out = inspect_runs.get(0)
     return rc, json.loads((out / "report.json").read_text()), out
 
 
-def test_default_inspection_meets_the_paper(default_run):
+def test_ideal_inspection_meets_the_paper(default_run):
     rc, r, out = default_run
     assert rc == 0 and r["status"] == "inspected"
     assert r["points_measured"] >= 192 and r["fault_count"] == 0

@@ -35,6 +35,7 @@ class Streams:
     surface: np.random.Generator           # the inspected product's deviation field
     tour: np.random.Generator              # the measurement tour's GA–ACO
     as_built: np.random.Generator          # the docking cell's as-built deviations from CAD
+    inspection_as_built: np.random.Generator  # the inspection cell's: product pose, tooling, gantry
 
 
 def streams(seed: int) -> Streams:

@@ -12,6 +12,7 @@ import dataclasses
 
 import mujoco
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from twin.cell.aileron import Aileron, build_aileron
 from twin.cell.base import CellBase, compiled
@@ -35,7 +36,47 @@ def true_surface_grid(a: Aileron, grid: float):
     return xs, ys, Z
 
 
-def compose_inspection(s, aileron: Aileron) -> mujoco.MjSpec:
+def tooling_points(s) -> np.ndarray:
+    """(6, 3) design centres of the SMRs in the product's tooling reference nests, product
+    frame: at the fixture top's corners and mid-edges just outside the planform, an SMR radius
+    up (the registration of SPEC §5.5 measures these)."""
+    p, r = s.part, s.gantry.smr_radius
+    m = HFIELD_MARGIN / 2.0
+    xs, ys = (-m, p.span_m / 2.0, p.span_m + m), (-m, p.root_chord_m + m)
+    return np.array([[x, y, r] for y in ys for x in xs])
+
+
+@dataclasses.dataclass(frozen=True)
+class InspectionAsBuilt:
+    """The inspection cell as built (drawn from the run's "inspection_as_built" stream, in
+    this order): ground truth, for the model builder and reports only."""
+
+    T_design_product: np.ndarray   # the product's true pose in its design frame
+    tooling: np.ndarray            # (6, 3) each tooling SMR centre minus its CAD point (product)
+    squareness: np.ndarray         # (3,) x–y, x–z, y–z axis pairs off square [rad]
+    scale: np.ndarray              # (3,) each axis encoder's scale error (reads (1 + ε) × travel)
+
+
+def draw_as_built(cfg, rng: np.random.Generator) -> InspectionAsBuilt:
+    p = rng.normal(0.0, cfg.product_position, 3)
+    w = rng.normal(0.0, cfg.product_angle_rad, 3)
+    R = np.eye(3) if not w.any() else Rotation.from_rotvec(w).as_matrix()
+    return InspectionAsBuilt(make_T(R, p), rng.normal(0.0, cfg.tooling_point, (6, 3)),
+                             rng.normal(0.0, cfg.gantry_squareness_rad, 3), rng.normal(0.0, cfg.gantry_scale, 3))
+
+
+def _square_axes(spec: mujoco.MjSpec, squareness: np.ndarray) -> None:
+    """The y axis turned by the x–y error about z, the z axis by the x–z and y–z errors."""
+    if not squareness.any():
+        return
+    xy, xz, yz = squareness
+    y = np.array([-np.sin(xy), np.cos(xy), 0.0])
+    z = np.array([np.sin(xz), np.sin(yz), 1.0])
+    spec.joint("gantry_y").axis = y
+    spec.joint("gantry_z").axis = z / np.linalg.norm(z)
+
+
+def compose_inspection(s, aileron: Aileron, as_built: InspectionAsBuilt | None = None) -> mujoco.MjSpec:
     spec = shop_floor(s)
     spec.visual.global_.offwidth, spec.visual.global_.offheight = 1280, 960
 
@@ -55,8 +96,10 @@ def compose_inspection(s, aileron: Aileron) -> mujoco.MjSpec:
     block = prod.geom("fixture_block")
     block.size = [p.span_m / 2.0, p.root_chord_m / 2.0, p.fixture_height_m / 2.0 - 0.005]
     block.pos = [p.span_m / 2.0, p.root_chord_m / 2.0, -p.fixture_height_m / 2.0 - 0.005]
+    for i, (c, d) in enumerate(zip(tooling_points(s), as_built.tooling), start=1):
+        prod.worldbody.add_site(name=f"tooling{i}", pos=c + d, group=4, size=[0.008, 0, 0], rgba=[0.9, 0.6, 0.1, 1])
     frame = spec.worldbody.add_frame()
-    _set_pose(frame, T_world_product(s))
+    _set_pose(frame, T_world_product(s) @ as_built.T_design_product)
     spec.attach(prod, frame=frame, prefix="product/")
 
     # the AGV at its start pose
@@ -64,7 +107,9 @@ def compose_inspection(s, aileron: Aileron) -> mujoco.MjSpec:
     frame = spec.worldbody.add_frame()
     c, sn = np.cos(np.radians(yaw0)), np.sin(np.radians(yaw0))
     _set_pose(frame, make_T(np.array([[c, -sn, 0], [sn, c, 0], [0, 0, 1.0]]), [x0, y0, 0.0]))
-    spec.attach(_load("agv_gantry/agv_gantry.xml"), frame=frame, prefix="agv/")
+    gantry = _load("agv_gantry/agv_gantry.xml")
+    _square_axes(gantry, as_built.squareness)
+    spec.attach(gantry, frame=frame, prefix="agv/")
     add_obstacles(spec, s.obstacles)
     return spec
 
@@ -77,7 +122,12 @@ def T_world_product(s) -> np.ndarray:
 @dataclasses.dataclass
 class InspectionCell(CellBase):
     aileron: Aileron
-    T_world_product: np.ndarray
+    T_world_product: np.ndarray        # the design pose (what planning may assume)
+    as_built: InspectionAsBuilt
+
+    @property
+    def T_world_product_true(self) -> np.ndarray:
+        return self.T_world_product @ self.as_built.T_design_product
 
     def __post_init__(self):
         m = self.model
@@ -90,6 +140,7 @@ class InspectionCell(CellBase):
         self.axis_range = np.array([m.jnt_range[m.joint(f"agv/gantry_{a}").id] for a in "xyz"])
         self.odometry = np.array([m.sensor_adr[m.sensor(f"agv/agv_{a}_odometry").id] for a in ("x", "y", "yaw")])
         self.parked_at: np.ndarray | None = None
+        self.tooling_sites = np.array([m.site(f"product/tooling{i}").id for i in range(1, 7)])
 
     def park(self, parked: bool = True) -> None:
         """A parked AGV holds its position on its odometry (its drives as a position loop);
@@ -122,6 +173,7 @@ def build_inspection_cell(scenario, *, seed: int | None = None) -> InspectionCel
     seed = resolve_seed(scenario.seed, seed)
     rng = streams(seed)
     aileron = build_aileron(scenario.part, scenario.deviation, rng.surface)
-    spec = compose_inspection(scenario, aileron)
+    as_built = draw_as_built(scenario.as_built, rng.inspection_as_built)
+    spec = compose_inspection(scenario, aileron, as_built)
     model, data = compiled(spec, scenario.path)
-    return InspectionCell(scenario, seed, spec, model, data, rng, aileron, T_world_product(scenario))
+    return InspectionCell(scenario, seed, spec, model, data, rng, aileron, T_world_product(scenario), as_built)

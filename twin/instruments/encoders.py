@@ -16,16 +16,19 @@ from twin.instruments.reading import Reading
 
 class Encoders:
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, sensors: list[str], resolution: float,
-                 names: list[str] | None = None):
+                 names: list[str] | None = None, scale_errors: np.ndarray | None = None):
+        """`scale_errors` (one per sensor): each reads (1 + ε) × the joint's travel, as an
+        uncompensated scale does; none: exact scales."""
         if not resolution > 0:
             raise ValueError("encoder resolution must be positive")
         self.model, self.data, self.resolution = model, data, resolution
         self.names = names or [s.split("/")[-1] for s in sensors]
         self.adr = np.array([model.sensor_adr[model.sensor(s).id] for s in sensors])
+        self.scale = None if scale_errors is None or not np.any(scale_errors) else 1.0 + np.asarray(scale_errors)
 
     def measure(self) -> list[Reading]:
         true = self.data.sensordata[self.adr].copy()
-        counts = np.round(true / self.resolution)
+        counts = np.round((true if self.scale is None else true * self.scale) / self.resolution)
         out = []
         for i, name in enumerate(self.names):
             out.append(Reading(self.data.time, name, name.removesuffix("_encoder"), ("position_m",),

@@ -85,5 +85,6 @@ def build_inspection_instruments(cell) -> InspectionInstruments:
     """The inspection cell's instruments: the tracker and the gantry's axis encoders."""
     s, m, d = cell.scenario, cell.model, cell.data
     tracker = LaserTracker(m, d, s.tracker, cell.streams.tracker)
-    encoders = Encoders(m, d, [f"agv/gantry_{a}_encoder" for a in "xyz"], s.gantry.encoder_resolution)
+    encoders = Encoders(m, d, [f"agv/gantry_{a}_encoder" for a in "xyz"], s.gantry.encoder_resolution,
+                        scale_errors=cell.as_built.scale)
     return InspectionInstruments(tracker, encoders)

@@ -55,13 +55,20 @@ class LaserTracker:
         `require_still=False` is the tracker's tracking mode (it follows a moving SMR, as for
         navigation feedback); the default is the averaging mode of a precise point reading."""
         m, d = self.model, self.data
-        centre = d.xpos[smr_body].copy()
+        vel = np.zeros(6)
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, smr_body, vel, 0)
+        return self._read(d.xpos[smr_body].copy(), float(np.linalg.norm(vel[3:])), smr_radius, name, require_still)
+
+    def measure_point(self, centre: np.ndarray, smr_radius: float, name: str) -> Reading:
+        """One reading of an SMR resting still in a fixed nest whose centre is `centre`
+        (world): a tooling reference point."""
+        return self._read(np.asarray(centre, float).copy(), 0.0, smr_radius, name, True)
+
+    def _read(self, centre: np.ndarray, speed: float, smr_radius: float, name: str, require_still: bool) -> Reading:
+        m, d = self.model, self.data
         local = transform_points(inv_T(self.T_world_head), centre[None])[0]
         true = spherical(local)
         noise = self._noise.standard_normal(3)  # drawn every call: the stream stays aligned
-        vel = np.zeros(6)
-        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, smr_body, vel, 0)
-        speed = float(np.linalg.norm(vel[3:]))
         if true[0] > self.config.max_range_m:
             return invalid(d.time, "tracker", name, QUANTITIES, true,
                            f"out of range ({true[0]:.2f} m > {self.config.max_range_m:g} m)")

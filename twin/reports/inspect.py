@@ -9,9 +9,15 @@ def print_inspect(r: dict, scenario: str, out, record) -> None:
     print(f"twin inspect {scenario} (seed {r['seed']}): {r['status']}" + (f" — {r['reason']}" if r["reason"] else ""))
     print(f"points: {r['points_measured']} measured of {r['points_planned']} planned, "
           f"{r['fault_count']} faults, {r.get('noise_points', 0)} noise points")
+    if "registration_rms_mm" in r:
+        print(f"registration from {r['tooling_points_measured']} tooling points: fit RMS "
+              f"{r['registration_rms_mm']:.4f} mm, scale {r['registration_scale_ppm']:+.1f} ppm; true error "
+              f"{r['registration_true_error_mm']:.4f} mm / {r['registration_true_error_deg']:.5f}°"
+              + "".join(f"; {f}" for f in r["tooling_faults"]))
     if r["points_measured"]:
         print(f"SMR positioning: {r['positioning_accuracy_mm']:.4f} mm (the paper's |mean error|; paper "
-              f"{paper.POSITIONING_MM} mm), RMS 3-D {r['positioning_rms_mm']:.4f} mm")
+              f"{paper.POSITIONING_MM} mm), RMS 3-D {r['positioning_rms_mm']:.4f} mm; against the true SMR "
+              f"{r['positioning_true_accuracy_mm']:.4f} mm, RMS {r['positioning_true_rms_mm']:.4f} mm")
         print(f"manufacturing error: estimated {r['min_error_mm']:+.3f} … {r['max_error_mm']:+.3f} mm, true "
               f"{r['min_true_error_mm']:+.3f} … {r['max_true_error_mm']:+.3f} mm; RMS(estimated − true) "
               f"{r['manufacturing_error_rms_diff_mm']:.4f} mm")

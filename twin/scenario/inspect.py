@@ -68,6 +68,22 @@ class PlanConfig(Section):
     tour_method: str = _f(choices=("ga-aco+ls", "ga-aco", "nn+ls", "nn"))
     noise_threshold_mm: float = _f(lo=0.0, hi=100.0, lo_open=True, doc="δ: |u| above this marks a noise point")
     retries: int = _f(lo=0, hi=20, doc="re-tries of a point whose tracker beam is broken")
+    registration: str = _f(choices=("measured", "design"),
+                           doc="the product's pose in the tracker frame: registered from its tooling points "
+                               "(SPEC §5.5), or taken as designed")
+
+
+@dataclasses.dataclass(frozen=True)
+class InspectionAsBuiltConfig(Section):
+    """How far the inspection cell as built is from its design, 1σ values drawn per run
+    (models/mjcf/aileron/README.md says where each comes from); 0 switches a source off."""
+
+    product_position_mm: float = _f(lo=0.0, hi=100.0,
+                                    doc="the product on its fixture against its design pose in the tracker frame")
+    product_angle_deg: float = _f(lo=0.0, hi=5.0)
+    tooling_point_um: float = _f(lo=0.0, hi=1000.0, doc="each tooling reference nest against its CAD point")
+    gantry_squareness_deg: float = _f(lo=0.0, hi=1.0, doc="each pair of gantry axes off square")
+    gantry_scale_ppm: float = _f(lo=0.0, hi=1e4, doc="each gantry axis's encoder scale")
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -80,6 +96,7 @@ class InspectionScenario(ScenarioBase):
     agv: InspectAgvConfig = _f()
     gantry: GantryConfig = _f()
     plan: PlanConfig = _f()
+    as_built: InspectionAsBuiltConfig = _f()
 
 
 def check(s: InspectionScenario) -> None:

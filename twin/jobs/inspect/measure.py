@@ -10,6 +10,7 @@ import numpy as np
 
 from twin.errors import SolverError
 from twin.solvers import helmert
+from twin.transforms import make_T
 
 #: Fixed reference pattern of the gantry frame (fractions of the X and Y strokes); beyond
 #: these, further references are drawn from a fixed-seed stream: a calibration routine.
@@ -32,6 +33,29 @@ def track(run, require_still=True, wait=0.5):
         if "moving" not in r.fault or run.cell.data.time >= t_end:
             return None, r.fault
         run.step(10)
+
+
+def register_product(run) -> tuple[np.ndarray, dict]:
+    """The product's pose in the tracker frame from its tooling reference points (SPEC §5.5):
+    each nest's SMR read once by the tracker, Bursa–Wolf from the points' CAD coordinates to
+    the readings. The rotation and translation are the registration; the scale is reported
+    (a part's scale is its own, not the registration's)."""
+    c = run.cell
+    design = run.tooling_design
+    seen, measured, faults = [], [], []
+    for i, site in enumerate(c.tooling_sites):
+        r = run.tracker.measure_point(c.data.site_xpos[site], run.r, f"tooling{i + 1}")
+        if not r.valid:  # the registration's own faults, apart from the points'
+            faults.append(f"tooling point {i + 1}: {r.fault}")
+            continue
+        seen.append(i)
+        measured.append(run.tracker.to_world(r.measured))
+    if len(seen) < 4:
+        raise SolverError(f"only {len(seen)} of {len(design)} tooling points measured; the registration needs 4")
+    bw = helmert.fit_bursa_wolf(design[seen], np.array(measured))
+    T = make_T(bw.R, bw.translation)
+    return T, {"tooling_points_measured": len(seen), "tooling_faults": faults,
+               "registration_rms_mm": bw.rms * 1e3, "registration_scale_ppm": bw.scale * 1e6}
 
 
 def encoder_axes(run) -> np.ndarray:
@@ -91,6 +115,7 @@ def measure_point(run, pt, bw: helmert.BursaWolf) -> None:
         goal = goal + bw.R.T @ err / (1.0 + bw.scale)
         axes.move(goal, fast, acc)
     pt.standoff_error = S - P_S
+    pt.standoff_true_error = S - c.data.xpos[c.smr_body]  # truth, for the report
     # slow work feed along −n until contact
     feed = g.feed_speed * c.model.opt.timestep
     steps = int(np.ceil((g.stand_off + g.feed_stroke) / feed))

@@ -26,6 +26,7 @@ class PointResult:
     normal: np.ndarray            # CAD normal (world)
     measured: np.ndarray | None = None    # P: SMR centre at contact (tracker)
     standoff_error: np.ndarray | None = None  # S − P_S after the closed loop
+    standoff_true_error: np.ndarray | None = None  # S − the true SMR centre there (truth)
     true_centre: np.ndarray | None = None     # truth, for the report
     fault: str | None = None
     tries: int = 0

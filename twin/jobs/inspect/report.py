@@ -17,7 +17,7 @@ import numpy as np
 from twin.mesh import TriangleMesh
 from twin.paper import BANDS
 from twin.solvers import surface
-from twin.transforms import inv_T, transform_points
+from twin.transforms import inv_T, pose_error, transform_points
 
 BAND_LABELS = ["0–0.2", "0.2–0.4", "0.4–0.6", "0.6–0.8", ">0.8"]
 
@@ -26,7 +26,8 @@ def post_process(run, results) -> dict:
     """Eq. 13–17 on the measured points, and the truth beside each."""
     s, c = run.s, run.cell
     a = c.aileron
-    T_wp = c.T_world_product
+    T_wp = run.T_world_product_est     # the CAD where the registration puts it
+    T_wp_true = c.T_world_product_true  # truth
     mesh_p = a.cad_mesh(s.part.cad_grid)
     mesh = TriangleMesh(transform_points(T_wp, mesh_p.vertices), mesh_p.faces)
     ok = [r for r in results if r.measured is not None]
@@ -36,10 +37,11 @@ def post_process(run, results) -> dict:
         P = np.array([r.measured for r in ok])
         Q = np.array([r.target for r in ok])
         me = surface.manufacturing_error(mesh, P, Q, run.r, s.plan.noise_threshold)
-        proj_p = transform_points(inv_T(T_wp), me.projected)
-        u_true = a.deviation(proj_p[:, 0], proj_p[:, 1])   # truth
+        proj_p = transform_points(inv_T(T_wp_true), me.projected)
+        u_true = a.deviation(proj_p[:, 0], proj_p[:, 1])   # truth: the field where the point really is
         standoff = np.array([r.standoff_error for r in ok])
         mean_norm, rms = surface.positioning_accuracy(standoff)
+        true_norm, true_rms = surface.positioning_accuracy(np.array([r.standoff_true_error for r in ok]))
         good = ~me.noise
         diff = (me.error - u_true)[good]
         est_counts = me.band_counts
@@ -51,6 +53,8 @@ def post_process(run, results) -> dict:
             "positioning_accuracy_mm": mean_norm * 1e3,   # the paper's Table 1 statistic
             "positioning_mean_error_mm": (standoff.mean(axis=0) * 1e3).tolist(),
             "positioning_rms_mm": rms * 1e3,              # the honest figure
+            "positioning_true_accuracy_mm": true_norm * 1e3,  # the same two against the true
+            "positioning_true_rms_mm": true_rms * 1e3,        # SMR centre, not the tracker's
             "noise_points": int(me.noise.sum()),
             "manufacturing_error_rms_diff_mm": float(np.sqrt(np.mean(diff ** 2)) * 1e3),
             "bands_mm": BAND_LABELS,
@@ -67,18 +71,29 @@ def post_process(run, results) -> dict:
                "target_x_mm": r.target[0] * 1e3, "target_y_mm": r.target[1] * 1e3, "target_z_mm": r.target[2] * 1e3,
                "measured_x_mm": None, "measured_y_mm": None, "measured_z_mm": None,
                "projected_x_mm": None, "projected_y_mm": None, "projected_z_mm": None,
-               "standoff_error_mm": None, "estimated_error_mm": None, "true_error_mm": None,
+               "standoff_error_mm": None, "standoff_true_error_mm": None, "estimated_error_mm": None,
+               "true_error_mm": None,
                "noise": None, "fault": r.fault, "tries": r.tries}
         if i is not None:
             row |= {"measured_x_mm": P[i, 0] * 1e3, "measured_y_mm": P[i, 1] * 1e3, "measured_z_mm": P[i, 2] * 1e3,
                     "projected_x_mm": me.projected[i, 0] * 1e3, "projected_y_mm": me.projected[i, 1] * 1e3,
                     "projected_z_mm": me.projected[i, 2] * 1e3,
                     "standoff_error_mm": float(np.linalg.norm(standoff[i]) * 1e3),
+                    "standoff_true_error_mm": float(np.linalg.norm(ok[i].standoff_true_error) * 1e3),
                     "estimated_error_mm": float(me.error[i] * 1e3), "true_error_mm": float(u_true[i] * 1e3),
                     "noise": bool(me.noise[i])}
         rows.append(row)
     out["points"] = rows
     return out
+
+
+def registration(run) -> dict:
+    """The product's registration (SPEC §5.5): what it measured, and how far it is off (truth)."""
+    if not run.registration:
+        return {}
+    dp, da = pose_error(run.cell.T_world_product_true, run.T_world_product_est)
+    return run.registration | {"registration_true_error_mm": dp * 1e3,
+                               "registration_true_error_deg": float(np.degrees(da))}
 
 
 def write(out: Path, data: dict) -> None:
@@ -115,11 +130,11 @@ def record_static(run, rec) -> None:
     """The CAD surface, the true surface (deviation ×100) and the tracker."""
     c = run.cell
     m = c.aileron.cad_mesh(run.s.part.cad_grid)
-    V = transform_points(c.T_world_product, m.vertices)
+    V = transform_points(c.T_world_product_true, m.vertices)
     rec.at(0.0)
     rec.static_mesh("cell/product/cad", V, m.faces, (200, 205, 190))
     # the true (manufactured) surface on the same grid, its deviation exaggerated ×100
-    p = transform_points(inv_T(c.T_world_product), V)
+    p = transform_points(inv_T(c.T_world_product_true), V)
     dz = c.aileron.z_true(p[:, 0], p[:, 1]) - c.aileron.z_nominal(p[:, 0], p[:, 1])
     Vt = V + np.outer(99.0 * dz, [0.0, 0.0, 1.0])
     rec.static_mesh("cell/product/true_x100", Vt, m.faces, (230, 150, 120))

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from twin.agv.drive import drive_to
 from twin.agv.gantry import HOME, GantryAxes
-from twin.cell.inspection import build_inspection_cell
+from twin.cell.inspection import build_inspection_cell, tooling_points
 from twin.errors import SolverError
 from twin.instruments.suite import build_inspection_instruments
 from twin.jobs.inspect import measure, report
@@ -42,6 +42,9 @@ class InspectionRun:
         self.faults: list[str] = []
         self.results = []
         self.tours: list[dict] = []
+        self.tooling_design = tooling_points(scenario)
+        self.T_world_product_est = self.cell.T_world_product   # until the registration
+        self.registration: dict = {}
         self.phase_wall: dict[str, float] = {}
         self._last_rec = -1.0
 
@@ -65,7 +68,9 @@ class InspectionRun:
     def run(self) -> list:
         s, c = self.s, self.cell
         t = time.perf_counter()
-        plan = plan_inspection(c.aileron, c.T_world_product, c.axis_range, s.plan, self.r, c.streams.tour)
+        if s.plan.registration == "measured":
+            self.T_world_product_est, self.registration = measure.register_product(self)
+        plan = plan_inspection(c.aileron, self.T_world_product_est, c.axis_range, s.plan, self.r, c.streams.tour)
         self.tours = plan.tours
         self.phase_wall["plan"] = time.perf_counter() - t
         self.results = plan.points  # kept on the run: a stop mid-way loses nothing measured
@@ -118,7 +123,7 @@ def run_inspect(scenario, *, seed=None, out: Path | None = None, record: Path | 
     data |= {"scenario": scenario.path, "seed": run.cell.seed, "status": status, "reason": reason,
              "wall_time_s": time.perf_counter() - t0, "sim_time_s": float(run.cell.data.time),
              "phase_wall_times_s": run.phase_wall, "tours": run.tours,
-             "faults": run.faults, "fault_count": len(run.faults),
+             "faults": run.faults, "fault_count": len(run.faults), **report.registration(run),
              "recording": str(record) if record else None}
     if rec is not None:
         report.record_results(rec, results, data)
