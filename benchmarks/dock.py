@@ -5,7 +5,9 @@
 For each seed: exit status, local iterations, the true composite errors after the global
 stage and at the end, the wall time of each stage, and for the first seed the same run with
 its rerun recording (the `twin dock` default). Medians at the end; the paper's figures
-(0.16 mm / 0.02° after global, 0.058 mm / 0.009° after local) beside them.
+(0.16 mm / 0.02° after global, 0.058 mm / 0.009° after local) beside them. The ideal
+scenario (the perfect world) runs first as the baseline: the as-built default's median wall
+time is given as a ratio of the ideal one measured in the same run.
 """
 
 from __future__ import annotations
@@ -29,10 +31,12 @@ def main() -> None:
     ap.add_argument("--trajectory", default="both", choices=("ruckig", "quintic", "both"))
     args = ap.parse_args()
     base = load_scenario(ROOT / "scenarios" / "fork_lug_docking.toml")
+    ideal = load_scenario(ROOT / "scenarios" / "ideal.toml")
     laws = ("ruckig", "quintic") if args.trajectory == "both" else (args.trajectory,)
-    for law in laws:
-        s = dataclasses.replace(base, dock=dataclasses.replace(base.dock, trajectory=law))
-        print(f"trajectory {law}")
+    walls = {}
+    for name, scenario, law in [("ideal", ideal, laws[0])] + [("as built", base, law) for law in laws]:
+        s = dataclasses.replace(scenario, dock=dataclasses.replace(scenario.dock, trajectory=law))
+        print(f"{name}, trajectory {law}")
         print(f"{'seed':>6s}{'status':>15s}{'it':>4s}{'global mm':>11s}{'global °':>10s}{'final mm':>10s}"
               f"{'final °':>10s}{'global s':>10s}{'local s':>9s}{'wall s':>8s}{'sim s':>7s}")
         rows, within = [], 0
@@ -55,6 +59,9 @@ def main() -> None:
               f"{med([f['position_error_mm'] for _, f, _ in rows]):.4f} mm "
               f"{med([f['angle_error_deg'] for _, f, _ in rows]):.5f}°, wall {med([r.wall_time for *_, r in rows]):.2f} s; "
               f"{within}/{len(rows)} within the paper's 0.058 mm / 0.009° (paper: global 0.16 mm / 0.02°)")
+        walls[(name, law)] = med([r.wall_time for *_, r in rows])
+        if name != "ideal":
+            print(f"wall time {walls[(name, law)] / walls[('ideal', laws[0])]:.2f}× the ideal scenario's")
     with tempfile.TemporaryDirectory() as tmp:
         t = time.perf_counter()
         r = run_dock(base, out=Path(tmp), record=Path(tmp) / "dock.rrd")
