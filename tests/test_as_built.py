@@ -215,3 +215,37 @@ def test_k1_moves_rendered_points_by_the_distortion_formula(ideal_scenario):
     assert worst <= 0.15 and min(moved) > 3.0
     # and the solver's undistortion takes the rendered points back onto the pinhole projection
     assert np.abs(undistort_points(formula, frame.K, dist) - pinhole).max() < 1e-6
+
+
+def test_receiver_mounts_bias_the_global_stage_by_the_rigid_fit_they_imply():
+    """With the iGPS noise-free and the hexapod's true geometry, the only error left in the
+    global stage is what the receivers' mount offsets (0.2 mm here) do to the two
+    registrations: the part lands where B_F · B_A⁻¹ puts it, B the rigid fit of each body's
+    CAD receiver points onto the offset ones. The run must land there."""
+    from twin.jobs.dock.global_stage import global_stage
+    from twin.jobs.dock.run import DockingRun
+    from twin.solvers.registration import fit_transform
+    from twin.transforms import make_T
+
+    s = load_scenario(DEFAULT, {f"as_built.{k}": 0.0 for k in SOURCES} | {
+        "as_built.receiver_mount_um": 200.0, "igps.angle_noise_arcsec": 0.0,
+        "igps.calibration_position_error_mm": 0.0, "igps.calibration_angle_error_arcsec": 0.0,
+        "hexapod.controller_geometry": "true"})
+    run = DockingRun(s, seed=6)
+    try:
+        global_stage(run)
+        true = next(st.true for st in run.stages if st.name == "global")
+        L, design = run.cell.layout, run.design
+        bias = []
+        for pts, offsets in ((design.features.fixture_receivers, L.as_built.fixture_receivers),
+                             (design.features.attitude, L.as_built.receivers)):
+            f = fit_transform(pts, pts + offsets)
+            bias.append(make_T(f.R, f.t))
+        predicted = design.quality(bias[0] @ inv_T(bias[1]))
+    finally:
+        run.close()
+    print(f"global stage: true {true['position_error_mm']:.4f} mm / {true['angle_error_deg']:.5f}°, "
+          f"predicted {predicted['position_error_mm']:.4f} mm / {predicted['angle_error_deg']:.5f}°")
+    assert predicted["position_error_mm"] > 0.05                      # the source acts …
+    assert abs(true["position_error_mm"] - predicted["position_error_mm"]) < 0.01   # … as implied
+    assert abs(true["angle_error_deg"] - predicted["angle_error_deg"]) < 0.0005
