@@ -1,4 +1,6 @@
-"""The `twin` command line: argparse and calls into the jobs, tools and reports.
+"""twin: a physics-simulated digital twin of measurement-assisted aircraft assembly.
+
+The command line is argparse and calls into the jobs, tools and reports, nothing else.
 
 Every registered job (`twin.jobs.JOBS`) is a sub-command; the tools (snapshot, info,
 montecarlo, fit, circle, tour) follow. Every user error (`TwinError`) is one line on stderr

@@ -138,6 +138,13 @@ class AsBuilt:
     fixture_receivers: np.ndarray  # (4, 3) the same for P_F1..4 (fixture)
     plungers: np.ndarray           # (3, 4, 3) each plunger mount minus its CAD position (fork)
 
+    @classmethod
+    def as_designed(cls) -> "AsBuilt":
+        """No deviation anywhere: the cell exactly as its CAD."""
+        eye = np.eye(4)
+        return cls(eye, np.array([eye] * 3), np.array([eye] * 3), np.zeros((6, 3)), np.zeros((4, 3)),
+                   np.zeros((3, 4, 3)))
+
     @property
     def ideal(self) -> bool:
         eye = np.eye(4)
@@ -229,8 +236,7 @@ def build_layout(s, rng: np.random.Generator, parking_rng: np.random.Generator |
         # With every encoder at 0 the true machine sits at FK_true(L0_true): the state
         # the model is built in (qpos0), not the nominal home.
         T_base_platform_initial=forward_kinematics(true, true.encoder_zero),
-        as_built=(draw_as_built(s.as_built, as_built_rng) if as_built_rng is not None
-                  else draw_as_built(_ZERO, np.random.default_rng(0))),
+        as_built=draw_as_built(s.as_built, as_built_rng) if as_built_rng is not None else AsBuilt.as_designed(),
     )
 
 
@@ -260,12 +266,3 @@ def check_reachable(s) -> None:
         except WorkspaceError as exc:
             raise ScenarioError(f"{s.path}: {exc}") from None
 
-
-class _Zero:
-    """`[as_built]` with every source off (a layout without an as-built stream)."""
-
-    def __getattr__(self, name):
-        return 0.0
-
-
-_ZERO = _Zero()
