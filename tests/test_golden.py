@@ -1,8 +1,10 @@
 """Behaviour pinned across refactors: the reports of `twin dock` (seeds 0–4, in
 test_dock.py), `twin inspect` (seeds 0–1, in test_inspect.py) and a 4-trial `twin
 montecarlo` (in test_study.py) must equal, bit for bit, the golden reports saved before the
-package layout changed (issue 11). Only wall times, paths and software versions are left out
-(`golden_io.VOLATILE`). Here: the comparison itself.
+package layout changed (issue 11). Since the as-built sources came (issue 12) they run on
+the perfect-world scenarios `ideal.toml` and `ideal_inspection.toml`, which reproduce them;
+the inspection report has gained fields, which its comparison allows. Only wall times, paths
+and software versions are left out (`golden_io.VOLATILE`). Here: the comparison itself.
 
 A difference means behaviour moved: a stream re-ordered, an expression re-associated, a
 solver changed. If that is intended, say which numbers moved and why in the change, and
