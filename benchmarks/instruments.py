@@ -24,7 +24,7 @@ import numpy as np
 
 from twin.cell import build_cell
 from twin.instruments.cameras import Camera
-from twin.instruments.suite import build_instruments
+from twin.instruments.suite import RECEIVERS, build_instruments
 from twin.scenario import load_scenario
 from twin.solvers.rays import locate_receivers
 
@@ -59,11 +59,14 @@ def main() -> None:
         cam.close()
     print(f"  renderer set-up (2588×1940 buffer)   {statistics.median(setups) * 1e3:8.1f} ms")
     base = None
-    for name, scale in (("fork1_measure", 1.0), ("fork1_measure", 0.5), ("fork1_measure", 0.25),
-                        ("fork1_monitor", 1.0)):
+    lens = s.camera.distortion
+    for name, scale, dist in (("fork1_measure", 1.0, (0, 0, 0, 0)), ("fork1_measure", 1.0, lens),
+                              ("fork1_measure", 0.5, (0, 0, 0, 0)), ("fork1_measure", 0.25, (0, 0, 0, 0)),
+                              ("fork1_monitor", 1.0, (0, 0, 0, 0))):
         cam = Camera(cell.model, cell.data, f"fixture/{name}", downscale=scale, pixel_noise=2.0,
                      rng=np.random.default_rng(0), position_sigma=0.0, angle_sigma=0.0,
-                     mono=name.endswith("_measure"))
+                     mono=name.endswith("_measure"), distortion=dist)
+        name = name + (" + lens" if any(dist) else "")
         cam.capture()  # warm
         dt = median_time(cam.capture, args.frames)
         base = base or dt
@@ -72,14 +75,16 @@ def main() -> None:
         cam.close()
 
     print("readings, medians")
-    print(f"  iGPS sweep, 6 × 6 rays with line of sight {median_time(ins.igps.measure, 50) * 1e3:8.2f} ms")
+    part = list(RECEIVERS)
+    print(f"  iGPS sweep, 6 × 6 rays with line of sight {median_time(lambda: ins.igps.measure(part), 50) * 1e3:8.2f} ms")
+    print(f"  iGPS sweep, 6 × 10 rays (with the fixture's) {median_time(ins.igps.measure, 50) * 1e3:8.2f} ms")
     print(f"  12 plungers                            {median_time(ins.plungers.measure, 200) * 1e6:8.1f} µs")
     print(f"  6 leg encoders                         {median_time(ins.leg_encoders.measure, 200) * 1e6:8.1f} µs")
 
     print("iGPS point error at the start pose, 2000 sweeps (3-D RMS, per-axis σ)")
     tx_true = {t.name: t.T_world_true for t in ins.igps.transmitters}
     tx_cal = ins.igps.calibrated_poses()
-    sweeps = [ins.igps.measure() for _ in range(2000)]
+    sweeps = [ins.igps.measure(part) for _ in range(2000)]
     for j in range(1, 7):
         name = f"P_A{j}"
         truth = cell.data.site_xpos[cell.model.site(f"part/{name}").id]

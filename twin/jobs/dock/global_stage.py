@@ -1,6 +1,7 @@
-"""The global stage (docking paper §3.1, SPEC §4.1–4.3): the iGPS measures the receivers in
-line of sight (sweeps averaged), a robust registration gives the part's pose and names gross
-errors, the legs' forward kinematics places the AGV-parked base, and the hexapod turns the
+"""The global stage (docking paper §3.1, SPEC §4.1–4.3): the iGPS measures the fixed
+fixture's receivers P_F1..4 once (the target is the fixture as measured), then the part's
+receivers in line of sight (sweeps averaged); a robust registration gives each pose and names
+gross errors, the legs' forward kinematics places the AGV-parked base, and the hexapod turns the
 part to the target attitude about the lug-hole centroid (position held), then moves it to
 the stand-off pose (attitude held). Measure and correct `dock.global_iterations` times
 there, then insert along the forks' axis (−x) with the plungers retracted, and settle."""
