@@ -50,6 +50,13 @@ class _Runs:
             self._done[seed] = (main(args), out)
         return self._done[seed]
 
+    def read(self, seed: int) -> tuple[int, dict, Path]:
+        """(exit status, report.json as written, out dir) of seed `seed`'s run."""
+        import json
+
+        rc, out = self.get(seed)
+        return rc, json.loads((out / "report.json").read_text()), out
+
 
 @pytest.fixture(scope="session")
 def ideal_runs(tmp_path_factory):

@@ -23,8 +23,7 @@ def test_dock_reports_equal_the_golden_ones(ideal_runs, seed):
 @pytest.fixture(scope="module")
 def docked_run(ideal_runs):
     """Seed 3 of the shared ideal runs (recorded): its report as written, and the output directory."""
-    rc, out = ideal_runs.get(3)
-    return rc, json.loads((out / "report.json").read_text()), out
+    return ideal_runs.read(3)
 
 
 def test_ideal_docking_reaches_the_papers_accuracy(docked_run):

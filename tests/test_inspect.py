@@ -32,8 +32,7 @@ def test_inspect_reports_equal_the_golden_ones(inspect_runs, seed):
 @pytest.fixture(scope="module")
 def default_run(inspect_runs):
     """Seed 0 of the shared ideal runs (recorded; also a golden seed)."""
-    rc, out = inspect_runs.get(0)
-    return rc, json.loads((out / "report.json").read_text()), out
+    return inspect_runs.read(0)
 
 
 def test_ideal_inspection_meets_the_paper(default_run):

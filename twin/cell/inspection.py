@@ -12,11 +12,11 @@ import dataclasses
 
 import mujoco
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from twin.cell.aileron import Aileron, build_aileron
 from twin.cell.base import CellBase, compiled
 from twin.cell.compose import _load, _set_pose, add_obstacles, shop_floor
+from twin.cell.layout import deviation
 from twin.seeding import resolve_seed, streams
 from twin.transforms import T_from_mujoco, make_T
 
@@ -58,10 +58,8 @@ class InspectionAsBuilt:
 
 
 def draw_as_built(cfg, rng: np.random.Generator) -> InspectionAsBuilt:
-    p = rng.normal(0.0, cfg.product_position, 3)
-    w = rng.normal(0.0, cfg.product_angle_rad, 3)
-    R = np.eye(3) if not w.any() else Rotation.from_rotvec(w).as_matrix()
-    return InspectionAsBuilt(make_T(R, p), rng.normal(0.0, cfg.tooling_point, (6, 3)),
+    return InspectionAsBuilt(deviation(rng, cfg.product_position, cfg.product_angle_rad),
+                             rng.normal(0.0, cfg.tooling_point, (6, 3)),
                              rng.normal(0.0, cfg.gantry_squareness_rad, 3), rng.normal(0.0, cfg.gantry_scale, 3))
 
 

@@ -116,7 +116,7 @@ def hexapod_as_built(cfg, rng: np.random.Generator) -> HexapodGeometry:
     return nominal.with_errors(base, platform, rng.normal(0.0, cfg.leg_zero_error_mm * 1e-3, 6))
 
 
-def _deviation(rng: np.random.Generator, position_sigma: float, angle_sigma: float) -> np.ndarray:
+def deviation(rng: np.random.Generator, position_sigma: float, angle_sigma: float) -> np.ndarray:
     """A rigid deviation from CAD: N(0, σ²) per axis in position and in small rotation (a
     rotation vector). Exactly the identity when both σ are 0, so the perfect world is built
     bit for bit as before."""
@@ -155,9 +155,9 @@ class AsBuilt:
 
 def draw_as_built(cfg, rng: np.random.Generator) -> AsBuilt:
     """The run's as-built deviations from the scenario's `[as_built]` 1σ values."""
-    fixture = _deviation(rng, cfg.fixture_position, cfg.fixture_angle_rad)
-    forks = np.array([_deviation(rng, cfg.feature_position, cfg.feature_angle_rad) for _ in range(3)])
-    lugs = np.array([_deviation(rng, cfg.feature_position, cfg.feature_angle_rad) for _ in range(3)])
+    fixture = deviation(rng, cfg.fixture_position, cfg.fixture_angle_rad)
+    forks = np.array([deviation(rng, cfg.feature_position, cfg.feature_angle_rad) for _ in range(3)])
+    lugs = np.array([deviation(rng, cfg.feature_position, cfg.feature_angle_rad) for _ in range(3)])
     receivers = rng.normal(0.0, cfg.receiver_mount, (6, 3))
     fixture_receivers = rng.normal(0.0, cfg.receiver_mount, (4, 3))
     plungers = np.concatenate([rng.normal(0.0, cfg.plunger_mount, (3, 4, 1)),
