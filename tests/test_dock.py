@@ -144,7 +144,9 @@ def test_every_igps_stage_carries_its_predicted_uncertainty_beside_its_actual_er
     and |θ| and, from the truth, the estimate's actual error and NEES. In the ideal scenario the
     estimator's noise model is the simulated one (white angles, calibration), so over 5 seeds
     the mean NEES is near 6; in the default the field is correlated across receivers, which the
-    prediction treats as independent: conservative (NEES below 6) but not by more than ~3×."""
+    prediction treats as independent: conservative (NEES below 6) but not by more than ~3×.
+    The local stages' prediction (the paper's pipeline propagated through the joint model)
+    needs the measured fixture: the default has it, the ideal (fixture at design) not."""
     for runs, seeds, lo, hi in ((ideal_runs, range(5), 2.5, 12.0), (dock_runs, range(3), 1.0, 8.0)):
         scores = []
         for seed in seeds:
@@ -155,6 +157,22 @@ def test_every_igps_stage_carries_its_predicted_uncertainty_beside_its_actual_er
                 assert 0 < p["position_error_1sigma_mm"] < p["position_error_95_mm"] < 2.0
                 assert 0 < p["rotation_1sigma_deg"] < p["rotation_95_deg"]
                 scores.append(e["nees"])
-            assert "predicted" not in stages["local 1"]  # the local stage's is not done (issue 14)
+            assert ("predicted" in stages["local 1"]) == (runs is dock_runs)
         print(f"mean NEES {np.mean(scores):.2f} over {len(scores)} stages")
         assert lo < np.mean(scores) < hi
+
+
+def test_the_local_stages_predicted_uncertainty_is_neither_too_small_nor_too_large(dock_runs):
+    """The default's local stages: the paper's estimate against the forks, its error's
+    covariance by linear propagation of every instrument's and drawing's 1σ. Over 3 seeds
+    the mean NEES (6 if right) lies within a factor 2.5 — an error source lost from the
+    prediction (the thermal scale, say: NEES 25 without it) or doubled fails."""
+    scores = []
+    for seed in range(3):
+        _, r, _ = dock_runs.read(seed)
+        for st in r["stages"]:
+            if st["name"].startswith("local"):
+                p, e = st["predicted"], st["estimate_error"]
+                assert 0 < p["position_error_1sigma_mm"] < p["position_error_95_mm"]
+                scores.append(e["nees"])
+    assert 6.0 / 2.5 < np.mean(scores) < 6.0 * 2.5, scores

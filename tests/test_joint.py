@@ -10,14 +10,15 @@ import pytest
 
 from twin.cell.compose import plunger_mounts
 from twin.cell.layout import FIXTURE_RECEIVERS, feature_points
-from twin.scenario import load_scenario
 from twin.errors import SolverError
+from twin.scenario import load_scenario
 from twin.solvers import joint, lug_in_fork
-from twin.solvers.uncertainty import pose_log
 from twin.solvers.rays import azimuth_elevation
+from twin.solvers.uncertainty import pose_log
 from twin.transforms import inv_T, make_T, rotvec_to_matrix
 
 SCENARIO = "scenarios/fork_lug_docking.toml"
+N_SOLVES = 2000
 
 
 def _exp(e):
@@ -50,7 +51,7 @@ class Cell:
         self.sigmas = sigmas or joint.Sigmas(
             angle_fixture=2.2e-5, angle_part=2.2e-5, travel=2.3e-6, centre_px=0.38, tx_position=3e-5,
             tx_angle=4.8e-6, mount=2.5e-5, feature_position=3.5e-5, feature_angle=1.7e-4,
-            cam_position=1e-5, cam_angle=8.7e-5, principal_px=0.5)
+            cam_position=1e-5, cam_angle=8.7e-5, principal_px=0.5, part_strain=2.7e-5, fixture_strain=1.4e-5)
         self.design = joint.Design(self.tx, self.rec_fixture, self.rec_part, tuple(forks), self.sigmas)
         self.X = make_T(rotvec_to_matrix(np.radians([0.01, -0.02, 0.015])), [2.00004, -0.00003, 1.56002])
         self.E = make_T(rotvec_to_matrix(np.radians([0.004, -0.006, 0.003])), [0.00012, -0.00008, 0.00005])
@@ -63,11 +64,16 @@ class Cell:
         gn = g if nuisance else (lambda sig, n: np.zeros(n))
         tx_true = {t: T @ _exp(np.r_[gn(s.tx_angle, 3), gn(s.tx_position, 3)]) for t, T in self.tx.items()}
         P = self.X @ self.E
+        # the part grows about its origin, the fixture about its forks' centroid
+        anchor = np.mean([f.origin for f in self.design.forks], axis=0)
+        g_part, g_fix = 1.0 + gn(s.part_strain, 1)[0], 1.0 + gn(s.fixture_strain, 1)[0]
+        grow_part = lambda p: g_part * p  # noqa: E731
+        grow_fix = lambda p: anchor + g_fix * (p - anchor)  # noqa: E731
 
-        def angles(rec, T_body, sigma):
+        def angles(rec, T_body, sigma, grow):
             out = {}
             for name, p in rec.items():
-                w = T_body[:3, :3] @ (p + gn(s.mount, 3)) + T_body[:3, 3]
+                w = T_body[:3, :3] @ (grow(p) + gn(s.mount, 3)) + T_body[:3, 3]
                 out[name] = {}
                 for t, T in tx_true.items():
                     az, el = azimuth_elevation(inv_T(T)[:3, :3] @ w + inv_T(T)[:3, 3])
@@ -76,8 +82,8 @@ class Cell:
 
         travel, centres = [], []
         for f in self.design.forks:
-            T_o = make_T(p=f.origin)
-            L = inv_T(T_o) @ self.E @ T_o @ _exp(np.r_[gn(s.feature_angle, 3), gn(s.feature_position, 3)])
+            L = inv_T(make_T(p=grow_fix(f.origin))) @ self.E @ make_T(p=grow_part(f.origin)) \
+                @ _exp(np.r_[gn(s.feature_angle, 3), gn(s.feature_position, 3)])
             n, c = L[:3, :3] @ np.array([0.0, 1.0, 0.0]), L[:3, 3]
             face_pt = c - self.t_half * n
             row = []
@@ -88,13 +94,13 @@ class Cell:
             T_fc = f.T_fixture_cam @ _exp(np.r_[gn(s.cam_angle, 3), gn(s.cam_position, 3)])
             K = f.K.copy()
             K[:2, 2] += gn(s.principal_px, 2)
-            near = f.origin + c + self.t_half * n
+            near = grow_fix(f.origin) + c + self.t_half * n
             T_cf = inv_T(T_fc)
             rvec, _ = cv2.Rodrigues(T_cf[:3, :3])
             uv, _ = cv2.projectPoints(near[None], rvec, T_cf[:3, 3], K, None)
             centres.append(uv.reshape(2) + g(s.centre_px, 2))
-        return joint.Observations(angles(self.rec_fixture, self.X, s.angle_fixture),
-                                  angles(self.rec_part, P, s.angle_part), np.array(travel), np.array(centres))
+        return joint.Observations(angles(self.rec_fixture, self.X, s.angle_fixture, grow_fix),
+                                  angles(self.rec_part, P, s.angle_part, grow_part), np.array(travel), np.array(centres))
 
     def guesses(self):
         """First guesses a millimetre and a few hundredths of a degree off (the iGPS's)."""
@@ -139,7 +145,7 @@ def test_predicted_covariance_matches_2000_noisy_solves():
     rng = np.random.default_rng(20261212)
     guesses = cell.guesses()
     errs, covs = [], []
-    for _ in range(2000):
+    for _ in range(N_SOLVES):
         res = joint.solve(cell.observe(rng, nuisance=True), cell.design, *guesses)
         errs.append(_err(res, cell))
         covs.append(res.cov)

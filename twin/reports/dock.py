@@ -8,16 +8,18 @@ from twin import paper
 def print_dock(r: dict, scenario: str, out, record) -> None:
     print(f"twin dock {scenario} (seed {r['seed']}): {r['status']}" + (f" — {r['reason']}" if r["reason"] else ""))
     # Δθ is the paper's eq. 20; |θ| the rigid rotation it stands for (1.6–2.2× larger)
+    # beside each estimate, what its error is predicted to be: the 95 % of ΔP and of |θ|
     print(f"{'stage':14s}{'true ΔP mm':>12s}{'true Δθ °':>12s}{'true |θ| °':>12s}{'est. ΔP mm':>12s}"
-          f"{'est. Δθ °':>12s}")
+          f"{'est. Δθ °':>12s}{'±95% ΔP mm':>12s}{'±95% |θ| °':>12s}")
     for st in r["stages"]:
-        e, t = st["estimated"], st["true"]
+        e, t, p = st["estimated"], st["true"], st.get("predicted")
         print(f"{st['name']:14s}{t['position_error_mm']:12.4f}{t['angle_error_deg']:12.5f}"
               f"{t.get('rotation_deg', float('nan')):12.5f}"
-              + (f"{e['position_error_mm']:12.4f}{e['angle_error_deg']:12.5f}" if e else ""))
+              + (f"{e['position_error_mm']:12.4f}{e['angle_error_deg']:12.5f}" if e else "")
+              + (f"{p['position_error_95_mm']:12.4f}{p['rotation_95_deg']:12.5f}" if e and p else ""))
     shown = [st for st in r["stages"] if st.get("predicted")]
     if shown:
-        print("the iGPS estimate's own error (truth) against its predicted uncertainty (1σ / 95 %):")
+        print("each estimate's own error (truth) against its predicted uncertainty (1σ / 95 %):")
         for st in shown:
             p, e = st["predicted"], st["estimate_error"]
             print(f"  {st['name']:12s} ΔP {e['position_error_mm']:.4f} mm (predicted {p['position_error_1sigma_mm']:.4f}"

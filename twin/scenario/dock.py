@@ -169,6 +169,12 @@ class DockConfig(Section):
                                 doc="where the global stage takes the forks to be: the fixture as its iGPS "
                                     "receivers measure it (the paper), or its design pose")
     fixture_igps_sweeps: int = _f(lo=1, hi=10000, doc="iGPS sweeps averaged to measure the fixed fixture")
+    estimator: str = _f(choices=("paper", "joint"),
+                        doc="the local stage's estimate: the paper's sequential pipeline, or one weighted "
+                            "adjustment over every instrument's readings (twin.solvers.joint)")
+    temperature_band_k: float = _f(lo=0.0, hi=30.0,
+                                   doc="the shop's stated band about 20 °C (±): the joint estimator's prior on "
+                                       "the part's and the fixture's thermal scale (uniform: σ = band/√3)")
     watch: str = _f(choices=("estimate", "contacts"),
                     doc="what stops a lug running into its fork: the clearance on the estimated pose (a real "
                         "cell), or the simulation's own contacts (an oracle)")
@@ -247,5 +253,8 @@ def check(s: DockScenario) -> None:
     if s.forks.plunger_radius_mm * 2 <= s.forks.hole_diameter_mm:
         raise ScenarioError(f"{src}: forks.plunger_radius_mm must put the tips outside the ear hole "
                             f"(> {s.forks.hole_diameter_mm / 2} mm)")
+    if s.dock.estimator == "joint" and s.dock.fixture_reference != "measured":
+        raise ScenarioError(f"{src}: dock.estimator = \"joint\" needs dock.fixture_reference = \"measured\": "
+                            "it adjusts the part against the fixture's own receivers")
     if s.hexapod.platform_radius_m >= s.hexapod.base_radius_m * 1.5:
         raise ScenarioError(f"{src}: hexapod.platform_radius_m must be < 1.5 × base_radius_m")

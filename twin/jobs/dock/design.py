@@ -12,7 +12,7 @@ import numpy as np
 
 from twin.cell.compose import PLUNGER_TIP_RADIUS, plunger_geometry, plunger_mounts
 from twin.cell.layout import FeaturePoints
-from twin.solvers import docking_metrics, lug_in_fork, plane_angles, uncertainty
+from twin.solvers import docking_metrics, joint, lug_in_fork, plane_angles, uncertainty
 from twin.transforms import make_T
 
 
@@ -32,6 +32,8 @@ class DockDesign:
     igps: object                     # the iGPS's stated uncertainties (the scenario's `[igps]`)
     mount_tolerance: float           # the receiver nests' position tolerance, 1σ [m] (the drawing's)
     fork_sources: object             # 1σ of a fork's local measurement inputs (`solvers.lug_in_fork`)
+    feature_tolerance: tuple[float, float]  # a lug relative to its fork as machined, 1σ per axis [m, rad]
+    strain_sigma: tuple[float, float]  # the part's and the fixture's thermal scale − 1, 1σ (CTE × band/√3)
     dock: object                     # the scenario's `[dock]` settings
     hexapod: object                  # the scenario's `[hexapod]` limits
 
@@ -55,6 +57,30 @@ class DockDesign:
         """Q with ΔP² ≈ εᵀQε for a small pose error ε of the part (`solvers.uncertainty`)."""
         f = self.features
         return uncertainty.dp_form([f.attitude, f.evaluation, f.lug_holes], docking_metrics.W_POSITION)
+
+    def angle_sigma(self, sweeps: int) -> float:
+        """1σ of an iGPS angle averaged over `sweeps`: the sweep noise over √n and the field,
+        which no averaging removes."""
+        ig = self.igps
+        return float(np.hypot(ig.angle_noise_rad / np.sqrt(sweeps), ig.field_rad))
+
+    def joint_design(self, tx: dict, Ks, T_world_cams) -> joint.Design:
+        """What the joint estimator may know (`solvers.joint`): the calibrated transmitters and
+        cameras, the CAD receivers, forks and plungers, and every stated 1σ."""
+        T_tw = np.linalg.inv(self.T_world_target)
+        forks = tuple(joint.Fork(o, self.plunger_mounts, self.plunger_zero_reach, self.lug_half_thickness, K,
+                                 T_tw @ T_cam) for o, K, T_cam in zip(self.features.lug_holes, Ks, T_world_cams))
+        fs, ig, dk = self.fork_sources, self.igps, self.dock
+        sig = joint.Sigmas(angle_fixture=self.angle_sigma(dk.fixture_igps_sweeps),
+                           angle_part=self.angle_sigma(dk.local_igps_sweeps), travel=fs.travel,
+                           centre_px=fs.centre_px, tx_position=ig.calibration_position_error,
+                           tx_angle=ig.calibration_angle_error_rad, mount=self.mount_tolerance,
+                           feature_position=self.feature_tolerance[0], feature_angle=self.feature_tolerance[1],
+                           cam_position=fs.cam_position, cam_angle=fs.cam_angle, principal_px=fs.principal_px,
+                           part_strain=self.strain_sigma[0], fixture_strain=self.strain_sigma[1])
+        # the fixture's wall is anchored at the forks' centroid, the part grows about its mounting face
+        return joint.Design(dict(tx), self.features.fixture_named(), self.features.named(), forks, sig,
+                            fixture_anchor=self.features.lug_holes.mean(axis=0))
 
     def quality(self, T_target_part: np.ndarray, d_alpha=None, d_gamma=None) -> dict:
         """The paper's docking metrics (§4.7) of a pose relative to the target."""
@@ -97,5 +123,11 @@ def dock_design(scenario, layout) -> DockDesign:
         plunger_zero_reach=plunger_geometry(s)["tip_centre"] + PLUNGER_TIP_RADIUS,
         lug_half_thickness=t_half, camera_depth=s.forks.camera_distance - t_half,
         hole_radius=s.part.hole_diameter / 2.0, agv_settle=s.agv.settle_s, igps=s.igps,
-        mount_tolerance=s.as_built.receiver_mount, fork_sources=_fork_sources(s), dock=s.dock, hexapod=s.hexapod,
+        mount_tolerance=s.as_built.receiver_mount, fork_sources=_fork_sources(s),
+        # the fork's and the lug's drawing tolerances, independent: the lug in its fork √2 × each
+        feature_tolerance=(np.sqrt(2.0) * s.as_built.feature_position, np.sqrt(2.0) * s.as_built.feature_angle_rad),
+        # the materials' CTEs (the drawing's) over the shop's stated band, uniform
+        strain_sigma=(s.thermal.part_cte_per_k * s.dock.temperature_band_k / np.sqrt(3.0),
+                      s.thermal.fixture_cte_per_k * s.dock.temperature_band_k / np.sqrt(3.0)),
+        dock=s.dock, hexapod=s.hexapod,
         stand_off=s.forks.stand_off)

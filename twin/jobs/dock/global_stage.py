@@ -90,9 +90,8 @@ def predicted(run, info: dict, T_reference: np.ndarray) -> tuple[np.ndarray, np.
     frame: the target, the stand-off) and the covariance of its error, from the instruments'
     stated uncertainties (`twin.solvers.uncertainty`)."""
     design, ig = run.design, run.design.igps
-    # per averaged angle: the sweep noise over √n and the field, which no averaging removes
-    per_angle = lambda n: np.hypot(ig.angle_noise_rad / np.sqrt(n), ig.field_rad)  # noqa: E731
-    sources = uncertainty.Sources(per_angle(design.dock.fixture_igps_sweeps), per_angle(design.dock.igps_sweeps),
+    sources = uncertainty.Sources(design.angle_sigma(design.dock.fixture_igps_sweeps),
+                                  design.angle_sigma(design.dock.igps_sweeps),
                                   ig.calibration_position_error, ig.calibration_angle_error_rad, design.mount_tolerance)
     fixed = run.fixture_angles
     E, cov = uncertainty.relative_pose_covariance(

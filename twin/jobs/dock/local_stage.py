@@ -14,9 +14,9 @@ from twin.jobs.dock.design import PLUNGER_READS  # 1 ms apart: read at 1 kHz
 from twin.jobs.dock.global_stage import base_estimate, igps_pose
 from twin.jobs.dock.report import DOCKED, NOT_CONVERGED
 from twin.jobs.dock.safety import StopRun
-from twin.solvers import compensation, legs, lug_in_fork, monocular, plane_angles
+from twin.solvers import joint, legs, lug_in_fork, monocular, paper_local, plane_angles
 from twin.solvers.circle import find_circle
-from twin.transforms import inv_T, make_T, transform_points
+from twin.transforms import inv_T, transform_points
 
 #: Each plunger measures along +y of its fork (the hole axis).
 PLUNGER_AXIS = np.array([0.0, 1.0, 0.0])
@@ -49,14 +49,15 @@ def plunger_travels(run) -> np.ndarray:
 
 
 def local_measure(run) -> dict:
-    """Plungers and cameras → per-fork α, γ, hole centres (world) → the correction."""
+    """Plungers and cameras (and, for the pitch or the joint estimate, the iGPS) → per-fork α, γ,
+    hole centres → the part's pose against the forks → the correction."""
     design, dock = run.design, run.design.dock
     R_wf = design.R_world_fork
     travel = plunger_travels(run)
-    t_half = design.lug_half_thickness
-    forks = []
     design_world = transform_points(design.T_world_target, design.features.lug_holes)
-    measured_world = []
+    geometries = [lug_in_fork.ForkGeometry(design.plunger_mounts, PLUNGER_AXIS, design.plunger_zero_reach,
+                                           design.lug_half_thickness, R_wf, o) for o in design_world]
+    frames, fits = [], []
     for k in range(3):
         frame = run.ins.cameras[f"fixture/fork{k + 1}_measure"].capture()
         r_px = frame.K[0, 0] * design.hole_radius / design.camera_depth  # expected radius in the image
@@ -70,47 +71,91 @@ def local_measure(run) -> dict:
             if run.rec is not None:
                 run.rec.image(f"cameras/fork{k + 1}", frame.image)
             raise StopRun(f"measurement camera of fork {k + 1}: {exc}") from None
-        geometry = lug_in_fork.ForkGeometry(design.plunger_mounts, PLUNGER_AXIS, design.plunger_zero_reach,
-                                            t_half, R_wf, design_world[k])
-        lug = lug_in_fork.estimate(travel[k], fit.centre, frame.K, frame.T_world_cam_calibrated, geometry)
-        measured_world.append(lug.centre_world)
-        delta = lug.delta
-        cov = lug_in_fork.covariance(travel[k], fit.centre, frame.K, frame.T_world_cam_calibrated, geometry,
-                                     design.fork_sources)
-        sd = np.sqrt(np.diag(cov))
-        forks.append({"fork": k + 1, "alpha_deg": float(np.degrees(lug.alpha)),
-                      "gamma_deg": float(np.degrees(lug.gamma)), "da_mm": delta[0] * 1e3,
-                      "db_mm": delta[1] * 1e3, "dc_mm": delta[2] * 1e3,
-                      "circle_px": [float(fit.centre[0]), float(fit.centre[1]), fit.radius],
-                      "circle_rms_px": fit.rms,
-                      "predicted_1sigma": {"alpha_deg": float(np.degrees(sd[0])), "gamma_deg": float(np.degrees(sd[1])),
-                                           "da_mm": sd[2] * 1e3, "db_mm": sd[3] * 1e3, "dc_mm": sd[4] * 1e3}})
+        frames.append(frame)
+        fits.append(fit)
         if run.rec is not None:
             run.rec.at(run.cell.data.time)
             run.rec.image(f"cameras/fork{k + 1}", frame.image, circle=(fit.centre, fit.radius))
             for j in range(4):
                 run.rec.scalar(f"plungers/fork{k + 1}_plunger{j + 1}", run.cell.data.time, travel[k, j] * 1e3)
-    alpha = plane_angles.fuse(np.radians([f["alpha_deg"] for f in forks]), dock.angle_weights)
-    gamma = plane_angles.fuse(np.radians([f["gamma_deg"] for f in forks]), dock.angle_weights)
-    beta = None
-    if dock.pitch_source == "igps":
-        T_est, _ = igps_pose(run, sweeps=dock.local_igps_sweeps)
-        R_err = run.target[:3, :3].T @ T_est[:3, :3]   # part vs target, in fork axes
-        beta = float(np.arctan2(R_err[0, 2], R_err[2, 2]))  # rotation about y
-    to_F = R_wf.T
-    corr = compensation.correction(alpha, gamma, np.array(measured_world) @ to_F.T,
-                                   design_world @ to_F.T, np.asarray(dock.position_weights),
-                                   solve_beta=dock.pitch_source == "centres", beta=beta)
-    T_F = make_T(R_wf)
-    T_corr_world = T_F @ corr.T @ inv_T(T_F)
-    T_target = design.T_world_target
-    # what the local sensors say the part's pose is: the correction undone from the target
-    T_target_part_est = inv_T(T_target) @ inv_T(T_corr_world) @ T_target
+    centres = np.array([f.centre for f in fits])
+    Ks = [f.K for f in frames]
+    T_cams = [f.T_world_cam_calibrated for f in frames]
+    part_angles = beta = None
+    if dock.pitch_source == "igps" or dock.estimator == "joint":
+        T_est, info = igps_pose(run, sweeps=dock.local_igps_sweeps)
+        part_angles = info["angles"]
+        if dock.pitch_source == "igps":
+            beta = paper_local.pitch(run.target, T_est)
+    local = paper_local.estimate(travel, centres, Ks, T_cams, geometries, design.T_world_target, dock.angle_weights,
+                                 dock.position_weights, dock.pitch_source == "centres", beta)
+    forks = []
+    for k, lug in enumerate(local.forks):
+        cov = lug_in_fork.covariance(travel[k], centres[k], Ks[k], T_cams[k], geometries[k], design.fork_sources)
+        sd = np.sqrt(np.diag(cov))
+        delta = lug.delta
+        forks.append({"fork": k + 1, "alpha_deg": float(np.degrees(lug.alpha)),
+                      "gamma_deg": float(np.degrees(lug.gamma)), "da_mm": delta[0] * 1e3,
+                      "db_mm": delta[1] * 1e3, "dc_mm": delta[2] * 1e3,
+                      "circle_px": [float(fits[k].centre[0]), float(fits[k].centre[1]), fits[k].radius],
+                      "circle_rms_px": fits[k].rms,
+                      "predicted_1sigma": {"alpha_deg": float(np.degrees(sd[0])), "gamma_deg": float(np.degrees(sd[1])),
+                                           "da_mm": sd[2] * 1e3, "db_mm": sd[3] * 1e3, "dc_mm": sd[4] * 1e3}})
+    obs = None
+    if run.fixture_angles is not None and part_angles is not None:
+        obs = joint.Observations(run.fixture_angles, part_angles, travel, centres)
+    prediction, blunders = None, []
+    E, T_corr_world = local.E, local.T_corr_world
+    alpha, gamma = local.alpha, local.gamma
+    if obs is not None:
+        jd = design.joint_design(run.ins.igps.calibrated_poses(), Ks, T_cams)
+        if dock.estimator == "joint":
+            try:
+                res = joint.solve(obs, jd, run.target, local.E)
+            except SolverError as exc:
+                raise StopRun(f"joint estimate: {exc}") from None
+            E, blunders = res.E, res.blunders
+            # the part moves from X·E onto the fixture as measured, X
+            T_corr_world = res.T_world_fixture @ inv_T(E) @ inv_T(res.T_world_fixture)
+            alpha, gamma = plane_angles.normal_angles(E[:3, :3])
+            prediction = (E, res.cov)
+        else:
+            prediction = (E, joint.propagated_covariance(paper_estimator(jd, design, dock), obs, jd, run.target, E))
     # how far the correction moves each lug hole: what compensation can still do
-    moved = transform_points(T_corr_world, np.array(measured_world)) - np.array(measured_world)
+    measured_world = np.array([f.centre_world for f in local.forks]) if dock.estimator == "paper" else \
+        transform_points(design.T_world_target @ E, design.features.lug_holes)
+    moved = transform_points(T_corr_world, measured_world) - measured_world
     return {"forks": forks, "alpha": alpha, "gamma": gamma, "T_corr_world": T_corr_world,
             "correction_mm": float(np.max(np.linalg.norm(moved, axis=1)) * 1e3),
-            "estimated": design.quality(T_target_part_est, alpha, gamma), "beta": corr.beta}
+            "estimated": design.quality(E, local.alpha, local.gamma) if dock.estimator == "paper"
+            else design.quality(E), "beta": local.beta, "prediction": prediction, "blunders": blunders}
+
+
+def paper_estimator(jd, design, dock):
+    """The paper's local estimate of E as a function of the observations alone (for its
+    propagated covariance): the forks in the design world, the pitch from the two iGPS poses.
+    A finite difference moves one observation, so each body's pose is kept for the angles it
+    was computed from."""
+    T_wt = design.T_world_target
+    geometries = [lug_in_fork.ForkGeometry(f.mounts, PLUNGER_AXIS, f.zero_reach, f.half_thickness, T_wt[:3, :3],
+                                           transform_points(T_wt, f.origin[None])[0]) for f in jd.forks]
+    Ks, T_cams = [f.K for f in jd.forks], [T_wt @ f.T_fixture_cam for f in jd.forks]
+    poses: dict = {}
+
+    def pose(angles: dict, receivers: dict) -> np.ndarray:
+        key = tuple((n, t, a.tobytes()) for n, seen in angles.items() for t, a in seen.items())
+        if key not in poses:
+            poses[key] = paper_local.igps_pose(angles, jd.tx, receivers)
+        return poses[key]
+
+    def estimate(obs) -> np.ndarray:
+        beta = None
+        if dock.pitch_source == "igps":
+            beta = paper_local.pitch(pose(obs.angles_fixture, jd.receivers_fixture),
+                                     pose(obs.angles_part, jd.receivers_part))
+        return paper_local.estimate(obs.travel, obs.centre_px, Ks, T_cams, geometries, T_wt, dock.angle_weights,
+                                    dock.position_weights, dock.pitch_source == "centres", beta).E
+    return estimate
 
 
 def local_stage(run) -> tuple[str, str | None]:
@@ -127,7 +172,11 @@ def local_stage(run) -> tuple[str, str | None]:
         if run.forks_before is None:
             run.forks_before = table
         run.forks_after = table
-        run.add_stage(f"local {it}" if it else "local start", meas["estimated"], forks=table)
+        for b in meas["blunders"]:
+            if b not in run.gross_errors:
+                run.gross_errors.append(b)
+        run.add_stage(f"local {it}" if it else "local start", meas["estimated"], forks=table,
+                      prediction=meas["prediction"])
         # converged when the compensation left to do is inside tolerance: the angles and
         # the largest move of a lug hole (per-fork residuals that no rigid motion can
         # remove, e.g. from camera calibration, are reported, not chased)

@@ -1,0 +1,35 @@
+"""The joint estimator in the closed loop (`dock.estimator = "joint"`, scenarios/joint_docking.toml)."""
+
+from __future__ import annotations
+
+import json
+
+from scipy.stats import chi2
+
+from conftest import ROOT
+from twin.cli import main
+
+JOINT = ROOT / "scenarios" / "joint_docking.toml"
+
+
+def test_the_joint_estimate_docks_with_a_consistent_covariance(tmp_path):
+    """Seed 0 docks; every local stage carries the joint's own covariance, and the estimate's
+    actual error (from MuJoCo's truth) is consistent with it: NEES below χ²₆'s 99.9 % point,
+    and above its 0.1 % point — a covariance grown to hide an error fails as well."""
+    out = tmp_path / "joint"
+    assert main(["dock", str(JOINT), "--seed", "0", "--out", str(out), "--no-record"]) == 0
+    r = json.loads((out / "report.json").read_text())
+    local = [st for st in r["stages"] if st["name"].startswith("local")]
+    assert r["status"] == "docked" and len(local) >= 2
+    lo, hi = chi2.ppf([0.001, 0.999], 6)
+    for st in local:
+        assert lo < st["estimate_error"]["nees"] < hi, (st["name"], st["estimate_error"])
+        assert st["predicted"]["position_error_95_mm"] > st["predicted"]["position_error_1sigma_mm"] > 0
+
+
+def test_the_joint_estimate_needs_the_measured_fixture(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(f'base = "{JOINT}"\nname = "bad"\n[dock]\nfixture_reference = "design"\n')
+    assert main(["info", str(bad)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "dock.estimator" in err and "fixture_reference" in err
