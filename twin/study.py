@@ -292,20 +292,24 @@ def summarise(rows, points, job, meta) -> dict:
                           "p50": float(np.percentile(v, 50)), "p95": float(np.percentile(v, 95)),
                           "p99": float(np.percentile(v, 99)),
                           "p95_ci95": percentile_ci(v, 0.95), "p99_ci95": percentile_ci(v, 0.99)}
-        calib = getattr(_job(job), "CALIBRATION", None)
-        inside = [r[f"{calib}.within_95"] for r in ok if calib and r.get(f"{calib}.within_95") is not None]
-        if inside:  # the predicted uncertainty against the truth (issue 14)
-            scores = np.array([r[f"{calib}.nees"] for r in ok if r.get(f"{calib}.nees") is not None], float)
-            entry["uncertainty"] = {"stage": calib.split(".")[0], "trials": len(inside),
-                                    "coverage_95": float(np.mean(inside)), "nees_mean": float(scores.mean()),
-                                    "nees_expected": 6.0}
-            per_metric: dict[str, list[bool]] = {}
-            for r in ok:  # per-metric flags of the job's other estimates (the forks' α, γ, Δa, Δb, Δc)
-                for k, v in r.items():
-                    if ".within_95." in k and v is not None:
-                        per_metric.setdefault(k.rsplit(".", 1)[1], []).append(bool(v))
-            if per_metric:
-                entry["uncertainty"]["coverage_95_by_metric"] = {k: float(np.mean(v)) for k, v in per_metric.items()}
+        stages = {}
+        for stage in getattr(_job(job), "CALIBRATION", ()):  # the predicted uncertainty against the truth
+            err = [r for r in ok if r.get(f"{stage}.estimate_error.within_95") is not None]
+            if err:
+                stages[stage] = {"trials": len(err),
+                                 "coverage_95_position": float(np.mean([r[f"{stage}.estimate_error.within_95"] for r in err])),
+                                 "coverage_95_rotation": float(np.mean([bool(r.get(f"{stage}.estimate_error.within_95_rotation"))
+                                                                        for r in err])),
+                                 "nees_mean": float(np.mean([r[f"{stage}.estimate_error.nees"] for r in err])),
+                                 "nees_expected": 6.0}
+        per_metric: dict[str, list[bool]] = {}
+        for r in ok:  # per-metric flags of the job's other estimates (the forks' α, γ, Δa, Δb, Δc)
+            for k, v in r.items():
+                if ".within_95." in k and v is not None:
+                    per_metric.setdefault(k.rsplit(".", 1)[1], []).append(bool(v))
+        if stages or per_metric:
+            entry["uncertainty"] = {"stages": stages,
+                                    "coverage_95_by_metric": {k: float(np.mean(v)) for k, v in per_metric.items()}}
         limits = _job(job).PAPER_LIMITS
         if limits and ok:
             within = [r for r in ok if all(r[k] <= v for k, v in limits.items())]

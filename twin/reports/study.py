@@ -24,9 +24,11 @@ def print_study(summary: dict, scenario: str, seed: int, out, paper_limits: dict
                       f"{ci_text}  p99 {st['p99']:.5f}")
         u = e.get("uncertainty")
         if u:
-            print(f"    predicted uncertainty ({u['stage']} stage, {u['trials']} trials): the true error of the "
-                  f"estimate inside its predicted 95 % in {u['coverage_95'] * 100:.1f} %; mean NEES "
-                  f"{u['nees_mean']:.2f} (expected {u['nees_expected']:g})")
+            for stage, c in u["stages"].items():
+                print(f"    predicted uncertainty ({stage} stage, {c['trials']} trials): the estimate's true error "
+                      f"inside its predicted 95 % — ΔP {c['coverage_95_position'] * 100:.1f} %, |θ| "
+                      f"{c['coverage_95_rotation'] * 100:.1f} %; mean NEES {c['nees_mean']:.2f} "
+                      f"(expected {c['nees_expected']:g})")
             by = u.get("coverage_95_by_metric")
             if by:
                 print("    per fork, the estimate inside its predicted 95 %: "

@@ -12,8 +12,9 @@ from twin.paper import LOCAL
 #: What a study summarises: the true final errors.
 METRICS = ("final.true.position_error_mm", "final.true.angle_error_deg")
 #: Where a study checks the predicted uncertainty against the truth: the global stage's
-#: estimate (its actual error inside the predicted 95 %, and its NEES).
-CALIBRATION = "global.estimate_error"
+#: estimate and the final (local) one — its actual error inside the predicted 95 % of ΔP and
+#: of |θ|, and its NEES.
+CALIBRATION = ("global", "final")
 PAPER_LIMITS = dict(zip(METRICS, LOCAL))
 #: Per fork, what the paper's Tables 2 and 3 give.
 FORK_KEYS = ("alpha_deg", "gamma_deg", "da_mm", "db_mm", "dc_mm")

@@ -149,7 +149,8 @@ class DockingRun:
         eps = uncertainty.pose_log(inv_T(E) @ T_true)
         dp = float(np.sqrt(eps @ Q @ eps))
         error = {"position_error_mm": dp * 1e3, "rotation_deg": float(np.degrees(np.linalg.norm(eps[:3]))),
-                 "nees": uncertainty.nees(eps, cov), "within_95": bool(dp <= p95)}
+                 "nees": uncertainty.nees(eps, cov), "within_95": bool(dp <= p95),
+                 "within_95_rotation": bool(np.linalg.norm(eps[:3]) <= r95)}
         return predicted, error
 
     def _record_motion(self) -> None:
