@@ -17,6 +17,8 @@ import statistics
 import time
 from pathlib import Path
 
+import numpy as np
+
 from twin.cell import build_cell
 from twin.jobs.dock import local_stage
 from twin.jobs.dock.design import dock_design
@@ -68,6 +70,14 @@ def main() -> None:
     print(f"joint.solve               {t_joint * 1e3:8.2f} ms per call (median of {args.calls})")
     print(f"paper's local estimate    {t_paper * 1e3:8.2f} ms per call   joint/paper {t_joint / t_paper:.1f}×")
     print(f"paper's propagated cov.   {t_prop * 1e3:8.2f} ms per call")
+    # what limits the joint estimate: its predicted ΔP² and |θ|² (the covariance's traces
+    # through ΔP's quadratic form and the rotation) split by source
+    Q = dd.dp_form
+    total_p, total_r = float(np.trace(Q @ res.cov)), float(np.trace(res.cov[:3, :3]))
+    print(f"the joint's predicted RMS ΔP {np.sqrt(total_p) * 1e3:.4f} mm, RMS |θ| "
+          f"{np.degrees(np.sqrt(total_r)):.5f}°; share of each source:")
+    for name, c in sorted(res.by_source.items(), key=lambda kv: -np.trace(Q @ kv[1])):
+        print(f"  {name:28s} ΔP {np.trace(Q @ c) / total_p * 100:5.1f} %   |θ| {np.trace(c[:3, :3]) / total_r * 100:5.1f} %")
 
 
 if __name__ == "__main__":

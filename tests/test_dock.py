@@ -61,12 +61,21 @@ def test_recording_reads_back_with_rerun(docked_run):
     rows: dict[str, int] = {}
     for chunk in RrdReader(out / "dock.rrd").stream():
         rows[str(chunk.entity_path)] = rows.get(str(chunk.entity_path), 0) + chunk.num_rows
-    for entity in ("/cell/part", "/cell/part/wing", "/cell/igps/rays", "/cell/igps/measured",
-                   "/cameras/fork1", "/cameras/fork3", "/errors/true/position_mm",
-                   "/errors/estimated/angle_deg", "/legs/length/leg1", "/plungers/fork2_plunger3"):
+    for entity in ("/cell/ghosts/true", "/cell/ghosts/estimated", "/cell/ghosts/true/wing", "/cell/igps/rays",
+                   "/cell/igps/measured", "/errors/global/true/position_um", "/errors/local/estimated/rotation_mdeg",
+                   "/forks/before/true/da_um", "/forks/after/estimated/alpha_mdeg", "/legs/length/leg1",
+                   "/plungers/fork2_plunger3"):
         assert rows.get(entity, 0) > 0, f"{entity} missing from the recording"
-    assert rows["/cell/part"] > 100  # the moving part over simulated time
+    assert rows["/cell/ghosts/true"] > 100  # the true part over simulated time
     assert rows["/legs/length/leg1"] > 100
+    # the whole model: ≥ 30 entities of cell geometry under MuJoCo's body tree, the part's
+    # bodies and the hexapod's legs posed over time, the measurement images at their cameras
+    cell = [e for e in rows if e.startswith("/cell/world/")]
+    assert len(cell) >= 30, len(cell)
+    assert any(e.endswith("/part_part") and rows[e] > 100 for e in cell)
+    assert sum(1 for e in cell if "leg" in e.rsplit("/", 1)[1] and rows[e] > 100) >= 6
+    for k in (1, 2, 3):
+        assert any(e.endswith(f"fork{k}_measure") and rows[e] >= 2 for e in cell)  # pinhole + image
 
 
 @pytest.mark.parametrize("scenario,reason", [

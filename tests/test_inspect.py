@@ -62,10 +62,14 @@ def test_inspection_recording_reads_back(default_run):
     rows: dict[str, int] = {}
     for chunk in RrdReader(out / "inspect.rrd").stream():
         rows[str(chunk.entity_path)] = rows.get(str(chunk.entity_path), 0) + chunk.num_rows
-    for entity in ("/cell/product/cad", "/cell/product/true_x100", "/cell/agv", "/cell/smr",
-                   "/cell/tracker/beam", "/cell/tour/station1", "/cell/measured"):
+    for entity in ("/cell/product/cad", "/cell/product/true_x100", "/cell/smr", "/cell/tracker/beam",
+                   "/cell/tour/station1", "/cell/measured", "/deviation_map", "/agv_track",
+                   "/tracker/standoff_error/measured_um"):
         assert rows.get(entity, 0) > 0, f"{entity} missing"
-    assert rows["/cell/agv"] > 100 and rows["/cell/tracker/beam"] > 200
+    assert rows["/cell/tracker/beam"] > 200
+    # the whole model (23 entities): the AGV, the gantry's carriages and the SMR move
+    cell = [e for e in rows if e.startswith("/cell/world/")]
+    assert len(cell) >= 15 and sum(1 for e in cell if rows[e] > 100) >= 4, len(cell)
 
 
 def test_table_2_bands_come_back_from_the_measurements(tmp_path_factory):

@@ -118,6 +118,8 @@ def test_noise_free_recovers_the_truth():
     assert np.abs(_err(res, cell)).max() < 1e-9
     assert np.abs(pose_log(inv_T(res.T_world_fixture) @ cell.X)).max() < 1e-9
     assert res.blunders == []
+    # the covariance split by source sums to the whole
+    np.testing.assert_allclose(sum(res.by_source.values()), res.cov, rtol=1e-9, atol=1e-30)
 
 
 def test_the_paper_pipeline_reads_the_same_synthetic_observations():

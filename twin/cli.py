@@ -3,7 +3,7 @@
 The command line is argparse and calls into the jobs, tools and reports, nothing else.
 
 Every registered job (`twin.jobs.JOBS`) is a sub-command; the tools (snapshot, info,
-montecarlo, fit, circle, tour) follow. Every user error (`TwinError`) is one line on stderr
+montecarlo, fit, circle, tour, view) follow. Every user error (`TwinError`) is one line on stderr
 and exit status 2; a bug keeps its traceback. A job run that ends stopped or unconverged
 exits 3, after writing its report.
 """
@@ -241,7 +241,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_tour)
+
+    p = sub.add_parser("view", help="open a run's recording in rerun's viewer (--web: served on 127.0.0.1)")
+    p.add_argument("recording", metavar="DIR|FILE.rrd")
+    p.add_argument("--web", action="store_true", help="rerun's web viewer, bound to 127.0.0.1; prints the URL")
+    p.add_argument("--web-port", type=int, default=9090)
+    p.add_argument("--grpc-port", type=int, default=9876)
+    p.set_defaults(func=_cmd_view)
     return parser
+
+
+def _cmd_view(args) -> int:
+    from twin.view import view
+
+    return view(args.recording, args.web, args.web_port, args.grpc_port)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,4 +1,5 @@
-"""Recordings for the rerun viewer: `Recorder` (one per run) and its default blueprint."""
+"""Recordings for the rerun viewer: `Recorder` (one per run), the whole model (`scene`) and each job's
+default layout (`blueprint`)."""
 
 from twin.record.recorder import Recorder
 

@@ -1,20 +1,77 @@
-"""The rerun viewer's default layout for twin recordings (rerun-sdk 0.41)."""
+"""The rerun viewer's default layout per job (rerun-sdk 0.41): each recording carries its own."""
 
 from __future__ import annotations
 
 import rerun.blueprint as rrb
 
 
-def blueprint() -> rrb.Blueprint:
+#: The docking's measurement cameras (MuJoCo camera names), one 2-D panel each.
+DOCK_CAMERAS = tuple(f"fixture/fork{k}_measure" for k in (1, 2, 3))
+
+
+#: Where the docking's 3-D view looks from, relative to what it looks at [m]: from the front
+#: left, above the part, ~6 m out — the hexapod, the part and the fixture fill the view
+#: (the whole shop, transmitters' masts and all, would leave them a few per cent of it).
+DOCK_EYE = (-3.5, -4.5, 2.0)
+#: … at a point this far below the docked part's frame: between the part and the hexapod [m].
+DOCK_LOOK_BELOW = 0.4
+
+
+def cell_view(docked_at=None, eye=DOCK_EYE) -> rrb.Spatial3DView:
+    """The cell in 3-D; with `docked_at` (the docked part's origin, world [m]) the eye starts
+    `eye` away from just below it."""
+    if docked_at is None:
+        return rrb.Spatial3DView(origin="/cell", name="cell")
+    target = [float(docked_at[0]), float(docked_at[1]), float(docked_at[2]) - DOCK_LOOK_BELOW]
+    controls = rrb.EyeControls3D(position=[t + e for t, e in zip(target, eye)], look_target=target, eye_up=[0, 0, 1])
+    return rrb.Spatial3DView(origin="/cell", name="cell", eye_controls=controls)
+
+
+def dock(scene, docked_at=None) -> rrb.Blueprint:
+    """The cell in 3-D beside the fork cameras; the errors per phase at their own scale (the
+    approach in mm, the global and the local stage in µm with the predicted 95 %), the forks
+    before and after, leg lengths and plungers."""
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            cell_view(docked_at),
+            rrb.Vertical(
+                rrb.Horizontal(*[rrb.Spatial2DView(origin="/" + scene.camera_path(c), name=f"fork {k}")
+                                 for k, c in enumerate(DOCK_CAMERAS, start=1)]),
+                rrb.Horizontal(
+                    rrb.TimeSeriesView(origin="/errors/global", name="global stage errors (µm)"),
+                    rrb.TimeSeriesView(origin="/errors/local", name="local stage errors (µm)"),
+                ),
+                rrb.Horizontal(
+                    rrb.BarChartView(origin="/forks/before", name="forks before (µm, m°)"),
+                    rrb.BarChartView(origin="/forks/after", name="forks after (µm, m°)"),
+                ),
+                rrb.Horizontal(
+                    rrb.TimeSeriesView(origin="/legs/length", name="leg lengths (mm)"),
+                    rrb.TimeSeriesView(origin="/plungers", name="plungers (mm)"),
+                ),
+                row_shares=[3, 2, 2, 2],
+            ),
+            column_shares=[3, 2],
+        ),
+        collapse_panels=True,
+    )
+
+
+def inspect(scene) -> rrb.Blueprint:
+    """The cell in 3-D (skin, AGV, gantry, tracker, measured points coloured by their
+    manufacturing error) beside the deviation map, the error per point, the tracker's
+    residuals and the AGV's track."""
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Spatial3DView(origin="/cell", name="cell"),
             rrb.Vertical(
-                rrb.Horizontal(*[rrb.Spatial2DView(origin=f"/cameras/fork{k}", name=f"fork {k}")
-                                 for k in (1, 2, 3)]),
-                rrb.TimeSeriesView(origin="/errors", name="docking errors"),
-                rrb.TimeSeriesView(origin="/legs/length", name="leg lengths"),
-                rrb.TimeSeriesView(origin="/plungers", name="plungers"),
+                rrb.Spatial2DView(origin="/deviation_map", name="deviation map (measured | true)"),
+                rrb.TimeSeriesView(origin="/errors/manufacturing", name="manufacturing error per point (mm)"),
+                rrb.Horizontal(
+                    rrb.TimeSeriesView(origin="/tracker", name="tracker residuals (µm)"),
+                    rrb.Spatial2DView(origin="/agv_track", name="AGV track (plan view, m)"),
+                ),
+                row_shares=[3, 2, 2],
             ),
             column_shares=[3, 2],
         ),

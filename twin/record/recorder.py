@@ -1,9 +1,11 @@
 """Recordings for the rerun viewer (rerun-sdk 0.41): one `Recorder` per run.
 
-Entity layout (`twin.record.blueprint` arranges it):
-- `cell/…`: the 3-D cell — the part (true pose over simulated time), the forks, the iGPS
-  transmitters, rays from the transmitters to the measured receivers, measured and true
-  feature points;
+Entity layout (each job's blueprint in `twin.record.blueprint` arranges it):
+- `cell/world/…`: the whole MuJoCo model, every visible geom under its body, the bodies'
+  poses over simulated time (`twin.record.scene`);
+- `cell/…`: what the run measured and estimated in the cell — the iGPS transmitters, rays
+  from the transmitters to the measured receivers, measured and true feature points, the
+  estimated and the true part as ghosts;
 - `cameras/fork<k>`: measurement-camera frames (JPEG) with the fitted circle drawn on a copy;
 - `legs/length/<k>`, `legs/command/<k>`, `plungers/<name>`: time series;
 - `errors/{true,estimated}/{position_mm,angle_deg}`: the docking metrics at each stage.
@@ -22,24 +24,28 @@ import numpy as np
 import rerun as rr
 
 from twin.errors import TwinError
-from twin.record.blueprint import blueprint
+from twin.record.scene import Scene
 from twin.transforms import quat_xyzw_from_matrix
 
 
 class Recorder:
     """Logs a run; `path` saves to an .rrd file, `spawn`/`connect` stream to a viewer."""
 
-    def __init__(self, application: str, *, seed: int, path: Path | None = None, spawn: bool = False,
-                 connect: str | None = None):
+    def __init__(self, application: str, *, seed: int, geometry, blueprint, path: Path | None = None,
+                 spawn: bool = False, connect: str | None = None):
+        """`geometry`: the run's model as `twin.cell.geometry.describe` reads it (it goes in with
+        `cell`); `blueprint`: the job's layout, a function of the model's `Scene`."""
+        self.scene = Scene(geometry)
+        layout = blueprint(self.scene)
         self.rec = rr.RecordingStream(application, recording_id=f"{application}-{seed}")
         try:
             if path is not None:
                 Path(path).parent.mkdir(parents=True, exist_ok=True)
-                self.rec.save(str(path), default_blueprint=blueprint())
+                self.rec.save(str(path), default_blueprint=layout)
             elif spawn:
-                self.rec.spawn(default_blueprint=blueprint())
+                self.rec.spawn(default_blueprint=layout)
             elif connect:
-                self.rec.connect_grpc(connect, default_blueprint=blueprint())
+                self.rec.connect_grpc(connect, default_blueprint=layout)
         except Exception as exc:  # rerun raises its own types for sinks
             raise TwinError(f"cannot open the recording sink: {exc}") from None
         self.path = path
@@ -58,6 +64,15 @@ class Recorder:
                 self.rec.send_columns(entity, indexes=[rr.TimeColumn("sim_time", duration=ts)],
                                       columns=rr.Scalars.columns(scalars=vs))
         self._series.clear()
+
+    # --- the MuJoCo model --------------------------------------------------------------
+    def cell(self, xpos: np.ndarray, xmat: np.ndarray) -> None:
+        """Every visible geom and camera of the model, once (bodies where they are now, from the
+        simulation's world poses); then `cell_poses` over the run."""
+        self.scene.log_static(self.rec, xpos, xmat)
+
+    def cell_poses(self, t: float, xpos: np.ndarray, xmat: np.ndarray) -> None:
+        self.scene.record(t, xpos, xmat)
 
     # --- events ------------------------------------------------------------------------
     def at(self, t: float) -> None:
@@ -102,11 +117,19 @@ class Recorder:
         if ok:
             self.rec.log(entity, rr.EncodedImage(contents=buf.tobytes(), media_type="image/jpeg"))
 
+    def track(self, entity: str, xy: np.ndarray, colour=(80, 160, 255)) -> None:
+        """A 2-D polyline (static): a path in plan view."""
+        self.rec.log(entity, rr.LineStrips2D([xy], colors=[colour], radii=0.005), static=True)
+
+    def bars(self, entity: str, values) -> None:
+        self.rec.log(entity, rr.BarChart(np.asarray(values, float)))
+
     def text(self, entity: str, message: str, level: str = "INFO") -> None:
         self.rec.log(entity, rr.TextLog(message, level=level))
 
     def close(self) -> None:
         self.flush_series()
+        self.scene.flush(self.rec)
         self.rec.flush()
         if self.path is not None:
             self.rec.disconnect()

@@ -46,5 +46,9 @@ def print_dock(r: dict, scenario: str, out, record) -> None:
         print(f"collision watch (estimated pose): closest {fmt(w['closest_estimated_clearance_mm'])} mm; "
               f"truth: closest {fmt(w['closest_true_clearance_mm'])} mm, at the end "
               f"{fmt(w['true_clearance_at_end_mm'])} mm, deepest contact {w['deepest_true_contact_um']:.1f} µm")
+    for key, what in (("igps_gross_errors", "iGPS gross errors (left out of the registration)"),
+                      ("blunders", "blunders named by the joint estimate (left out)")):
+        if r.get(key):
+            print(f"{what}: {', '.join(r[key])}")
     print(f"{r['iterations']} local iteration(s); {r['sim_time_s']:.1f} s simulated in "
           f"{r['wall_time_s']:.1f} s; report {out / 'report.json'}" + (f", recording {record}" if record else ""))

@@ -59,6 +59,7 @@ class Result:
     blunders: list[str]            # the observations named and left out
     chi2_per_dof: float            # of the final pass (≈ 1 when the stated σ are right)
     iterations: int
+    by_source: dict[str, np.ndarray]  # E's covariance split by source (they sum to `cov`)
 
 
 def solve(obs: Observations, design: Design, X0: np.ndarray, E0: np.ndarray) -> Result:
@@ -122,7 +123,26 @@ def solve(obs: Observations, design: Design, X0: np.ndarray, E0: np.ndarray) -> 
     dof = max(int(np.sum([len(rr) for rr, k in zip(rows, keep) if k])) - 12, 1)  # each nuisance has its prior
     X = X0 @ exp(z[0:6])
     E = E0 @ exp(z[6:12])
-    return Result(X, E, cov_all[6:12, 6:12], blunders, float(r @ r / dof), nfev)
+    return Result(X, E, cov_all[6:12, 6:12], blunders, float(r @ r / dof), nfev, _by_source(pb, J, cov_all))
+
+
+def _by_source(pb: Problem, J: np.ndarray, cov_all: np.ndarray) -> dict[str, np.ndarray]:
+    """E's covariance as the sum over sources of K_g K_gᵀ, K = Σ Jᵀ the estimate's gain on
+    each whitened residual row: each instrument's observations, each prior block."""
+    K = (cov_all @ J.T)[6:12]
+    npairs, nf = len(pb.pairs), len(pb.d.forks)
+    body = np.repeat(pb.rec_body[pb.pairs[:, 0]], 2)
+    groups = {"iGPS angles, fixture": np.flatnonzero(body == 0), "iGPS angles, part": np.flatnonzero(body == 1),
+              "plungers": 2 * npairs + np.arange(4 * nf), "cameras": 2 * npairs + 4 * nf + np.arange(2 * nf)}
+    row = pb.n_obs_rows
+    names = {"tx": "transmitter calibration", "mount": "receiver nests", "feature": "lug-in-fork machining",
+             "cam": "camera calibration", "scale": "thermal scale"}
+    for name, (start, size, items) in pb.slices.items():
+        if name in names:
+            n = int(pb.free_prior[start - 12:start - 12 + size * items].sum())
+            groups[names[name]] = row + np.arange(n)
+            row += n
+    return {g: K[:, r] @ K[:, r].T for g, r in groups.items()}
 
 
 #: Finite-difference steps of an estimator's inputs: an angle [rad], a travel [m], a pixel.

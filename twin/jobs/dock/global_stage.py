@@ -61,6 +61,8 @@ def locate(run, names, design_by_name: dict, sweeps: int, what: str, entity: str
         run.rec.at(run.cell.data.time)
         run.rec.points(f"{entity}/measured", np.array(pts), (255, 140, 0), labels=seen)
         run.rec.points(f"{entity}/true", run.truth.receivers([igps.receivers[n] for n in seen]), (40, 200, 40))
+        if entity == "cell/igps":  # the part: its ghost where this estimate puts it
+            run.rec.pose("cell/ghosts/estimated", T)
         run.rec.rays(f"{entity}/rays", np.array([o for o, _ in rays_out]),
                      np.array([e for _, e in rays_out]), (255, 200, 80))
     return T, {"receivers": seen, "gross_errors": gross, "rms_mm": result.fit.rms * 1e3,

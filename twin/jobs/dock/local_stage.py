@@ -12,7 +12,7 @@ import numpy as np
 from twin.errors import SolverError
 from twin.jobs.dock.design import PLUNGER_READS  # 1 ms apart: read at 1 kHz
 from twin.jobs.dock.global_stage import base_estimate, igps_pose
-from twin.jobs.dock.report import DOCKED, NOT_CONVERGED
+from twin.jobs.dock.report import DOCKED, NOT_CONVERGED, record_forks
 from twin.jobs.dock.safety import StopRun
 from twin.solvers import joint, legs, lug_in_fork, monocular, paper_local, plane_angles
 from twin.solvers.circle import find_circle
@@ -69,13 +69,14 @@ def local_measure(run) -> dict:
                               radius_tolerance=dock.hole_radius_tolerance, undistort=undistort)
         except SolverError as exc:
             if run.rec is not None:
-                run.rec.image(f"cameras/fork{k + 1}", frame.image)
+                run.rec.image(run.rec.scene.camera_path(f"fixture/fork{k + 1}_measure"), frame.image)
             raise StopRun(f"measurement camera of fork {k + 1}: {exc}") from None
         frames.append(frame)
         fits.append(fit)
         if run.rec is not None:
             run.rec.at(run.cell.data.time)
-            run.rec.image(f"cameras/fork{k + 1}", frame.image, circle=(fit.centre, fit.radius))
+            run.rec.image(run.rec.scene.camera_path(f"fixture/fork{k + 1}_measure"), frame.image,
+                          circle=(fit.centre, fit.radius))
             for j in range(4):
                 run.rec.scalar(f"plungers/fork{k + 1}_plunger{j + 1}", run.cell.data.time, travel[k, j] * 1e3)
     centres = np.array([f.centre for f in fits])
@@ -121,6 +122,8 @@ def local_measure(run) -> dict:
             prediction = (E, res.cov)
         else:
             prediction = (E, joint.propagated_covariance(paper_estimator(jd, design, dock), obs, jd, run.target, E))
+    if run.rec is not None:
+        run.rec.pose("cell/ghosts/estimated", run.target @ E)
     # how far the correction moves each lug hole: what compensation can still do
     measured_world = np.array([f.centre_world for f in local.forks]) if dock.estimator == "paper" else \
         transform_points(design.T_world_target @ E, design.features.lug_holes)
@@ -171,10 +174,12 @@ def local_stage(run) -> tuple[str, str | None]:
         table = [{"fork": e["fork"], "estimated": e, "true": t} for e, t in zip(meas["forks"], true_forks)]
         if run.forks_before is None:
             run.forks_before = table
+            if run.rec is not None:
+                record_forks(run.rec, "before", table)
         run.forks_after = table
         for b in meas["blunders"]:
-            if b not in run.gross_errors:
-                run.gross_errors.append(b)
+            if b not in run.blunders:
+                run.blunders.append(b)
         run.add_stage(f"local {it}" if it else "local start", meas["estimated"], forks=table,
                       prediction=meas["prediction"])
         # converged when the compensation left to do is inside tolerance: the angles and

@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 
-from twin.transforms import transform_points
 
 #: Exit statuses of a run.
 DOCKED, NOT_CONVERGED, STOPPED = "docked", "not converged", "stopped"
@@ -51,6 +50,7 @@ class DockReport:
     gross_errors: list[str]
     recording: str | None
     watch: dict | None = None  # the collision watch's view beside the truth's (real watch only)
+    blunders: list[str] = dataclasses.field(default_factory=list)  # named by the joint estimate
 
     def as_dict(self) -> dict:
         return {
@@ -59,7 +59,7 @@ class DockReport:
             "stage_wall_times_s": self.stage_wall_times,
             "stages": [s.as_dict() for s in self.stages],
             "forks_before": self.forks_before, "forks_after": self.forks_after,
-            "igps_gross_errors": self.gross_errors, "recording": self.recording,
+            "igps_gross_errors": self.gross_errors, "blunders": self.blunders, "recording": self.recording,
             "software": software_versions(),
         } | ({"watch": self.watch} if self.watch is not None else {})
 
@@ -80,17 +80,29 @@ def software_versions() -> dict:
             "rerun": rerun.__version__}
 
 
+#: The ghosts' see-through colours: the part where the estimate puts it, where it really is.
+GHOSTS = {"estimated": (255, 150, 40, 90), "true": (60, 200, 90, 90)}
+
+
 def record_static(run, rec) -> None:
-    """The cell's fixed content: the part's box (posed over time under `cell/part`), lugs,
-    forks and transmitters."""
+    """The cell's fixed content: the whole MuJoCo model (`twin.record.scene`), the iGPS
+    transmitters, and the part's box twice — a ghost at the estimated pose, one at the true."""
     p = run.cell.scenario.part
     rec.at(0.0)
-    rec.static_box("cell/part/wing", [0.0, 0.0, p.height_m - p.wing_thickness_m / 2.0],
-                   [p.span_m / 2.0, p.chord_m / 2.0, p.wing_thickness_m / 2.0], (120, 150, 200))
-    f = run.design.features
-    rec.static_points("cell/part/lugs", f.lug_holes, (200, 80, 80), radius=0.015)
-    rec.static_points("cell/forks", transform_points(run.design.T_world_target, f.lug_holes), (90, 90, 110),
-                      radius=0.02)
+    rec.cell(run.cell.data.xpos, run.cell.data.xmat)
+    for kind, colour in GHOSTS.items():
+        rec.static_box(f"cell/ghosts/{kind}/wing", [0.0, 0.0, p.height_m - p.wing_thickness_m / 2.0],
+                       [p.span_m / 2.0, p.chord_m / 2.0, p.wing_thickness_m / 2.0], colour)
+        rec.static_points(f"cell/ghosts/{kind}/lugs", run.design.features.lug_holes, colour[:3], radius=0.015)
     rec.static_points("cell/igps/transmitters", np.array([t.T_world_true[:3, 3] for t in run.ins.igps.transmitters]),
                       (230, 90, 30), radius=0.08)
-    rec.pose("cell/part", run.truth.T_world_part())
+    rec.pose("cell/ghosts/true", run.truth.T_world_part())
+
+
+def record_forks(rec, label: str, table: list[dict]) -> None:
+    """Per fork, the estimated and the true Δa, Δb, Δc [µm] and α, γ [m°], as bars."""
+    for kind in ("estimated", "true"):
+        for key, unit, scale in (("da_mm", "um", 1e3), ("db_mm", "um", 1e3), ("dc_mm", "um", 1e3),
+                                 ("alpha_deg", "mdeg", 1e3), ("gamma_deg", "mdeg", 1e3)):
+            rec.bars(f"forks/{label}/{kind}/{key[:-3] if unit == 'um' else key[:-4]}_{unit}",
+                     [e[kind][key] * scale for e in table])

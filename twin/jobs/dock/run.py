@@ -26,7 +26,7 @@ from twin.jobs.dock.clearance import ClearanceWatch
 from twin.jobs.dock.design import dock_design
 from twin.jobs.dock.global_stage import global_stage
 from twin.jobs.dock.local_stage import local_stage
-from twin.jobs.dock.report import DOCKED, STOPPED, DockReport, Stage, record_static
+from twin.jobs.dock.report import DOCKED, STOPPED, DockReport, Stage, record_forks, record_static
 from twin.jobs.dock.safety import ContactWatch, StopRun
 from twin.jobs.dock.truth import Truth
 from twin.solvers import uncertainty
@@ -60,6 +60,7 @@ class DockingRun:
         self.stages: list[Stage] = []
         self.iterations = 0
         self.gross_errors: list[str] = []
+        self.blunders: list[str] = []   # observations the joint estimate named and left out
         self.forks_before: list[dict] | None = None   # the paper's Tables 2 and 3, before …
         self.forks_after: list[dict] | None = None    # … and after compensation
         self.T_bp_cmd = self.design.T_base_platform_start  # what the controller holds
@@ -128,12 +129,16 @@ class DockingRun:
         if prediction is not None:
             st.predicted, st.estimate_error = self._uncertainty(*prediction, T_true)
         self.stages.append(st)
-        if self.rec is not None:
+        phase = "local" if name.startswith("local") else "global" if name in ("stand-off", "global") else None
+        if self.rec is not None and phase:  # each phase at its own scale: µm and millidegrees
             t = self.cell.data.time
             for kind, q in (("true", true), ("estimated", estimated)):
                 if q:
-                    self.rec.scalar(f"errors/{kind}/position_mm", t, q["position_error_mm"])
-                    self.rec.scalar(f"errors/{kind}/angle_deg", t, q["angle_error_deg"])
+                    self.rec.scalar(f"errors/{phase}/{kind}/position_um", t, q["position_error_mm"] * 1e3)
+                    self.rec.scalar(f"errors/{phase}/{kind}/rotation_mdeg", t, q["rotation_deg"] * 1e3)
+            if st.predicted:
+                self.rec.scalar(f"errors/{phase}/predicted_95/position_um", t, st.predicted["position_error_95_mm"] * 1e3)
+                self.rec.scalar(f"errors/{phase}/predicted_95/rotation_mdeg", t, st.predicted["rotation_95_deg"] * 1e3)
         self.progress(f"{name}: true ΔP {true['position_error_mm']:.4f} mm, Δθ {true['angle_error_deg']:.5f}°"
                       + (f"; estimated {estimated['position_error_mm']:.4f} mm, {estimated['angle_error_deg']:.5f}°"
                          if estimated else ""))
@@ -158,7 +163,8 @@ class DockingRun:
         t = d.time
         self._last_record = t
         self.rec.at(t)
-        self.rec.pose("cell/part", self.truth.T_world_part())
+        self.rec.cell_poses(t, d.xpos, d.xmat)
+        self.rec.pose("cell/ghosts/true", self.truth.T_world_part())
         travel = d.sensordata[self._leg_sensor]
         cmd = self.ctl.setpoints()
         for k in range(6):
@@ -183,12 +189,16 @@ class DockingRun:
 def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, record: Path | None = None,
              spawn: bool = False, connect: str | None = None, progress=None) -> DockReport:
     """Run the docking; the report (and recording) are written even when the run stops."""
-    from twin.record import Recorder
+    from twin.cell.geometry import describe
+    from twin.record import Recorder, blueprint
 
     t0 = time.perf_counter()
     run = DockingRun(scenario, seed=seed, progress=progress)
     if record is not None or spawn or connect:
-        run.rec = Recorder("twin_dock", seed=run.cell.seed, path=record, spawn=spawn, connect=connect)
+        docked_at = run.design.T_world_target[:3, 3]
+        run.rec = Recorder("twin_dock", seed=run.cell.seed, geometry=describe(run.cell.model),
+                           blueprint=lambda scene: blueprint.dock(scene, docked_at),
+                           path=record, spawn=spawn, connect=connect)
     walls = {}
     status, reason = STOPPED, None
     try:
@@ -208,11 +218,14 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
     finally:
         run.close()
         if run.rec is not None:
+            if run.forks_after is not None:
+                record_forks(run.rec, "after", run.forks_after)
             run.rec.text("events", f"{status}: {reason or ''}", "INFO" if status == DOCKED else "WARN")
             run.rec.close()
     report = DockReport(scenario.path, run.cell.seed, status, reason, run.stages, run.iterations,
                         time.perf_counter() - t0, float(run.cell.data.time), walls, run.forks_before,
-                        run.forks_after, run.gross_errors, str(record) if record else None, run.watch_summary())
+                        run.forks_after, run.gross_errors, str(record) if record else None, run.watch_summary(),
+                        run.blunders)
     if out is not None:
         report.write(out)
     return report

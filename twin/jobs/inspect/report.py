@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from twin.errors import TwinError
 from twin.mesh import TriangleMesh
 from twin.paper import BANDS
 from twin.solvers import surface
@@ -108,6 +109,13 @@ def write(out: Path, data: dict) -> None:
         w.writerows(points)
 
 
+def write_image(path: Path, rgb: np.ndarray) -> None:
+    import cv2
+
+    if not cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
+        raise TwinError(f"cannot write {path}")
+
+
 def _colour(u_mm: float):
     a = min(abs(u_mm) / 0.8, 1.0)
     return (int(255 * a), int(200 * (1 - a)), int(255 * (1 - a)) if u_mm < 0 else 60)
@@ -122,8 +130,28 @@ def record_results(rec, results, data: dict) -> None:
                           radius=0.004)
     rows = {p["name"]: p for p in data["points"]}
     for r in ok:  # manufacturing error, estimated and true, at the time each point was read
-        rec.scalar("errors/manufacturing/estimated_mm", r.time, rows[r.name]["estimated_error_mm"])
-        rec.scalar("errors/manufacturing/true_mm", r.time, rows[r.name]["true_error_mm"])
+        row = rows[r.name]
+        rec.scalar("errors/manufacturing/estimated_mm", r.time, row["estimated_error_mm"])
+        rec.scalar("errors/manufacturing/true_mm", r.time, row["true_error_mm"])
+        # the SMR's stand-off positioning error: as the tracker measured it, and the truth
+        for key, entity in (("standoff_error_mm", "measured_um"), ("standoff_true_error_mm", "true_um")):
+            if row.get(key) is not None:
+                rec.scalar(f"tracker/standoff_error/{entity}", r.time, row[key] * 1e3)
+
+
+def deviation_map(run, data: dict):
+    """The gantry paper's Fig. 10 for this run (`twin.record.deviation_map`): each measured
+    point's manufacturing error where the registered CAD puts it, beside the true field."""
+    from twin.record.deviation_map import render
+
+    a = run.cell.aileron
+    xs = np.linspace(0.0, a.span, 60)
+    outline = np.vstack([np.column_stack([xs, np.zeros_like(xs)]), np.column_stack([xs[::-1], a.chord(xs[::-1])])])
+    pts = [p for p in data["points"] if p.get("estimated_error_mm") is not None and p.get("projected_x_mm") is not None]
+    world = np.array([[p["projected_x_mm"], p["projected_y_mm"], p["projected_z_mm"]] for p in pts]).reshape(-1, 3) * 1e-3
+    xy = transform_points(inv_T(run.T_world_product_est), world)[:, :2] if len(pts) else np.zeros((0, 2))
+    measured = np.array([p["estimated_error_mm"] for p in pts], float)
+    return render(outline, xy, measured, lambda x, y: a.deviation(x, y) * 1e3)
 
 
 def record_static(run, rec) -> None:
@@ -132,6 +160,7 @@ def record_static(run, rec) -> None:
     m = c.aileron.cad_mesh(run.s.part.cad_grid)
     V = transform_points(c.T_world_product_true, m.vertices)
     rec.at(0.0)
+    rec.cell(c.data.xpos, c.data.xmat)
     rec.static_mesh("cell/product/cad", V, m.faces, (200, 205, 190))
     # the true (manufactured) surface on the same grid, its deviation exaggerated ×100
     p = transform_points(inv_T(c.T_world_product_true), V)

@@ -16,6 +16,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
+
 from twin.agv.drive import drive_to
 from twin.agv.gantry import HOME, GantryAxes
 from twin.cell.inspection import build_inspection_cell, tooling_points
@@ -47,6 +49,7 @@ class InspectionRun:
         self.registration: dict = {}
         self.phase_wall: dict[str, float] = {}
         self._last_rec = -1.0
+        self.agv_track: list[np.ndarray] = []   # the AGV's true plan position at each record [m]
 
     def step(self, n=1):
         for _ in range(n):
@@ -58,7 +61,8 @@ class InspectionRun:
         d, c = self.cell.data, self.cell
         self._last_rec = d.time
         self.rec.at(d.time)
-        self.rec.pose("cell/agv", c.T_world_agv_true())
+        self.rec.cell_poses(d.time, d.xpos, d.xmat)
+        self.agv_track.append(c.T_world_agv_true()[:2, 3].copy())
         # the recording shows the true SMR (a display of the simulation, not a measurement)
         self.rec.points("cell/smr", d.xpos[c.smr_body][None], (240, 240, 240), radius=0.019)
 
@@ -103,11 +107,13 @@ class InspectionRun:
 def run_inspect(scenario, *, seed=None, out: Path | None = None, record: Path | None = None,
                 spawn=False, connect=None, progress=None) -> dict:
     """Run the inspection; the report (and recording) are written even when the run stops."""
-    from twin.record import Recorder
+    from twin.cell.geometry import describe
+    from twin.record import Recorder, blueprint
 
     t0 = time.perf_counter()
     run = InspectionRun(scenario, seed=seed, progress=progress)
-    rec = Recorder("twin_inspect", seed=run.cell.seed, path=record, spawn=spawn, connect=connect) \
+    rec = Recorder("twin_inspect", seed=run.cell.seed, geometry=describe(run.cell.model), blueprint=blueprint.inspect,
+                   path=record, spawn=spawn, connect=connect) \
         if (record is not None or spawn or connect) else None
     run.rec = rec
     status, reason = "inspected", None
@@ -125,9 +131,16 @@ def run_inspect(scenario, *, seed=None, out: Path | None = None, record: Path | 
              "phase_wall_times_s": run.phase_wall, "tours": run.tours,
              "faults": run.faults, "fault_count": len(run.faults), **report.registration(run),
              "recording": str(record) if record else None}
+    dmap = report.deviation_map(run, data) if data["points"] else None
     if rec is not None:
         report.record_results(rec, results, data)
+        if dmap is not None:
+            rec.image("deviation_map", dmap[0], quality=95)
+        if run.agv_track:  # plan view, x right and y up (the image's v is down)
+            rec.track("agv_track", np.array(run.agv_track) * [1.0, -1.0])
         rec.close()
     if out is not None:
         report.write(out, data)
+        if dmap is not None:
+            report.write_image(out / "deviation_map.png", dmap[0])
     return data
