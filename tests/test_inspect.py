@@ -4,6 +4,7 @@ the per-point faults, and the recording."""
 import csv
 import json
 
+import numpy as np
 import pytest
 
 from conftest import ROOT
@@ -97,3 +98,27 @@ def test_faults_are_reported_per_point_and_the_run_goes_on(tmp_path_factory):
     assert r["points_measured"] == len(rows) - len(faulted)
     retried = [row for row in faulted if "beam" in row["fault"]]
     assert all(int(row["tries"]) == 3 for row in retried)  # re-tried, then skipped
+
+
+def test_the_deviation_map_shows_each_measured_error_in_its_colour(default_run):
+    """DIR/deviation_map.png beside its geometry (DIR/deviation_map.json): at sampled points of
+    points.csv, the left panel's pixel where the point lies on the CAD's plan view has the
+    colour map's colour (matplotlib's) for that point's measured error."""
+    import cv2
+    from matplotlib import colormaps
+
+    _, _, out = default_run
+    img = cv2.cvtColor(cv2.imread(str(out / "deviation_map.png")), cv2.COLOR_BGR2RGB)
+    geo = json.loads((out / "deviation_map.json").read_text())
+    T = np.array(geo["T_world_product"])
+    rows = [r for r in csv.DictReader(open(out / "points.csv")) if r["estimated_error_mm"]]
+    rng = np.random.default_rng(0)
+    for i in rng.choice(len(rows), 8, replace=False):
+        r = rows[i]
+        world = np.array([float(r[f"projected_{a}_mm"]) for a in "xyz"]) * 1e-3
+        x, y = (np.linalg.inv(T) @ np.r_[world, 1.0])[:2]
+        col = int(round(geo["margin_px"] + (x - geo["x0_m"]) * geo["px_per_m"]))
+        row = int(round(geo["margin_px"] + (geo["y1_m"] - y) * geo["px_per_m"]))
+        v = float(r["estimated_error_mm"])
+        expected = np.array(colormaps[geo["colormap"]](0.5 + 0.5 * np.clip(v / geo["vmax_mm"], -1, 1))[:3]) * 255
+        assert np.abs(img[row, col].astype(float) - expected).max() <= 3, (r["name"], img[row, col], expected)

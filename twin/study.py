@@ -328,6 +328,9 @@ def write_outputs(out: Path, rows, summary, points, job) -> None:
     pq.write_table(table, out / "trials.parquet")
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     plots(out, rows, summary, points, job)
+    from twin.reports import document
+
+    document.study(summary, out)
 
 
 def plots(out: Path, rows, summary, points, job) -> None:

@@ -31,6 +31,14 @@ class Layout:
         return (int(round(panel * self.width + MARGIN + (x - self.x0) * PX_PER_M)),
                 int(round(MARGIN + (self.y1 - y) * PX_PER_M)))
 
+    def geometry(self, T_world_product: np.ndarray) -> dict:
+        """The image's geometry, for DIR/deviation_map.json: panel 0's pixel of plan-view
+        point (x, y) is (margin + (x − x0)·px_per_m, margin + (y1 − y)·px_per_m); panel 1 is
+        `width` to the right; the plan view is the product frame of `T_world_product`."""
+        return {"x0_m": self.x0, "y1_m": self.y1, "px_per_m": PX_PER_M, "margin_px": MARGIN,
+                "panel_width_px": self.width, "panel_height_px": self.height, "vmax_mm": self.vmax_mm,
+                "colormap": COLORMAP, "T_world_product": np.asarray(T_world_product).tolist()}
+
     def colour(self, value_mm: float) -> tuple[int, int, int]:
         """The map's RGB for a value."""
         rgba = colormaps[COLORMAP](0.5 + 0.5 * np.clip(value_mm / self.vmax_mm, -1.0, 1.0))

@@ -28,6 +28,18 @@ from twin.record.scene import Scene
 from twin.transforms import quat_xyzw_from_matrix
 
 
+def annotated(image: np.ndarray, circle: tuple | None = None) -> np.ndarray:
+    """An RGB copy of a camera frame with a fitted circle ((u, v), r) drawn on it — on the copy
+    only, never on the measured image."""
+    img = (image if image.ndim == 3 else cv2.cvtColor(image, cv2.COLOR_GRAY2RGB)).copy()
+    if circle is not None:
+        (u, v), r = circle
+        s = 16  # fixed-point sub-pixel drawing
+        cv2.circle(img, (int(round(u * s)), int(round(v * s))), int(round(r * s)), (255, 40, 40),
+                   max(1, img.shape[1] // 400), cv2.LINE_AA, shift=4)
+    return img
+
+
 class Recorder:
     """Logs a run; `path` saves to an .rrd file, `spawn`/`connect` stream to a viewer."""
 
@@ -106,13 +118,7 @@ class Recorder:
         self.rec.log(entity, rr.LineStrips3D([[o, e] for o, e in zip(origins, ends)], colors=[colour], radii=0.003))
 
     def image(self, entity: str, image: np.ndarray, circle: tuple | None = None, quality: int = 85) -> None:
-        img = image if image.ndim == 3 else cv2.cvtColor(image, cv2.COLOR_GRAY2RGB)
-        img = img.copy()
-        if circle is not None:  # drawn on the recording's copy only, never on the measured image
-            (u, v), r = circle
-            s = 16  # fixed-point sub-pixel drawing
-            cv2.circle(img, (int(round(u * s)), int(round(v * s))), int(round(r * s)), (255, 40, 40),
-                       max(1, img.shape[1] // 400), cv2.LINE_AA, shift=4)
+        img = annotated(image, circle)
         ok, buf = cv2.imencode(".jpg", cv2.cvtColor(img, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, quality])
         if ok:
             self.rec.log(entity, rr.EncodedImage(contents=buf.tobytes(), media_type="image/jpeg"))

@@ -73,6 +73,7 @@ def local_measure(run) -> dict:
             raise StopRun(f"measurement camera of fork {k + 1}: {exc}") from None
         frames.append(frame)
         fits.append(fit)
+        run.frames[k] = (frame.image, (fit.centre, fit.radius))  # the last, for the run's report
         if run.rec is not None:
             run.rec.at(run.cell.data.time)
             run.rec.image(run.rec.scene.camera_path(f"fixture/fork{k + 1}_measure"), frame.image,

@@ -61,6 +61,7 @@ class DockingRun:
         self.iterations = 0
         self.gross_errors: list[str] = []
         self.blunders: list[str] = []   # observations the joint estimate named and left out
+        self.frames: dict[int, tuple] = {}  # each fork's last measurement frame and fitted circle
         self.forks_before: list[dict] | None = None   # the paper's Tables 2 and 3, before …
         self.forks_after: list[dict] | None = None    # … and after compensation
         self.T_bp_cmd = self.design.T_base_platform_start  # what the controller holds
@@ -228,4 +229,22 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
                         run.blunders)
     if out is not None:
         report.write(out)
+        write_document(report, run.frames, out)
     return report
+
+
+def write_document(report: DockReport, frames: dict, out: Path) -> None:
+    """DIR/report.md with its figures and the measurement cameras' last frames (JPEG)."""
+    import cv2
+
+    from twin.record.recorder import annotated
+    from twin.reports import document
+
+    names = []
+    for k, (image, circle) in sorted(frames.items()):
+        name = f"fork{k + 1}_camera.jpg"
+        img = annotated(image, circle)
+        small = cv2.resize(img, (img.shape[1] // 4, img.shape[0] // 4), interpolation=cv2.INTER_AREA)
+        if cv2.imwrite(str(out / name), cv2.cvtColor(small, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 85]):
+            names.append(name)
+    document.dock(report.as_dict(), out, names)

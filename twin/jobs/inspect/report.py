@@ -109,11 +109,13 @@ def write(out: Path, data: dict) -> None:
         w.writerows(points)
 
 
-def write_image(path: Path, rgb: np.ndarray) -> None:
+def write_map(out: Path, rgb: np.ndarray, geometry: dict) -> None:
+    """DIR/deviation_map.png and, beside it, the geometry that maps its pixels to the plan view."""
     import cv2
 
-    if not cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
-        raise TwinError(f"cannot write {path}")
+    if not cv2.imwrite(str(out / "deviation_map.png"), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
+        raise TwinError(f"cannot write {out / 'deviation_map.png'}")
+    (out / "deviation_map.json").write_text(json.dumps(geometry, indent=1))
 
 
 def _colour(u_mm: float):
@@ -151,7 +153,8 @@ def deviation_map(run, data: dict):
     world = np.array([[p["projected_x_mm"], p["projected_y_mm"], p["projected_z_mm"]] for p in pts]).reshape(-1, 3) * 1e-3
     xy = transform_points(inv_T(run.T_world_product_est), world)[:, :2] if len(pts) else np.zeros((0, 2))
     measured = np.array([p["estimated_error_mm"] for p in pts], float)
-    return render(outline, xy, measured, lambda x, y: a.deviation(x, y) * 1e3)
+    img, layout = render(outline, xy, measured, lambda x, y: a.deviation(x, y) * 1e3)
+    return img, layout.geometry(run.T_world_product_est)
 
 
 def record_static(run, rec) -> None:

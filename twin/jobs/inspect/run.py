@@ -142,5 +142,8 @@ def run_inspect(scenario, *, seed=None, out: Path | None = None, record: Path | 
     if out is not None:
         report.write(out, data)
         if dmap is not None:
-            report.write_image(out / "deviation_map.png", dmap[0])
+            report.write_map(out, *dmap)
+        from twin.reports import document
+
+        document.inspect(data, out)
     return data

@@ -1,0 +1,54 @@
+"""DIR/report.md of the docking and the inspection runs and of a study (issue 16): Markdown
+that renders on its own — every table well formed, every image it links beside it."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+
+def check_document(path: Path, tables: int, images: int) -> str:
+    text = path.read_text()
+    rows = [line for line in text.splitlines() if line.startswith("|")]
+    # a table: header, separator, rows with the header's number of (unescaped) cells
+    blocks, current = [], []
+    for line in text.splitlines() + [""]:
+        if line.startswith("|"):
+            current.append(line)
+        elif current:
+            blocks.append(current)
+            current = []
+    assert len(blocks) >= tables, (len(blocks), path)
+    for block in blocks:
+        cells = [len(re.split(r"(?<!\\)\|", line)) for line in block]
+        assert len(set(cells)) == 1, block
+        assert set(block[1].replace("|", "").split()) == {"---"}, block[1]
+        assert len(block) >= 3
+    links = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
+    assert len(links) >= images, links
+    for link in links:
+        assert (path.parent / link).is_file(), link
+    assert rows
+    return text
+
+
+def test_the_docking_run_report(ideal_runs):
+    _, _, out = ideal_runs.read(3)
+    text = check_document(out / "report.md", tables=3, images=5)   # 2 figures, 3 camera frames
+    assert "seed: 3" in text and "status: **docked**" in text and "mujoco" in text
+    assert "0.058" in text and "0.0046" in text   # the paper's local figure and Table 2 beside the run's
+
+
+def test_the_inspection_run_report(inspect_runs):
+    _, _, out = inspect_runs.read(0)
+    text = check_document(out / "report.md", tables=2, images=1)
+    assert "deviation_map.png" in text and "19.12" in text    # the map, the paper's Table 2
+
+
+def test_the_study_report(tmp_path):
+    from conftest import IDEAL
+    from twin.study import run_study
+
+    run_study(str(IDEAL), trials=2, seed=0, out=tmp_path, workers=1)
+    text = check_document(tmp_path / "report.md", tables=1, images=1)
+    assert "n too small" in text   # 2 trials: no interval for p95

@@ -1,0 +1,171 @@
+"""`DIR/report.md`: a run's or a study's report as a document an engineer can file (issue 16) —
+the tables with the papers' values beside the run's, the figures as PNG beside it, scenario,
+seed, software versions, status and reason. Plain Markdown: it renders on its own."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from twin import paper
+
+
+def _table(header: list[str], rows: list[list]) -> list[str]:
+    """A Markdown table; a "|" inside a cell (|θ|) is escaped."""
+    cell = lambda v: (v if isinstance(v, str) else ("—" if v is None else f"{v:.4g}")).replace("|", "\\|")  # noqa: E731
+    return (["| " + " | ".join(cell(h) for h in header) + " |", "|" + "|".join(" --- " for _ in header) + "|"]
+            + ["| " + " | ".join(cell(v) for v in row) + " |" for row in rows] + [""])
+
+
+def _head(title: str, r: dict) -> list[str]:
+    out = [f"# {title}", "", f"- scenario: `{r['scenario']}`", f"- seed: {r['seed']}",
+           f"- status: **{r['status']}**" + (f" — {r['reason']}" if r.get("reason") else "")]
+    if "wall_time_s" in r:
+        out.append(f"- {r['sim_time_s']:.1f} s simulated in {r['wall_time_s']:.1f} s of wall time")
+    soft = r.get("software")
+    if soft:
+        out.append("- software: " + ", ".join(f"{k} {v}" for k, v in soft.items()))
+    return out + [""]
+
+
+def _dock_figures(r: dict, out: Path) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    stages = [s for s in r["stages"] if s["estimated"] and s["name"] != "initial"]
+    names = [s["name"] for s in stages]
+    x = np.arange(len(stages))
+    fig, ax = plt.subplots(1, 2, figsize=(11, 3.6))
+    for k, (key, scale, unit) in enumerate((("position_error_mm", 1e3, "ΔP [µm]"), ("rotation_deg", 1e3, "|θ| [m°]"))):
+        ax[k].semilogy(x, [s["true"][key] * scale for s in stages], "o-", label="true")
+        ax[k].semilogy(x, [s["estimated"][key] * scale for s in stages], "s--", label="estimated")
+        pkey = "position_error_95_mm" if k == 0 else "rotation_95_deg"
+        pred = [s["predicted"][pkey] * scale if s.get("predicted") else np.nan for s in stages]
+        ax[k].semilogy(x, pred, "v:", label="predicted 95 %")
+        ax[k].set_xticks(x, names, rotation=20)
+        ax[k].set_ylabel(unit)
+        ax[k].grid(True, which="both", alpha=0.3)
+    ax[0].axhline(paper.LOCAL[0] * 1e3, color="grey", lw=0.8)
+    ax[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "errors.png", dpi=110)
+    plt.close(fig)
+    files = ["errors.png"]
+    if r.get("forks_before") and r.get("forks_after"):
+        keys = (("alpha_deg", "α [m°]", 1e3), ("gamma_deg", "γ [m°]", 1e3), ("da_mm", "Δa [µm]", 1e3),
+                ("db_mm", "Δb [µm]", 1e3), ("dc_mm", "Δc [µm]", 1e3))
+        fig, ax = plt.subplots(1, len(keys), figsize=(13, 3.2))
+        for i, (key, label, scale) in enumerate(keys):
+            for j, (when, table) in enumerate((("before", r["forks_before"]), ("after", r["forks_after"]))):
+                ax[i].bar(np.arange(3) + 0.4 * j - 0.2, [abs(f["true"][key]) * scale for f in table], 0.4, label=when)
+            ax[i].set_xticks(range(3), ["fork 1", "fork 2", "fork 3"])
+            ax[i].set_title(f"|{label}| true")
+        ax[0].legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(out / "forks.png", dpi=110)
+        plt.close(fig)
+        files.append("forks.png")
+    return files
+
+
+def dock(r: dict, out: Path, frames: list[str] = ()) -> Path:
+    """The docking run's report.md (with errors.png, forks.png and the camera frames `frames`,
+    files already in `out`)."""
+    lines = _head("Fork-lug docking run", r)
+    lines += ["## Stages", ""]
+    rows = []
+    for s in r["stages"]:
+        e, t, p = s["estimated"], s["true"], s.get("predicted") or {}
+        rows.append([s["name"], t["position_error_mm"], t["angle_error_deg"], t.get("rotation_deg"),
+                     e.get("position_error_mm") if e else None, e.get("angle_error_deg") if e else None,
+                     p.get("position_error_95_mm"), p.get("rotation_95_deg")])
+    lines += _table(["stage", "true ΔP mm", "true Δθ °", "true |θ| °", "est. ΔP mm", "est. Δθ °",
+                     "predicted 95 % ΔP mm", "predicted 95 % |θ| °"], rows)
+    final = r["stages"][-1]["true"] if r["stages"] else {}
+    glob = next((s["true"] for s in r["stages"] if s["name"] == "global"), {})
+    lines += ["## Beside the paper (Huang et al. 2020)", ""]
+    lines += _table(["", "paper ΔP mm", "twin ΔP mm (true)", "paper Δθ °", "twin Δθ ° (true)"],
+                    [["after the global stage", paper.GLOBAL[0], glob.get("position_error_mm"), paper.GLOBAL[1],
+                      glob.get("angle_error_deg")],
+                     ["after the local stage", paper.LOCAL[0], final.get("position_error_mm"), paper.LOCAL[1],
+                      final.get("angle_error_deg")]])
+    if r.get("forks_before") and r.get("forks_after"):
+        lines += ["## Per fork, before → after compensation (paper's Tables 2 and 3)", ""]
+        rows = []
+        for b, a in zip(r["forks_before"], r["forks_after"]):
+            k = b["fork"]
+            for key, label, pk, i in (("alpha_deg", "α °", paper.ANGLES_DEG[k], 0), ("gamma_deg", "γ °", paper.ANGLES_DEG[k], 1),
+                                      ("da_mm", "Δa mm", paper.CENTRES_MM[k], 0), ("db_mm", "Δb mm", paper.CENTRES_MM[k], 1),
+                                      ("dc_mm", "Δc mm", paper.CENTRES_MM[k], 2)):
+                rows.append([f"fork {k} {label}", abs(b["true"][key]), abs(a["true"][key]),
+                             abs(a["estimated"][key]), pk["before"][i], pk["after"][i]])
+        lines += _table(["", "twin before (true)", "twin after (true)", "twin after (estimated)", "paper before",
+                         "paper after"], rows)
+    figures = _dock_figures(r, out)
+    lines += ["## Figures", ""] + [f"![{f}]({f})" for f in figures] + [""]
+    if frames:
+        lines += ["## The measurement cameras' last frames, fitted circles drawn", ""]
+        lines += [" ".join(f"![{f}]({f})" for f in frames), ""]
+    if r.get("watch"):
+        w = r["watch"]
+        lines += ["## Collision watch", "", f"closest believed clearance {w['closest_estimated_clearance_mm']} mm, "
+                  f"closest true {w['closest_true_clearance_mm']} mm, deepest true contact "
+                  f"{w['deepest_true_contact_um']:.1f} µm", ""]
+    path = out / "report.md"
+    path.write_text("\n".join(lines))
+    return path
+
+
+def inspect(r: dict, out: Path) -> Path:
+    lines = _head("Gantry-probe inspection run", r)
+    lines += [f"{r['points_measured']} points measured of {r['points_planned']} planned, {r['fault_count']} faults, "
+              f"{r.get('noise_points', 0)} noise points.", ""]
+    if r["points_measured"]:
+        lines += ["## Beside the paper (Han et al. 2016)", ""]
+        lines += _table(["", "paper", "twin"],
+                        [["SMR positioning accuracy mm (|mean error|, Table 1)", paper.POSITIONING_MM,
+                          r["positioning_accuracy_mm"]],
+                         ["SMR positioning RMS mm (against the true SMR)", None, r["positioning_true_rms_mm"]],
+                         ["points per minute", f"{paper.POINTS_PER_MINUTE[0]}–{paper.POINTS_PER_MINUTE[1]}",
+                          r["points_per_minute"]]])
+        lines += ["## Manufacturing-error bands (Table 2)", ""]
+        lines += _table(["band mm", "estimated %", "true %", "paper %"],
+                        [[b, e, t, p] for b, e, t, p in zip(r["bands_mm"], r["bands_estimated_percent"],
+                                                              r["bands_true_percent"], paper.BAND_SHARES_PERCENT)])
+        lines += [f"RMS(estimated − true manufacturing error) {r['manufacturing_error_rms_diff_mm']:.4f} mm.", ""]
+    if (out / "deviation_map.png").exists():
+        lines += ["## Deviation map (the paper's Fig. 10): measured | true", "", "![deviation map](deviation_map.png)", ""]
+    path = out / "report.md"
+    path.write_text("\n".join(lines))
+    return path
+
+
+def study(summary: dict, out: Path) -> Path:
+    lines = [f"# Monte Carlo study: `{summary['scenario']}`", "", f"- study seed: {summary['seed']}",
+             f"- job: {summary['job']}", ""]
+    for e in summary["points"]:
+        title = ", ".join(f"{k} = {v}" for k, v in e["sweep"].items()) or "no sweep"
+        lines += [f"## {title}", "", f"{e['succeeded']} of {e['trials']} trials succeeded.", ""]
+        rows = []
+        for key, st in e.items():
+            if isinstance(st, dict) and "p95" in st:
+                ci = st["p95_ci95"]
+                rows.append([key, st["mean"], st["p50"], st["p95"],
+                             f"[{ci[0]:.4g}, {ci[1]:.4g}]" if ci else "n too small", st["p99"]])
+        lines += _table(["metric", "mean", "p50", "p95", "p95 95 % interval", "p99"], rows)
+        u = e.get("uncertainty") or {}
+        for stage, c in u.get("stages", {}).items():
+            lines += [f"Predicted uncertainty, {stage} stage: the true error inside its predicted 95 % in "
+                      f"{c['coverage_95_position'] * 100:.1f} % (ΔP), {c['coverage_95_rotation'] * 100:.1f} % (|θ|); "
+                      f"mean NEES {c['nees_mean']:.2f} (expected 6).", ""]
+        for reason in e.get("failures", [])[:5]:
+            lines.append(f"- failure: {reason}")
+    for png in ("ecdf.png", "sweep_p95.png"):
+        if (out / png).exists():
+            lines += ["", f"![{png}]({png})"]
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
