@@ -139,3 +139,14 @@ def test_the_docking_recording_in_a_real_browser(dock_recording, tmp_path):
     shutil.copy(tmp_path / "scene.png", Path("/tmp") / "twin_viewer_scene.png")
     print(f"3-D scene covers {share * 100:.1f} % of the viewer")
     assert share >= 0.08
+
+
+def test_view_names_a_missing_or_wrong_recording(tmp_path, capsys):
+    assert main(["view", str(tmp_path / "missing.rrd")]) == 2
+    assert "no such recording" in capsys.readouterr().err
+    assert main(["view", str(tmp_path)]) == 2          # a directory without a recording
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "expected one .rrd" in err
+    (tmp_path / "notes.txt").write_text("x")
+    assert main(["view", str(tmp_path / "notes.txt")]) == 2
+    assert "not a rerun recording" in capsys.readouterr().err
