@@ -33,3 +33,18 @@ def test_the_joint_estimate_needs_the_measured_fixture(tmp_path, capsys):
     assert main(["info", str(bad)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "dock.estimator" in err and "fixture_reference" in err
+
+
+def test_the_loop_stops_when_the_correction_left_is_its_own_noise(tmp_path):
+    """Trial 9 of the seed-14 study: the joint's pose repeats to ~15 µm, above the 10 µm
+    tolerance, so the loop would chase its noise to the iteration limit; it stops once the
+    correction left is not significant against what a new measurement redraws."""
+    import re
+
+    out = tmp_path / "noise"
+    assert main(["dock", str(JOINT), "--seed", "4713589133701513242", "--out", str(out), "--no-record"]) == 0
+    r = json.loads((out / "report.json").read_text())
+    m = re.search(r"the correction left, ([\d.]+) mm / [\d.]+°, is inside the measurement's repeatability "
+                  r"\(d² = ([\d.]+) ≤ 12.6\)", r["reason"] or "")
+    assert r["status"] == "docked" and m, r["reason"]
+    assert float(m.group(1)) > 0.01 and float(m.group(2)) <= chi2.ppf(0.95, 6)

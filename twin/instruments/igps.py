@@ -26,6 +26,7 @@ import dataclasses
 import mujoco
 import numpy as np
 
+from twin import igps_field
 from twin.instruments import sight
 from twin.instruments.calibration import calibrated_pose
 from twin.instruments.reading import Reading, invalid
@@ -34,10 +35,6 @@ from twin.transforms import ARCSEC, T_from_mujoco, inv_T, transform_points
 QUANTITIES = ("azimuth_rad", "elevation_rad")
 
 
-#: Azimuth harmonic orders of the systematic field, and the number of its terms (each pair of
-#: azimuth harmonics and the elevation term carries the same share of the variance).
-FIELD_ORDERS = (1, 2, 3)
-_FIELD_TERMS = len(FIELD_ORDERS) + 1
 
 
 @dataclasses.dataclass
@@ -46,15 +43,12 @@ class Transmitter:
     body: int
     T_world_true: np.ndarray
     T_world_calibrated: np.ndarray
-    #: (2, 2·len(FIELD_ORDERS) + 1) field coefficients [rad] for azimuth and elevation:
-    #: cos kA, sin kA for each order, then E / E_max
+    #: (2, igps_field.SIZE) field coefficients [rad] for azimuth and elevation (`twin.igps_field`)
     field: np.ndarray
 
     def systematic(self, az: np.ndarray, el: np.ndarray, el_max: float) -> np.ndarray:
         """(n, 2) systematic error of azimuth and elevation at beam directions (az, el)."""
-        basis = [f(k * az) for k in FIELD_ORDERS for f in (np.cos, np.sin)]
-        basis.append(np.sqrt(3.0) * el / el_max)  # RMS 1 over a uniform ±el_max
-        return (self.field @ np.array(basis)).T
+        return igps_field.basis(az, el, el_max) @ self.field.T
 
 
 class IgpsNetwork:
@@ -68,7 +62,7 @@ class IgpsNetwork:
         calib_rng, self._noise = rng.spawn(2)
         self.receivers = dict(receivers)
         self.sigma = config.angle_noise_arcsec * ARCSEC
-        field_sigma = config.field_arcsec * ARCSEC / np.sqrt(_FIELD_TERMS)
+        field_sigma = igps_field.coefficient_sigma(config.field_arcsec * ARCSEC)
         if field_rng is None and field_sigma:
             raise ValueError("an iGPS network with a systematic field needs its own stream (Streams.igps_field)")
         shifts = thermal_shift or {}
@@ -86,7 +80,7 @@ class IgpsNetwork:
             T_cal = calibrated_pose(T_at_calibration, calib_rng, config.calibration_position_error_mm * 1e-3,
                                     config.calibration_angle_error_arcsec * ARCSEC)
             # drawn for every transmitter even when off, so the stream stays aligned
-            shape = (2, 2 * len(FIELD_ORDERS) + 1)
+            shape = (2, igps_field.SIZE)
             field = field_rng.normal(0.0, 1.0, shape) * field_sigma if field_rng is not None else np.zeros(shape)
             self.transmitters.append(Transmitter(name, body, T, T_cal, field))
             k += 1

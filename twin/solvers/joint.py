@@ -135,7 +135,7 @@ def _by_source(pb: Problem, J: np.ndarray, cov_all: np.ndarray) -> dict[str, np.
     groups = {"iGPS angles, fixture": np.flatnonzero(body == 0), "iGPS angles, part": np.flatnonzero(body == 1),
               "plungers": 2 * npairs + np.arange(4 * nf), "cameras": 2 * npairs + 4 * nf + np.arange(2 * nf)}
     row = pb.n_obs_rows
-    names = {"tx": "transmitter calibration", "mount": "receiver nests", "feature": "lug-in-fork machining",
+    names = {"tx": "transmitter calibration", "field": "iGPS systematic field", "mount": "receiver nests", "feature": "lug-in-fork machining",
              "cam": "camera calibration", "scale": "thermal scale"}
     for name, (start, size, items) in pb.slices.items():
         if name in names:

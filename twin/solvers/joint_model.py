@@ -8,6 +8,7 @@ import dataclasses
 
 import numpy as np
 
+from twin import igps_field
 from twin.errors import SolverError
 from twin.solvers.rays import azimuth_elevation
 from twin.transforms import make_T, rotvec_to_matrix
@@ -45,6 +46,7 @@ class Sigmas:
     cam_position: float        # a camera's hand-eye position, per axis [m]
     cam_angle: float           # [rad]
     principal_px: float        # its principal point, per axis [px]
+    field: float = 0.0         # each coefficient of a transmitter's systematic field (`twin.igps_field`) [rad]
     part_strain: float = 0.0   # the part's thermal scale − 1 (CTE × the shop's temperature band)
     fixture_strain: float = 0.0  # the fixture's
 
@@ -60,6 +62,7 @@ class Design:
     sigmas: Sigmas
     fixture_anchor: np.ndarray | None = None   # the fixture grows about this point (fixture frame);
     # the part about its own origin (the mounting face). None: the forks' centroid
+    elevation_limit: float = np.radians(30.0)   # the fan beams' ±E_max, for the field's basis [rad]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -126,6 +129,8 @@ class Problem:
         blocks = [("X", 6, 1, None), ("E", 6, 1, None)]
         if s.tx_position or s.tx_angle:
             blocks.append(("tx", 6, len(self.tx_names), [s.tx_angle] * 3 + [s.tx_position] * 3))
+        if s.field:  # per transmitter: the azimuth's coefficients, then the elevation's
+            blocks.append(("field", 2 * igps_field.SIZE, len(self.tx_names), [s.field] * (2 * igps_field.SIZE)))
         if s.mount:
             blocks.append(("mount", 3, len(self.rec_names), [s.mount] * 3))
         if s.feature_position or s.feature_angle:
@@ -210,6 +215,11 @@ class Problem:
         T_j = T_tx[:, j]
         v = np.einsum("bnji,bnj->bni", T_j[..., :3, :3], w[:, i] - T_j[..., :3, 3])
         az, el = azimuth_elevation(v)
+        field = self.block(x, "field")
+        if field is not None:   # the transmitters' systematic field where each beam points
+            coef = field.reshape(b, len(self.tx_names), 2, igps_field.SIZE)[:, j]      # (b, pairs, 2, SIZE)
+            sys = np.einsum("bpk,bpak->bpa", igps_field.basis(az, el, self.d.elevation_limit), coef)
+            az, el = az + sys[..., 0], el + sys[..., 1]
         daz = (az - self.ang[:, 0] + np.pi) % (2.0 * np.pi) - np.pi
         r_ang = np.stack([daz, el - self.ang[:, 1]], axis=-1) / self.ang_sigma[:, None]
         # per fork: the lug in its fork (E moved to the fork's origin, then the as-machined
@@ -261,7 +271,8 @@ class Problem:
         if "scale" in self.slices:                          # the growth moves every feature
             st = self.slices["scale"][0]
             A[:self.n_obs_rows, st:st + 2] = True
-        for name, idx, size in (("tx", self.pairs[:, 1], 6), ("mount", self.pairs[:, 0], 3)):
+        for name, idx, size in (("tx", self.pairs[:, 1], 6), ("mount", self.pairs[:, 0], 3),
+                                ("field", self.pairs[:, 1], 2 * igps_field.SIZE)):
             if name in self.slices:
                 cols = self.slices[name][0] + size * idx[:, None] + np.arange(size)     # (pairs, size)
                 A[ang[:, :, None], cols[:, None, :]] = True

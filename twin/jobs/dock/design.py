@@ -10,6 +10,7 @@ import dataclasses
 
 import numpy as np
 
+from twin import igps_field
 from twin.cell.compose import PLUNGER_TIP_RADIUS, plunger_geometry, plunger_mounts
 from twin.cell.layout import FeaturePoints
 from twin.solvers import docking_metrics, joint, lug_in_fork, plane_angles, uncertainty
@@ -71,16 +72,21 @@ class DockDesign:
         forks = tuple(joint.Fork(o, self.plunger_mounts, self.plunger_zero_reach, self.lug_half_thickness, K,
                                  T_tw @ T_cam) for o, K, T_cam in zip(self.features.lug_holes, Ks, T_world_cams))
         fs, ig, dk = self.fork_sources, self.igps, self.dock
-        sig = joint.Sigmas(angle_fixture=self.angle_sigma(dk.fixture_igps_sweeps),
-                           angle_part=self.angle_sigma(dk.local_igps_sweeps), travel=fs.travel,
+        # the field is a nuisance of its own (its form, `twin.igps_field`): the angles' own 1σ is
+        # the sweep noise over √n
+        white = lambda n: float(ig.angle_noise_rad / np.sqrt(n))  # noqa: E731
+        sig = joint.Sigmas(angle_fixture=white(dk.fixture_igps_sweeps),
+                           angle_part=white(dk.local_igps_sweeps), travel=fs.travel,
                            centre_px=fs.centre_px, tx_position=ig.calibration_position_error,
                            tx_angle=ig.calibration_angle_error_rad, mount=self.mount_tolerance,
                            feature_position=self.feature_tolerance[0], feature_angle=self.feature_tolerance[1],
                            cam_position=fs.cam_position, cam_angle=fs.cam_angle, principal_px=fs.principal_px,
+                           field=igps_field.coefficient_sigma(ig.field_rad),
                            part_strain=self.strain_sigma[0], fixture_strain=self.strain_sigma[1])
         # the fixture's wall is anchored at the forks' centroid, the part grows about its mounting face
         return joint.Design(dict(tx), self.features.fixture_named(), self.features.named(), forks, sig,
-                            fixture_anchor=self.features.lug_holes.mean(axis=0))
+                            fixture_anchor=self.features.lug_holes.mean(axis=0),
+                            elevation_limit=ig.elevation_limit_rad)
 
     def quality(self, T_target_part: np.ndarray, d_alpha=None, d_gamma=None) -> dict:
         """The paper's docking metrics (§4.7) of a pose relative to the target."""

@@ -8,6 +8,7 @@ measure again, until inside tolerance or the iteration limit."""
 from __future__ import annotations
 
 import numpy as np
+from scipy.stats import chi2
 
 from twin.errors import SolverError
 from twin.jobs.dock.design import PLUNGER_READS  # 1 ms apart: read at 1 kHz
@@ -16,6 +17,7 @@ from twin.jobs.dock.report import DOCKED, NOT_CONVERGED, record_forks
 from twin.jobs.dock.safety import StopRun
 from twin.solvers import joint, legs, lug_in_fork, monocular, paper_local, plane_angles
 from twin.solvers.circle import find_circle
+from twin.solvers.uncertainty import pose_log
 from twin.transforms import inv_T, transform_points
 
 #: Each plunger measures along +y of its fork (the hole axis).
@@ -25,6 +27,13 @@ PLUNGER_AXIS = np.array([0.0, 1.0, 0.0])
 #: A plunger whose status flickers (a released tip still ringing on its face) is re-read
 #: from scratch every 50 ms, for at most this long [s]; then its fault stops the run.
 PLUNGER_RETRY = 3.0
+
+
+#: The joint's sources a new local measurement draws afresh (`twin.solvers.joint`'s names).
+REMEASURED = ("iGPS angles, part", "plungers", "cameras")
+#: χ²₆ at 95 %: a correction whose Mahalanobis distance under that repeatability is below it
+#: is not significant.
+REPEATABLE = float(chi2.ppf(0.95, 6))
 
 
 def plunger_travels(run) -> np.ndarray:
@@ -106,7 +115,7 @@ def local_measure(run) -> dict:
     obs = None
     if run.fixture_angles is not None and part_angles is not None:
         obs = joint.Observations(run.fixture_angles, part_angles, travel, centres)
-    prediction, blunders = None, []
+    prediction, blunders, repeat = None, [], None
     E, T_corr_world = local.E, local.T_corr_world
     alpha, gamma = local.alpha, local.gamma
     if obs is not None:
@@ -121,6 +130,9 @@ def local_measure(run) -> dict:
             T_corr_world = res.T_world_fixture @ inv_T(E) @ inv_T(res.T_world_fixture)
             alpha, gamma = plane_angles.normal_angles(E[:3, :3])
             prediction = (E, res.cov)
+            # the part of that covariance that a new measurement redraws (what the fixture's
+            # readings, the priors and the field hold stays): what iterating can only chase
+            repeat = sum(res.by_source[g] for g in REMEASURED if g in res.by_source)
         else:
             prediction = (E, joint.propagated_covariance(paper_estimator(jd, design, dock), obs, jd, run.target, E))
     if run.rec is not None:
@@ -132,7 +144,8 @@ def local_measure(run) -> dict:
     return {"forks": forks, "alpha": alpha, "gamma": gamma, "T_corr_world": T_corr_world,
             "correction_mm": float(np.max(np.linalg.norm(moved, axis=1)) * 1e3),
             "estimated": design.quality(E, local.alpha, local.gamma) if dock.estimator == "paper"
-            else design.quality(E), "beta": local.beta, "prediction": prediction, "blunders": blunders}
+            else design.quality(E), "beta": local.beta, "prediction": prediction, "blunders": blunders,
+            "significance": None if repeat is None else float(pose_log(E) @ np.linalg.solve(repeat, pose_log(E)))}
 
 
 def paper_estimator(jd, design, dock):
@@ -189,6 +202,12 @@ def local_stage(run) -> tuple[str, str | None]:
         worst_angle = max(abs(np.degrees(meas["alpha"])), abs(np.degrees(meas["gamma"])))
         if worst_angle <= dock.tolerance_deg and meas["correction_mm"] <= dock.tolerance_mm:
             return DOCKED, None
+        # a correction the estimator cannot tell from its own repeatability is noise: moving by
+        # it only draws the next one (the paper's pipeline predicts no such split)
+        d2 = meas["significance"]
+        if d2 is not None and d2 <= REPEATABLE:
+            return DOCKED, (f"the correction left, {meas['correction_mm']:.4f} mm / {worst_angle:.5f}°, is inside "
+                            f"the measurement's repeatability (d² = {d2:.1f} ≤ {REPEATABLE:.1f})")
         if it == dock.max_iterations:
             return NOT_CONVERGED, (f"local stage: {it} iterations, the correction left is still "
                                    f"{meas['correction_mm']:.4f} mm / {worst_angle:.5f}° (tolerance "
