@@ -3,7 +3,7 @@
 The command line is argparse and calls into the jobs, tools and reports, nothing else.
 
 Every registered job (`twin.jobs.JOBS`) is a sub-command; the tools (snapshot, info,
-montecarlo, fit, circle, tour, view) follow. Every user error (`TwinError`) is one line on stderr
+montecarlo, budget, fit, circle, tour, view) follow. Every user error (`TwinError`) is one line on stderr
 and exit status 2; a bug keeps its traceback. A job run that ends stopped or unconverged
 exits 3, after writing its report.
 """
@@ -143,34 +143,55 @@ def _cmd_tour(args) -> int:
     return 0
 
 
-def _cmd_montecarlo(args) -> int:
+def _progress_bar(quiet: bool):
+    """A study's progress callback: a tqdm bar on stderr per batch of trials."""
     from tqdm import tqdm
 
-    from twin.reports.study import print_study
-    from twin.study import run_study
-
-    out = Path(args.out) if args.out else Path("runs") / "montecarlo"
     bar = {"bar": None}
 
     def progress(done, failed, elapsed, total=None):
         if total is not None:
             if bar["bar"] is not None:
                 bar["bar"].close()
-            bar["bar"] = tqdm(total=total, unit="trial", file=sys.stderr, disable=args.json)
+            bar["bar"] = tqdm(total=total, unit="trial", file=sys.stderr, disable=quiet)
             return
         bar["bar"].update(1)
         bar["bar"].set_postfix(failed=failed)
+        if done == bar["bar"].total:
+            bar["bar"].close()
+    return progress
 
+
+def _cmd_montecarlo(args) -> int:
+    from twin.reports.study import print_study
+    from twin.study import run_study
+
+    out = Path(args.out) if args.out else Path("runs") / "montecarlo"
     summary = run_study(args.scenario, trials=args.trials, seed=args.seed, out=out,
                         workers=args.workers or os.cpu_count() or 1, backend=args.backend,
                         address=args.address, sweeps=args.sweep, resume=args.resume,
-                        until_stable=args.until_stable, progress=progress)
-    if bar["bar"] is not None:
-        bar["bar"].close()
+                        until_stable=args.until_stable, progress=_progress_bar(args.json))
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
         print_study(summary, args.scenario, args.seed, out, JOBS[summary['job']].impl().PAPER_LIMITS)
+    return 0
+
+
+def _cmd_budget(args) -> int:
+    from twin.budget import run_budget
+    from twin.reports.budget import budget_table
+
+    out = Path(args.out) if args.out else Path("runs") / "budget"
+    result = run_budget(args.scenario, method=args.method, trials=args.trials, seed=args.seed, out=out,
+                        workers=args.workers or os.cpu_count() or 1, backend=args.backend, address=args.address,
+                        resume=args.resume, sources=args.sources.split(",") if args.sources else None,
+                        progress=_progress_bar(args.json))
+    if args.json:
+        print(json.dumps(result, indent=2))
+    else:
+        print(budget_table(result))
+        print(f"budget {out / 'budget.json'}, {out / 'budget.csv'}, {out / 'budget.png'}")
     return 0
 
 
@@ -214,6 +235,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_montecarlo)
+
+    p = sub.add_parser("budget", help="which error source limits the job: each source's share of the "
+                       "true error, one at a time (oat) or by Sobol indices (sobol)")
+    p.add_argument("scenario")
+    p.add_argument("--trials", type=int, required=True,
+                   help="trials per setting (oat) or base samples, a power of 2 (sobol)")
+    p.add_argument("--method", choices=("oat", "sobol"), default="oat")
+    p.add_argument("--workers", type=int, help="parallel workers (default: the core count)")
+    p.add_argument("--backend", choices=("local", "ray"), default="local")
+    p.add_argument("--address", help="Ray cluster to join (ray backend)")
+    p.add_argument("--out", help="budget directory (default runs/budget)")
+    p.add_argument("--resume", action="store_true", help="run only the trials missing from --out")
+    p.add_argument("--sources", help="comma-separated subset of the sources (oat) or streams (sobol)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_budget)
 
     p = sub.add_parser("fit", help="best-fit transform mapping FROM points onto TO points "
                        "(CSV name,x,y,z in mm), with residuals and gross errors")

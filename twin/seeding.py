@@ -39,9 +39,17 @@ class Streams:
     igps_field: np.random.Generator        # each iGPS transmitter's systematic angle error field
 
 
-def streams(seed: int) -> Streams:
+def streams(seed: int, redraw: dict[str, int] | None = None) -> Streams:
+    """The run's streams. `redraw` gives some consumers a seed of their own (an error budget's
+    Sobol design: that consumer's draws change, every other stays the run's)."""
     names = [f.name for f in dataclasses.fields(Streams)]
+    unknown = set(redraw or {}) - set(names)
+    if unknown:
+        raise TwinError(f"no random stream named {sorted(unknown)[0]!r} (streams: {', '.join(names)})")
     children = np.random.SeedSequence(seed).spawn(len(names))
+    for i, n in enumerate(names):
+        if n in (redraw or {}):
+            children[i] = np.random.SeedSequence(resolve_seed(0, redraw[n]))
     return Streams(**{n: np.random.default_rng(c) for n, c in zip(names, children)})
 
 

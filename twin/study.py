@@ -47,6 +47,7 @@ class TrialSpec:
     point: int
     index: int
     seed: int
+    redraw: tuple[tuple[str, int], ...] = ()  # streams seeded apart (a Sobol budget's factors)
 
 
 def run_trial(spec: TrialSpec) -> dict:
@@ -54,13 +55,14 @@ def run_trial(spec: TrialSpec) -> dict:
     os.environ.setdefault("MUJOCO_GL", "egl")
     t0 = time.perf_counter()
     row = {"point": spec.point, "index": spec.index, "seed": spec.seed,
-           **{f"sweep.{k}": v for k, v in spec.overrides}}
+           **{f"sweep.{k}": v for k, v in spec.overrides}, **{f"redraw.{k}": v for k, v in spec.redraw}}
     try:
         from twin.jobs import for_scenario
         from twin.scenario import load_scenario
 
         scenario = load_scenario(spec.scenario, dict(spec.overrides))
-        row |= for_scenario(scenario.job).impl().trial(scenario, spec.seed)
+        job = for_scenario(scenario.job).impl()
+        row |= job.trial(scenario, spec.seed, dict(spec.redraw)) if spec.redraw else job.trial(scenario, spec.seed)
     except TwinError as exc:
         row |= {"status": "failed", "reason": str(exc), "ok": False}
     except Exception as exc:  # a bug in one trial must not end the study; its row says what
@@ -170,6 +172,44 @@ def read_journal(path: Path) -> list[dict]:
     return rows
 
 
+def open_journal(out: Path, meta: dict, resume: bool, same: tuple[str, ...]) -> list[dict]:
+    """Make DIR, check that a --resume continues the same study (the `same` keys of its meta),
+    write the meta (DIR/study.json) and return the rows journaled so far."""
+    out.mkdir(parents=True, exist_ok=True)
+    journal, meta_path = out / "trials.jsonl", out / "study.json"
+    if resume and meta_path.exists():
+        old = json.loads(meta_path.read_text())
+        if any(old.get(k) != meta[k] for k in same):
+            raise TwinError(f"{out}: --resume of a different study ({', '.join(same)} must be the same)")
+    elif not resume and journal.exists():
+        raise TwinError(f"{out}: a study is already there; use --resume or another --out")
+    meta_path.write_text(json.dumps(meta, indent=1))
+    if resume and journal.exists():
+        _drop_partial_line(journal)
+    return read_journal(journal) if resume else []
+
+
+def run_specs(out: Path, specs, backend, rows: list, progress=None) -> None:
+    """Run `specs` on `backend`, each finished row appended to DIR/trials.jsonl (flushed to
+    disk before the next) and to `rows`."""
+    t_start = time.perf_counter()
+    state = {"done": 0, "failed": 0}
+    if progress:
+        progress(0, 0, 0.0, total=len(specs))
+    with open(out / "trials.jsonl", "a") as f:
+        def on_row(row):
+            f.write(json.dumps(row) + "\n")
+            f.flush()
+            os.fsync(f.fileno())
+            rows.append(row)
+            state["done"] += 1
+            state["failed"] += not row.get("ok", False)
+            if progress:
+                progress(state["done"], state["failed"], time.perf_counter() - t_start)
+
+        backend.run(specs, on_row)
+
+
 def run_study(scenario: str, *, trials: int, seed: int, out: Path, workers: int = 1, backend: str = "local",
               address: str | None = None, sweeps: list[str] | None = None, resume: bool = False,
               until_stable: float | None = None, batch: int | None = None, progress=None,
@@ -184,49 +224,22 @@ def run_study(scenario: str, *, trials: int, seed: int, out: Path, workers: int 
     points = parse_sweeps(sweeps)
     for p in points:
         load_scenario(scenario, dict(p))
-    out.mkdir(parents=True, exist_ok=True)
-    journal = out / "trials.jsonl"
     meta = {"scenario": str(scenario), "seed": seed, "job": base.job, "sweep_points": [dict(p) for p in points]}
-    meta_path = out / "study.json"
-    if resume and meta_path.exists():
-        old = json.loads(meta_path.read_text())
-        if old["seed"] != seed or old["sweep_points"] != meta["sweep_points"] or old["scenario"] != meta["scenario"]:
-            raise TwinError(f"{out}: --resume of a different study (seed, scenario or sweep differ)")
-    elif not resume and journal.exists():
-        raise TwinError(f"{out}: a study is already there; use --resume or another --out")
-    meta_path.write_text(json.dumps(meta, indent=1))
-    if resume and journal.exists():
-        _drop_partial_line(journal)
-    rows = read_journal(journal) if resume else []
+    rows = open_journal(out, meta, resume, ("seed", "sweep_points", "scenario"))
     done = {(r["point"], r["index"]) for r in rows}
     be = RayBackend(workers, address) if backend == "ray" else LocalBackend(workers)
-    t_start = time.perf_counter()
-    state = {"done": 0, "failed": 0}
-    with open(journal, "a") as f:
-        def on_row(row):
-            f.write(json.dumps(row) + "\n")
-            f.flush()
-            os.fsync(f.fileno())
-            rows.append(row)
-            state["done"] += 1
-            state["failed"] += not row.get("ok", False)
-            if progress:
-                progress(state["done"], state["failed"], time.perf_counter() - t_start)
-
-        try:
-            n = trials
-            while True:
-                specs = [TrialSpec(str(scenario), p, pi, i, trial_seed(seed, i))
-                         for pi, p in enumerate(points) for i in range(n) if (pi, i) not in done]
-                if progress:
-                    progress(0, 0, 0.0, total=len(specs))
-                be.run(specs, on_row)
-                done |= {(s.point, s.index) for s in specs}
-                if until_stable is None or stable(rows, len(points), until_stable, base.job) or n >= max_trials:
-                    break
-                n += batch or max(10, 5 * workers)
-        finally:
-            be.close()
+    try:
+        n = trials
+        while True:
+            specs = [TrialSpec(str(scenario), p, pi, i, trial_seed(seed, i))
+                     for pi, p in enumerate(points) for i in range(n) if (pi, i) not in done]
+            run_specs(out, specs, be, rows, progress)
+            done |= {(s.point, s.index) for s in specs}
+            if until_stable is None or stable(rows, len(points), until_stable, base.job) or n >= max_trials:
+                break
+            n += batch or max(10, 5 * workers)
+    finally:
+        be.close()
     rows = sorted(rows, key=lambda r: (r["point"], r["index"]))
     summary = summarise(rows, points, base.job, meta)
     write_outputs(out, rows, summary, points, base.job)

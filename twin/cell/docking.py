@@ -58,13 +58,13 @@ class Cell(CellBase):
         return float(np.max(np.linalg.norm(x[self.leg_top_sites] - x[self.platform_anchor_sites], axis=1)))
 
 
-def build_cell(scenario, *, seed: int | None = None, edit=None) -> Cell:
+def build_cell(scenario, *, seed: int | None = None, edit=None, redraw: dict | None = None) -> Cell:
     """Compose and compile the docking cell for `scenario` (its seed unless `seed` is
     given). `edit(spec)`, if given, changes the composed spec before it is compiled (tests
-    add markers and obstacles this way)."""
+    add markers and obstacles this way). `redraw`: `seeding.streams`'."""
     check_reachable(scenario)
     seed = resolve_seed(scenario.seed, seed)
-    rng = streams(seed)
+    rng = streams(seed, redraw)
     layout = build_layout(scenario, rng.hexapod_geometry, rng.agv_stop, rng.as_built)
     spec = compose_cell(scenario, layout)
     if edit is not None:

@@ -168,9 +168,9 @@ class InspectionCell(CellBase):
         return T_from_mujoco(d.xpos[self.agv_body], d.xmat[self.agv_body])
 
 
-def build_inspection_cell(scenario, *, seed: int | None = None) -> InspectionCell:
+def build_inspection_cell(scenario, *, seed: int | None = None, redraw: dict | None = None) -> InspectionCell:
     seed = resolve_seed(scenario.seed, seed)
-    rng = streams(seed)
+    rng = streams(seed, redraw)
     aileron = build_aileron(scenario.part, scenario.deviation, rng.surface)
     as_built = draw_as_built(scenario.as_built, rng.inspection_as_built)
     spec = compose_inspection(scenario, aileron, as_built)

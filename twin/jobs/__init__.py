@@ -26,11 +26,20 @@ class JobModule(Protocol):
     def run_cli(self, scenario, args: argparse.Namespace) -> int:
         """Run, write the outputs, print the summary; returns the exit status."""
 
-    def trial(self, scenario, seed: int) -> dict:
-        """One Monte Carlo trial: a flat row with "status", "reason", "ok" and the metrics."""
+    def trial(self, scenario, seed: int, redraw: dict | None = None) -> dict:
+        """One Monte Carlo trial: a flat row with "status", "reason", "ok" and the metrics
+        (`redraw`: some random streams seeded apart, `twin.seeding.streams`)."""
 
     METRICS: tuple[str, ...]          # the row keys a study summarises (ECDF, p95, stability)
     PAPER_LIMITS: dict[str, float]    # the paper's figure per metric, where it gives one
+
+
+@dataclasses.dataclass(frozen=True)
+class Source:
+    """One switchable error source of a job's cell, for `twin budget`."""
+    name: str
+    description: str
+    off: dict        # dotted scenario key → the value that switches the source off
 
 
 @dataclasses.dataclass(frozen=True)
@@ -39,9 +48,14 @@ class Job:
     scenario: str    # the scenario schema it runs on (`job = "…"` in the file)
     help: str
     module: str      # the `JobModule`
+    sources: str = ""  # its error sources for `twin budget`: SOURCES, STREAMS, METRICS
 
     def impl(self) -> JobModule:
         return importlib.import_module(self.module)
+
+    def budget(self):
+        """The module of its error sources (`twin budget`); None if it has none."""
+        return importlib.import_module(self.sources) if self.sources else None
 
     def load(self, path, overrides: dict | None = None):
         """The scenario at `path` if it is of this job's kind, else one clear line."""
@@ -55,9 +69,9 @@ class Job:
 
 JOBS = {j.name: j for j in (
     Job("dock", "dock", "the docking paper's closed-loop fork-lug docking, end to end in physics: "
-        "report.json and a rerun recording", "twin.jobs.dock"),
+        "report.json and a rerun recording", "twin.jobs.dock", "twin.jobs.dock.sources"),
     Job("inspect", "inspect", "the gantry paper's AGV-and-gantry surface inspection, end to end in "
-        "physics: report.json, points.csv and a rerun recording", "twin.jobs.inspect"),
+        "physics: report.json, points.csv and a rerun recording", "twin.jobs.inspect", "twin.jobs.inspect.sources"),
     Job("measure", "dock", "read every instrument of the docking cell once, truth beside each "
         "reading; camera frames and readings.json into --out", "twin.jobs.measure"),
     Job("hexapod-check", "dock", "drive the loaded hexapod through random poses and compare the true "

@@ -38,8 +38,8 @@ def run_cli(scenario, args) -> int:
     return 0 if report.status == DOCKED else 3
 
 
-def trial(scenario, seed: int) -> dict:
-    r = run_dock(scenario, seed=seed)
+def trial(scenario, seed: int, redraw: dict | None = None) -> dict:
+    r = run_dock(scenario, seed=seed, redraw=redraw)
     row = {"status": r.status, "reason": r.reason, "iterations": r.iterations, "sim_time_s": r.sim_time}
     stages = {st.name: st for st in r.stages}
     final = r.stages[-1] if r.stages else None

@@ -39,8 +39,8 @@ RECORD_PERIOD = 0.05
 class DockingRun:
     """One docking run: the cell, its instruments, the leg controller and the estimates."""
 
-    def __init__(self, scenario, *, seed: int | None = None, recorder=None, progress=None):
-        self.cell = build_cell(scenario, seed=seed)
+    def __init__(self, scenario, *, seed: int | None = None, recorder=None, progress=None, redraw=None):
+        self.cell = build_cell(scenario, seed=seed, redraw=redraw)
         self.ins = build_instruments(self.cell)
         self.design = dock_design(scenario, self.cell.layout)
         self.truth = Truth(self.cell)
@@ -188,13 +188,13 @@ class DockingRun:
 
 
 def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, record: Path | None = None,
-             spawn: bool = False, connect: str | None = None, progress=None) -> DockReport:
+             spawn: bool = False, connect: str | None = None, progress=None, redraw=None) -> DockReport:
     """Run the docking; the report (and recording) are written even when the run stops."""
     from twin.cell.geometry import describe
     from twin.record import Recorder, blueprint
 
     t0 = time.perf_counter()
-    run = DockingRun(scenario, seed=seed, progress=progress)
+    run = DockingRun(scenario, seed=seed, progress=progress, redraw=redraw)
     if record is not None or spawn or connect:
         docked_at = run.design.T_world_target[:3, 3]
         run.rec = Recorder("twin_dock", seed=run.cell.seed, geometry=describe(run.cell.model),

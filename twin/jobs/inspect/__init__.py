@@ -33,8 +33,8 @@ def run_cli(scenario, args) -> int:
     return 0 if r["status"] == "inspected" else 3
 
 
-def trial(scenario, seed: int) -> dict:
-    r = run_inspect(scenario, seed=seed)
+def trial(scenario, seed: int, redraw: dict | None = None) -> dict:
+    r = run_inspect(scenario, seed=seed, redraw=redraw)
     row = {"status": r["status"], "reason": r["reason"], "sim_time_s": r["sim_time_s"]}
     for k in ROW_KEYS:
         row[k] = r.get(k)

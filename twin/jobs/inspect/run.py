@@ -31,9 +31,9 @@ RECORD_PERIOD = 0.05
 
 
 class InspectionRun:
-    def __init__(self, scenario, *, seed=None, recorder=None, progress=None):
+    def __init__(self, scenario, *, seed=None, recorder=None, progress=None, redraw=None):
         self.s = scenario
-        self.cell = build_inspection_cell(scenario, seed=seed)
+        self.cell = build_inspection_cell(scenario, seed=seed, redraw=redraw)
         self.rec = recorder
         self.progress = progress or (lambda m: None)
         ins = build_inspection_instruments(self.cell)
@@ -105,13 +105,13 @@ class InspectionRun:
 
 
 def run_inspect(scenario, *, seed=None, out: Path | None = None, record: Path | None = None,
-                spawn=False, connect=None, progress=None) -> dict:
+                spawn=False, connect=None, progress=None, redraw=None) -> dict:
     """Run the inspection; the report (and recording) are written even when the run stops."""
     from twin.cell.geometry import describe
     from twin.record import Recorder, blueprint
 
     t0 = time.perf_counter()
-    run = InspectionRun(scenario, seed=seed, progress=progress)
+    run = InspectionRun(scenario, seed=seed, progress=progress, redraw=redraw)
     rec = Recorder("twin_inspect", seed=run.cell.seed, geometry=describe(run.cell.model), blueprint=blueprint.inspect,
                    path=record, spawn=spawn, connect=connect) \
         if (record is not None or spawn or connect) else None

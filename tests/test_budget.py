@@ -1,0 +1,142 @@
+"""`twin budget`: both methods recover the analytic shares of a synthetic linear model with
+three sources of known variance, through the whole command (design, journal, analysis);
+resume loses and repeats nothing; bad input is one line; one real docking budget runs."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from twin import budget, study
+from twin.cli import main
+from twin.jobs import for_scenario
+
+DOCK = "scenarios/fork_lug_docking.toml"
+#: Three of the docking sources, and three of its random streams, stand for the model's.
+SOURCES = ("igps_field", "thermal", "bending")
+STREAMS = ("igps", "as_built", "cameras")
+SIGMA = {"igps_field": 1.0, "thermal": 2.0, "bending": 3.0, "igps": 1.0, "as_built": 2.0, "cameras": 3.0}
+FLOOR = 0.5          # what stays with every source off: the control loop's own residual
+METRICS = for_scenario("dock").budget().METRICS
+
+
+def linear_trial(spec: study.TrialSpec) -> dict:
+    """A synthetic job: each metric is |Σ σ_k z_k + FLOOR z_0| over 3-D normal draws, source k
+    on unless its off keys are in the overrides (oat), z_k from its own redrawn stream (sobol)."""
+    sources = {s.name: s for s in for_scenario("dock").budget().SOURCES}
+    over = dict(spec.overrides)
+    rng = np.random.default_rng(spec.seed)
+    redraw = dict(spec.redraw)
+    row = {"point": spec.point, "index": spec.index, "seed": spec.seed, "ok": True, "status": "docked"}
+    for m, metric in enumerate(METRICS):
+        v = FLOOR * rng.normal(size=3)
+        if redraw:
+            for k in STREAMS:
+                v = v + SIGMA[k] * np.random.default_rng([redraw[k], m]).normal(size=3)
+            row[metric] = float(v[0])   # sobol: a linear scalar (the indices of a variance)
+        else:
+            for k in SOURCES:
+                z = rng.normal(size=3)
+                if not all(key in over for key in sources[k].off):
+                    v = v + SIGMA[k] * z
+            row[metric] = float(np.linalg.norm(v))
+    return row
+
+
+@pytest.fixture
+def synthetic(monkeypatch):
+    monkeypatch.setattr(study, "run_trial", linear_trial)
+
+
+def _close(r: dict, key: str, truth: float) -> None:
+    """The estimate's interval holds the truth, and is tight enough to tell the sources apart
+    (the test fails if a source silently vanished or the interval became useless)."""
+    lo, hi = r[f"{key}_ci"]
+    assert lo <= truth <= hi, (r["source"], key, lo, truth, hi)
+    assert hi - lo < 0.12, (r["source"], key, lo, hi)
+
+
+def test_oat_recovers_the_shares_of_a_linear_model(synthetic, tmp_path):
+    res = budget.run_budget(DOCK, method="oat", trials=600, seed=3, out=tmp_path, sources=list(SOURCES))
+    total = sum(SIGMA[k] ** 2 for k in SOURCES)
+    for metric in METRICS:
+        b = res["metrics"][metric]
+        assert [r["source"] for r in b["sources"]] == ["bending", "thermal", "igps_field"]   # ranked
+        for r in b["sources"]:
+            _close(r, "share", SIGMA[r["source"]] ** 2 / total)
+            _close(r, "total_share", SIGMA[r["source"]] ** 2 / total)
+        # the floor and the whole: RMS of a 3-D normal is σ√3
+        assert b["rms_none"] == pytest.approx(FLOOR * np.sqrt(3), rel=0.1)
+        assert b["rms_all"] == pytest.approx(np.sqrt(3 * (total + FLOOR ** 2)), rel=0.1)
+    assert (tmp_path / "budget.png").stat().st_size > 10_000
+    lines = (tmp_path / "budget.csv").read_text().splitlines()
+    assert len(lines) == 1 + len(METRICS) * len(SOURCES)
+
+
+def test_sobol_recovers_the_shares_of_a_linear_model(synthetic, tmp_path):
+    res = budget.run_budget(DOCK, method="sobol", trials=1024, seed=5, out=tmp_path, sources=list(STREAMS))
+    total = sum(SIGMA[k] ** 2 for k in STREAMS) + FLOOR ** 2   # the floor is drawn per base sample
+    for metric in METRICS:
+        for r in res["metrics"][metric]["sources"]:
+            truth = SIGMA[r["source"]] ** 2 / total
+            # SALib's interval is a ±1.96σ bootstrap: the truth within two of them
+            for key in ("share", "total_share"):
+                lo, hi = r[f"{key}_ci"]
+                assert abs(r[key] - truth) <= (hi - lo), (r["source"], key, r[key], truth, lo, hi)
+                assert hi - lo < 0.15
+    assert res["trials"] == 1024 and len((tmp_path / "trials.jsonl").read_text().splitlines()) == 1024 * 5
+
+
+def test_a_killed_budget_resumes_without_loss_or_duplicates(synthetic, tmp_path):
+    whole = budget.run_budget(DOCK, method="oat", trials=20, seed=7, out=tmp_path / "a", sources=list(SOURCES))
+    journal = (tmp_path / "a" / "trials.jsonl").read_text().splitlines()
+    cut = tmp_path / "b"
+    cut.mkdir()
+    (cut / "study.json").write_text((tmp_path / "a" / "study.json").read_text())
+    # killed after 50 trials, in the middle of writing the 51st
+    (cut / "trials.jsonl").write_text("\n".join(journal[:50]) + "\n" + journal[50][:17])
+    resumed = budget.run_budget(DOCK, method="oat", trials=20, seed=7, out=cut, sources=list(SOURCES), resume=True)
+    rows = [json.loads(x) for x in (cut / "trials.jsonl").read_text().splitlines()]
+    assert len(rows) == len(journal) == 8 * 20
+    assert len({(r["point"], r["index"]) for r in rows}) == len(rows)
+    assert resumed["metrics"] == whole["metrics"]
+    with pytest.raises(budget.TwinError, match="different study"):
+        budget.run_budget(DOCK, method="oat", trials=20, seed=8, out=cut, sources=list(SOURCES), resume=True)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--trials", "1"], "--trials 1 is not valid"),
+    (["--method", "sobol", "--trials", "6"], "power of 2"),
+    (["--trials", "4", "--sources", "igps_field,gremlins"], "no source named 'gremlins'"),
+    (["--trials", "4", "--method", "sobol", "--sources", "thermal"], "needs at least one random stream"),
+])
+def test_bad_input_is_one_line(argv, message, tmp_path, capsys):
+    assert main(["budget", DOCK, "--out", str(tmp_path), *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0], err
+    assert not (tmp_path / "trials.jsonl").exists()   # nothing ran
+
+
+def test_an_unknown_method_is_refused(tmp_path):
+    with pytest.raises(SystemExit) as e:
+        main(["budget", DOCK, "--trials", "4", "--method", "morris", "--out", str(tmp_path)])
+    assert e.value.code == 2
+
+
+def test_a_docking_budget_runs_on_the_twin(tmp_path, capsys):
+    """Two sources, 2 trials per setting, the real docking: the budget's settings really switch
+    their sources (all off differs from all on) and the table names both."""
+    code = main(["budget", DOCK, "--trials", "2", "--workers", "2", "--sources", "igps_field,receiver_nests",
+                 "--out", str(tmp_path), "--seed", "2"])
+    assert code == 0
+    res = json.loads((tmp_path / "budget.json").read_text())
+    rows = [json.loads(x) for x in (tmp_path / "trials.jsonl").read_text().splitlines()]
+    assert len(rows) == 6 * 2 and all(r["ok"] for r in rows), [r.get("reason") for r in rows]
+    for metric in ("global.true.position_error_mm", "final.true.position_error_mm"):
+        b = res["metrics"][metric]
+        assert b["rms_none"] < b["rms_all"]          # switched off, the two sources leave less error
+        assert b["sources"][0]["source"] == "igps_field"   # the field outweighs the nests (0.13 vs 0.025 mm)
+    out = capsys.readouterr().out
+    assert "igps_field" in out and "receiver_nests" in out

@@ -1,0 +1,268 @@
+"""Error budgets (`twin budget`): which error source limits a job's accuracy.
+
+The sources are the job's switchable error sources (`twin.jobs.<job>.sources`: a name, a
+line of description and the scenario keys that switch it off). Two methods:
+
+- `oat` (one at a time): every trial index i is run, with the same seed (common random
+  numbers), with all sources on, all off, each source alone on and each source alone off.
+  A metric's budget is its mean square — the true error's second moment about zero, the
+  target, so that a fixed bias counts beside the scatter; for independent sources it adds
+  up. A source's share "alone" is (MS(only it) − MS(none)) / (MS(all) − MS(none)); its
+  share "total" is (MS(all) − MS(all but it)) / (MS(all) − MS(none)), which also holds its
+  interactions. The 95 % intervals are percentile bootstraps over the trial indices, paired
+  across the settings as the trials are.
+- `sobol`: Saltelli's design and Sobol's first-order and total indices of each metric's
+  variance (SALib's `sample.sobol` and `analyze.sobol`, with their bootstrap intervals). The
+  factors are the job's random streams (`twin.seeding.Streams`): a design value u ∈ [0, 1)
+  of a factor is the seed of that stream, so the variance decomposed is that of the draws
+  themselves; every evaluation of one base sample shares the rest of its trial's seed.
+  Sources that draw nothing (bending, thermal, fixed offsets) carry no variance and are not
+  factors: their bias is in the `oat` budget.
+
+Every trial is journaled (DIR/trials.jsonl) as `twin montecarlo` does, and `--resume`
+runs only what is missing.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from twin.errors import TwinError
+from twin.study import LocalBackend, RayBackend, TrialSpec, open_journal, run_specs, trial_seed
+
+METHODS = ("oat", "sobol")
+#: Bootstrap resamples for the `oat` intervals (and SALib's for `sobol`).
+RESAMPLES = 2000
+
+
+@dataclasses.dataclass(frozen=True)
+class Setting:
+    label: str       # "all", "none", "only NAME", "without NAME"
+    overrides: tuple[tuple[str, object], ...]
+
+
+def oat_settings(sources) -> list[Setting]:
+    """All on, all off, then each source alone on and alone off."""
+    off = lambda chosen: tuple((k, v) for s in chosen for k, v in s.off.items())  # noqa: E731
+    out = [Setting("all", ()), Setting("none", off(sources))]
+    for s in sources:
+        out.append(Setting(f"only {s.name}", off([o for o in sources if o is not s])))
+        out.append(Setting(f"without {s.name}", off([s])))
+    return out
+
+
+def oat_budget(sources, values: dict[str, np.ndarray], seed: int, level: float = 0.95) -> dict:
+    """Each source's share of the mean square of one metric, from `values[label]`: the metric
+    per trial index (the same indices, in the same order, for every setting)."""
+    sq = {k: np.asarray(v, float) ** 2 for k, v in values.items()}
+    n = len(sq["all"])
+    if n < 2:
+        raise TwinError("an oat budget needs at least 2 trials in every setting")
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(1,)))
+    boot = rng.integers(0, n, (RESAMPLES, n))
+
+    def shares(idx):
+        ms = {k: v[idx].mean(axis=-1) for k, v in sq.items()}
+        total = ms["all"] - ms["none"]
+        alone = {s.name: (ms[f"only {s.name}"] - ms["none"]) / total for s in sources}
+        tot = {s.name: (ms["all"] - ms[f"without {s.name}"]) / total for s in sources}
+        return ms, alone, tot
+
+    ms, alone, tot = shares(np.arange(n))
+    b_ms, b_alone, b_tot = shares(boot)
+    q = [(1 - level) / 2 * 100, (1 + level) / 2 * 100]
+    rows = []
+    for s in sources:
+        only = np.sqrt(sq[f"only {s.name}"])
+        rows.append({"source": s.name, "description": s.description,
+                     "share": float(alone[s.name]), "share_ci": [float(x) for x in np.percentile(b_alone[s.name], q)],
+                     "total_share": float(tot[s.name]),
+                     "total_share_ci": [float(x) for x in np.percentile(b_tot[s.name], q)],
+                     "rms_only": float(math.sqrt(ms[f"only {s.name}"])),
+                     "p95_only": float(np.percentile(only, 95))})
+    rows.sort(key=lambda r: -r["share"])
+    return {"trials": n, "rms_all": float(math.sqrt(ms["all"])), "rms_none": float(math.sqrt(ms["none"])),
+            "p95_all": float(np.percentile(np.sqrt(sq["all"]), 95)),
+            "p95_none": float(np.percentile(np.sqrt(sq["none"]), 95)), "sources": rows}
+
+
+def sobol_problem(streams: dict[str, str]) -> dict:
+    return {"num_vars": len(streams), "names": list(streams), "bounds": [[0.0, 1.0]] * len(streams)}
+
+
+def sobol_design(streams: dict[str, str], base: int, seed: int) -> np.ndarray:
+    """Saltelli's design (SALib) of `base` samples, without second-order terms: base·(D + 2)
+    rows, each base sample's D + 2 rows together."""
+    from SALib.sample import sobol as sobol_sample
+
+    if base < 2 or base & (base - 1):
+        raise TwinError(f"--trials {base}: a sobol budget's base sample count must be a power of 2, at least 2")
+    return sobol_sample.sample(sobol_problem(streams), base, calc_second_order=False, scramble=True, seed=seed)
+
+
+def stream_seed(u: float) -> int:
+    """The stream seed a design value u ∈ [0, 1) stands for: the same u, the same draws."""
+    return int(u * 2.0**53)
+
+
+def sobol_budget(streams: dict[str, str], y: np.ndarray, seed: int, level: float = 0.95) -> dict:
+    """First-order and total indices of one metric's variance (SALib), from its values in the
+    design's row order."""
+    from SALib.analyze import sobol as sobol_analyze
+
+    y = np.asarray(y, float)
+    res = sobol_analyze.analyze(sobol_problem(streams), y, calc_second_order=False, num_resamples=RESAMPLES,
+                                conf_level=level, seed=seed)
+    rows = []
+    for k, name in enumerate(streams):
+        s1, c1, st, ct = (float(res[key][k]) for key in ("S1", "S1_conf", "ST", "ST_conf"))
+        rows.append({"source": name, "description": streams[name], "share": s1, "share_ci": [s1 - c1, s1 + c1],
+                     "total_share": st, "total_share_ci": [st - ct, st + ct]})
+    rows.sort(key=lambda r: -r["share"])
+    return {"trials": len(y), "std": float(np.std(y)), "mean": float(np.mean(y)), "sources": rows}
+
+
+# --------------------------------------------------------------------------- the command
+
+def _sources_of(job, names: list[str] | None):
+    mod = job.budget()
+    if mod is None:
+        raise TwinError(f"job {job.name!r} has no error sources to budget")
+    sources, streams = mod.SOURCES, dict(mod.STREAMS)
+    if names:
+        known = {s.name for s in sources}
+        bad = [n for n in names if n not in known and n not in streams]
+        if bad:
+            raise TwinError(f"--sources: no source named {bad[0]!r} (sources: {', '.join(known)}; "
+                            f"streams: {', '.join(streams)})")
+        sources = tuple(s for s in sources if s.name in names)
+        streams = {k: v for k, v in streams.items() if k in names}
+    return mod, sources, streams
+
+
+def run_budget(scenario: str, *, method: str, trials: int, seed: int, out: Path, workers: int = 1,
+               backend: str = "local", address: str | None = None, resume: bool = False,
+               sources: list[str] | None = None, progress=None) -> dict:
+    from twin.jobs import for_scenario
+    from twin.scenario import load_scenario
+
+    if method not in METHODS:
+        raise TwinError(f"--method {method!r} is not valid (valid: {', '.join(METHODS)})")
+    if isinstance(trials, bool) or not isinstance(trials, int) or not 2 <= trials <= 100000:
+        raise TwinError(f"--trials {trials!r} is not valid (valid: an integer from 2 to 100000)")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise TwinError(f"--workers {workers!r} is not valid (valid: an integer of at least 1)")
+    base = load_scenario(scenario)
+    job = for_scenario(base.job)
+    mod, chosen, streams = _sources_of(job, sources)
+    meta = {"kind": "budget", "scenario": str(scenario), "seed": seed, "job": base.job, "method": method,
+            "trials": trials}
+    if method == "oat":
+        if not chosen:
+            raise TwinError("--sources: an oat budget needs at least one source")
+        settings = oat_settings(chosen)
+        for st in settings:  # every setting must be a valid scenario: one clear line, before any run
+            load_scenario(scenario, dict(st.overrides))
+        meta["settings"] = [{"label": st.label, "overrides": dict(st.overrides)} for st in settings]
+        specs = [TrialSpec(str(scenario), st.overrides, p, i, trial_seed(seed, i))
+                 for p, st in enumerate(settings) for i in range(trials)]
+    else:
+        if not streams:
+            raise TwinError("--sources: a sobol budget needs at least one random stream")
+        X = sobol_design(streams, trials, seed)
+        meta["streams"] = streams
+        per = len(streams) + 2
+        specs = [TrialSpec(str(scenario), (), 0, r, trial_seed(seed, r // per),
+                           tuple((k, stream_seed(u)) for k, u in zip(streams, X[r]))) for r in range(len(X))]
+    rows = open_journal(out, meta, resume, ("kind", "scenario", "seed", "method", "trials") +
+                        (("settings",) if method == "oat" else ("streams",)))
+    done = {(r["point"], r["index"]) for r in rows}
+    todo = [s for s in specs if (s.point, s.index) not in done]
+    be = RayBackend(workers, address) if backend == "ray" else LocalBackend(workers)
+    try:
+        run_specs(out, todo, be, rows, progress)
+    finally:
+        be.close()
+    latest = {(r["point"], r["index"]): r for r in rows}
+    result = (_oat(chosen, settings, latest, trials, mod.METRICS, seed) if method == "oat"
+              else _sobol(streams, latest, len(specs), mod.METRICS, seed))
+    result = {**meta, **result}
+    write_outputs(out, result)
+    return result
+
+
+def _oat(sources, settings, latest, trials, metrics, seed) -> dict:
+    # paired: a trial index counts only where it ran in every setting
+    ok = [i for i in range(trials) if all(latest.get((p, i), {}).get("ok") for p in range(len(settings)))]
+    failed = trials - len(ok)
+    per_metric = {}
+    for m in metrics:
+        values = {st.label: np.array([latest[(p, i)][m] for i in ok]) for p, st in enumerate(settings)}
+        per_metric[m] = oat_budget(sources, values, seed) if len(ok) >= 2 else None
+    return {"dropped_trials": failed, "metrics": per_metric}
+
+
+def _sobol(streams, latest, n_rows, metrics, seed) -> dict:
+    # a failed evaluation breaks its base sample's block: the block goes, the rest stays paired
+    per = len(streams) + 2
+    blocks = [b for b in range(n_rows // per) if all(latest.get((0, b * per + k), {}).get("ok") for k in range(per))]
+    per_metric = {}
+    for m in metrics:
+        y = np.array([latest[(0, b * per + k)][m] for b in blocks for k in range(per)])
+        per_metric[m] = sobol_budget(streams, y, seed) if len(blocks) >= 2 else None
+    return {"dropped_trials": n_rows // per - len(blocks), "metrics": per_metric}
+
+
+def write_outputs(out: Path, result: dict) -> None:
+    (out / "budget.json").write_text(json.dumps(result, indent=1))
+    with open(out / "budget.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["metric", "source", "description", "share", "share_lo", "share_hi", "total_share",
+                    "total_share_lo", "total_share_hi", "rms_only", "p95_only"])
+        for m, b in result["metrics"].items():
+            for r in (b or {}).get("sources", []):
+                w.writerow([m, r["source"], r["description"], r["share"], *r["share_ci"], r["total_share"],
+                            *r["total_share_ci"], r.get("rms_only", ""), r.get("p95_only", "")])
+    plot(out / "budget.png", result)
+
+
+def plot(path: Path, result: dict) -> None:
+    """A ranked bar chart per metric: each source's share with its interval, and the total
+    (with interactions) as an outline."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    metrics = [m for m, b in result["metrics"].items() if b]
+    if not metrics:
+        return
+    n = len(result["metrics"][metrics[0]]["sources"])
+    fig, axes = plt.subplots(1, len(metrics), figsize=(4.2 * len(metrics), 0.35 * n + 1.6), squeeze=False)
+    for ax, m in zip(axes[0], metrics):
+        rows = result["metrics"][m]["sources"][::-1]
+        y = np.arange(len(rows))
+        share = np.array([r["share"] for r in rows]) * 100
+        lo = np.array([r["share_ci"][0] for r in rows]) * 100
+        hi = np.array([r["share_ci"][1] for r in rows]) * 100
+        ax.barh(y, share, color="tab:blue", xerr=[np.maximum(share - lo, 0), np.maximum(hi - share, 0)],
+                label="first order" if result["method"] == "sobol" else "alone")
+        ax.barh(y, [r["total_share"] * 100 for r in rows], fill=False, edgecolor="k", lw=0.8,
+                label="total")
+        ax.set_yticks(y, [r["source"] for r in rows], fontsize=8)
+        ax.set_xlabel("share [%]")
+        ax.set_title(m.replace(".true.", " ").replace("_", " "), fontsize=9)
+        ax.axvline(0, color="k", lw=0.5)
+    axes[0][0].legend(fontsize=7, loc="lower right")
+    size = "trials per setting" if result["method"] == "oat" else "base samples"
+    fig.suptitle(f"{result['method']} budget of {Path(result['scenario']).name} (seed {result['seed']}, "
+                 f"{result['trials']} {size})", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

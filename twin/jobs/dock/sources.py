@@ -1,0 +1,54 @@
+"""The docking cell's switchable error sources, for `twin budget`: each with the scenario
+keys that switch it off (docs/error-sources.md gives every magnitude and its source), and the
+random streams a Sobol budget redraws (`twin.seeding.Streams`)."""
+
+from __future__ import annotations
+
+from twin.jobs import Source
+
+SOURCES = (
+    Source("igps_noise", "iGPS angle noise, new every sweep", {"igps.angle_noise_arcsec": 0.0}),
+    Source("igps_field", "iGPS transmitters' systematic angle field (does not average)", {"igps.field_arcsec": 0.0}),
+    Source("igps_calibration", "iGPS network calibration residual (transmitter poses)",
+           {"igps.calibration_position_error_mm": 0.0, "igps.calibration_angle_error_arcsec": 0.0}),
+    Source("plungers", "plunger reading noise and friction hysteresis",
+           {"plungers.noise_um": 0.0, "plungers.hysteresis_um": 0.0}),
+    Source("plunger_mounts", "plunger sleeves as machined: position, zero, axis tilt",
+           {"as_built.plunger_mount_um": 0.0, "as_built.plunger_zero_um": 0.0, "as_built.plunger_tilt_deg": 0.0}),
+    Source("cameras", "cameras: lens distortion, intrinsic and hand-eye calibration, pixel noise",
+           {"camera.distortion": [0.0, 0.0, 0.0, 0.0], "camera.calibration_focal_ppm": 0.0,
+            "camera.calibration_principal_px": 0.0, "camera.calibration_distortion": 0.0,
+            "camera.calibration_position_error_mm": 0.0, "camera.calibration_angle_error_deg": 0.0,
+            "camera.pixel_noise": 0.0}),
+    Source("fixture_pose", "fork fixture installed off its design pose",
+           {"as_built.fixture_position_mm": 0.0, "as_built.fixture_angle_deg": 0.0}),
+    Source("features", "lugs and fork ears as machined (bores and faces)",
+           {"as_built.feature_position_um": 0.0, "as_built.feature_angle_deg": 0.0}),
+    Source("receiver_nests", "iGPS receivers' optical centres against their CAD points",
+           {"as_built.receiver_mount_um": 0.0}),
+    Source("hexapod", "hexapod as built (anchors, leg zeros) and its legs' compliance",
+           {"hexapod.anchor_error_mm": 0.0, "hexapod.leg_zero_error_mm": 0.0, "hexapod.leg_stiffness_n_per_um": 0.0}),
+    Source("agv", "docking AGV: parking offset and scatter, compliance of its wheels",
+           {"agv.parking_error_mm": [0.0, 0.0, 0.0], "agv.parking_error_deg": [0.0, 0.0, 0.0],
+            "agv.parking_scatter_mm": 0.0, "agv.parking_scatter_deg": 0.0, "agv.wheel_stiffness_n_per_um": 0.0}),
+    Source("bending", "the wing box bending under gravity and its support", {"part.structure": "rigid"}),
+    Source("thermal", "shop temperature: offset from 20 °C and drift over the run",
+           {"thermal.offset_k": 0.0, "thermal.drift_k_per_h": 0.0}),
+)
+
+#: The random streams a Sobol budget redraws (its factors), with what each one draws. The
+#: sources above without a stream (bending, thermal, offsets) are fixed for a scenario: they
+#: carry no variance, only their bias, which the `oat` budget's mean square counts.
+STREAMS = {
+    "igps": "iGPS calibration residual and angle noise",
+    "igps_field": "iGPS transmitters' systematic field",
+    "plungers": "plunger reading noise",
+    "cameras": "camera calibration residuals and pixel noise",
+    "as_built": "the cell as built: fixture pose, lugs and forks, receiver nests, plunger sleeves",
+    "hexapod_geometry": "hexapod anchors and leg zeros",
+    "agv_stop": "the AGV's parking scatter",
+}
+
+#: What a budget decomposes: the true error after each stage.
+METRICS = ("global.true.position_error_mm", "global.true.rotation_deg",
+           "final.true.position_error_mm", "final.true.rotation_deg")
