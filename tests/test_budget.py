@@ -140,3 +140,19 @@ def test_a_docking_budget_runs_on_the_twin(tmp_path, capsys):
         assert b["sources"][0]["source"] == "igps_field"   # the field outweighs the nests (0.13 vs 0.025 mm)
     out = capsys.readouterr().out
     assert "igps_field" in out and "receiver_nests" in out
+
+
+def test_with_every_source_off_the_docking_is_exact():
+    """The budget's "none" setting: every source off, the docking still runs (no predicted
+    uncertainty: the instruments are stated perfect) and lands within a micrometre — a source
+    left on by its switch would show here."""
+    import twin.jobs.dock as dock
+    from twin.scenario import load_scenario
+
+    none = budget.oat_settings(for_scenario("dock").budget().SOURCES)[1]
+    assert none.label == "none"
+    row = dock.trial(load_scenario(DOCK, dict(none.overrides)), 5)
+    assert row["ok"], row["reason"]
+    assert row["final.true.position_error_mm"] < 1e-3 and row["global.true.position_error_mm"] < 1e-3
+    assert row["final.true.rotation_deg"] < 1e-4
+    assert "final.predicted.position_error_95_mm" not in row

@@ -38,8 +38,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from twin.errors import SolverError
-from twin.solvers.joint_model import (Design, Fork, Observations, Problem, Sigmas, column_groups, exp, jacobian,
-                                      sigma_ok)
+from twin.solvers.joint_model import Design, Fork, Observations, Problem, Sigmas, column_groups, exp, jacobian
 from twin.solvers.uncertainty import pose_log
 from twin.transforms import inv_T
 
@@ -65,9 +64,6 @@ class Result:
 def solve(obs: Observations, design: Design, X0: np.ndarray, E0: np.ndarray) -> Result:
     """The adjustment from first guesses X0 (the fixture in the iGPS world) and E0 (the part in
     the fixture), e.g. the paper pipeline's. `SolverError` when it cannot be solved."""
-    s = design.sigmas
-    if not sigma_ok([s.travel, s.centre_px]):
-        raise SolverError("the plungers' and the cameras' 1σ must be positive")
     pb = Problem(obs, design, X0, E0)
     if len(pb.pairs) < 6:
         raise SolverError(f"too few iGPS observations for a joint solve: {len(pb.pairs)} receiver-transmitter pairs")

@@ -117,6 +117,8 @@ class Problem:
                     sig.append(sigma)
         if not sigma_ok(sig):
             raise SolverError("the iGPS angles need a positive 1σ")
+        if not sigma_ok([s.travel, s.centre_px]):
+            raise SolverError("the plungers' and the cameras' 1σ must be positive")
         self.rec_pts, self.rec_body = np.array(rec_pts).reshape(-1, 3), np.array(rec_body, int)
         self.pairs = np.array(pairs, int).reshape(-1, 2)
         self.ang, self.ang_sigma = np.array(ang).reshape(-1, 2), np.array(sig)

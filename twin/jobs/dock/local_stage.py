@@ -134,7 +134,10 @@ def local_measure(run) -> dict:
             # readings, the priors and the field hold stays): what iterating can only chase
             repeat = sum(res.by_source[g] for g in REMEASURED if g in res.by_source)
         else:
-            prediction = (E, joint.propagated_covariance(paper_estimator(jd, design, dock), obs, jd, run.target, E))
+            try:
+                prediction = (E, joint.propagated_covariance(paper_estimator(jd, design, dock), obs, jd, run.target, E))
+            except SolverError:   # instruments stated perfect (an error budget's "all off"): nothing to predict
+                prediction = None
     if run.rec is not None:
         run.rec.pose("cell/ghosts/estimated", run.target @ E)
     # how far the correction moves each lug hole: what compensation can still do

@@ -127,7 +127,9 @@ class DockingRun:
         T_true = self.truth.T_ref_part(ref)
         true = self.design.quality(T_true)
         st = Stage(name, float(self.cell.data.time), estimated, true, forks)
-        if prediction is not None:
+        # a world whose stated uncertainties are all zero (an error budget's "all off") predicts
+        # nothing: no covariance that fixes every direction, no prediction
+        if prediction is not None and _full_rank(prediction[1]):
             st.predicted, st.estimate_error = self._uncertainty(*prediction, T_true)
         self.stages.append(st)
         phase = "local" if name.startswith("local") else "global" if name in ("stand-off", "global") else None
@@ -185,6 +187,11 @@ class DockingRun:
 
     def close(self) -> None:
         self.ins.close()
+
+
+def _full_rank(cov) -> bool:
+    cov = np.asarray(cov, float)
+    return cov.shape == (6, 6) and bool(np.all(np.isfinite(cov))) and np.linalg.matrix_rank(cov) == 6
 
 
 def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, record: Path | None = None,
