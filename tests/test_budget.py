@@ -102,6 +102,9 @@ def test_a_killed_budget_resumes_without_loss_or_duplicates(synthetic, tmp_path)
     assert len(rows) == len(journal) == 8 * 20
     assert len({(r["point"], r["index"]) for r in rows}) == len(rows)
     assert resumed["metrics"] == whole["metrics"]
+    # more trials on resume: only the new indices run, the first 20 are kept
+    more = budget.run_budget(DOCK, method="oat", trials=30, seed=7, out=cut, sources=list(SOURCES), resume=True)
+    assert len((cut / "trials.jsonl").read_text().splitlines()) == 8 * 30 and more["metrics"] != whole["metrics"]
     with pytest.raises(budget.TwinError, match="different study"):
         budget.run_budget(DOCK, method="oat", trials=20, seed=8, out=cut, sources=list(SOURCES), resume=True)
 

@@ -180,8 +180,10 @@ def run_budget(scenario: str, *, method: str, trials: int, seed: int, out: Path,
         per = len(streams) + 2
         specs = [TrialSpec(str(scenario), (), 0, r, trial_seed(seed, r // per),
                            tuple((k, stream_seed(u)) for k, u in zip(streams, X[r]))) for r in range(len(X))]
-    rows = open_journal(out, meta, resume, ("kind", "scenario", "seed", "method", "trials") +
-                        (("settings",) if method == "oat" else ("streams",)))
+    # an oat budget's trial i is the same whatever N (its seed is trial_seed(seed, i)): a resume
+    # may ask for more trials; a sobol design depends on its N
+    rows = open_journal(out, meta, resume, ("kind", "scenario", "seed", "method") +
+                        (("settings",) if method == "oat" else ("streams", "trials")))
     done = {(r["point"], r["index"]) for r in rows}
     todo = [s for s in specs if (s.point, s.index) not in done]
     be = RayBackend(workers, address) if backend == "ray" else LocalBackend(workers)
