@@ -128,3 +128,29 @@ def test_percentile_intervals_only_where_n_allows_them():
     truth = norm.ppf(0.95)
     hits = [lo <= truth <= hi for lo, hi in (percentile_ci(rng.normal(size=200), 0.95) for _ in range(400))]
     assert 0.93 <= np.mean(hits) < 1.0
+
+
+def test_a_real_two_node_ray_cluster_gives_the_local_rows_and_uses_both_nodes(reference):
+    """Ray's own cluster utilities: a head and a second node on this machine, one CPU each; the
+    study's Ray backend joins it by address (FINDINGS: leave the node address at its default)."""
+    pytest.importorskip("ray")
+    from ray.cluster_utils import Cluster
+
+    from twin.study import RayBackend, TrialSpec
+
+    cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1})
+    try:
+        cluster.add_node(num_cpus=1)
+        cluster.wait_for_nodes()
+        be = RayBackend(2, cluster.address)
+        rows = []
+        try:
+            be.run([TrialSpec(str(DEFAULT), (("camera.downscale", 0.25),), 0, i, trial_seed(11, i)) for i in range(3)],
+                   rows.append)
+        finally:
+            be.close()
+        assert len(be.nodes) == 2, be.nodes
+        ref = _rows(reference)
+        assert {(r["point"], r["index"]): {k: v for k, v in r.items() if k != "wall_time_s"} for r in rows} == ref
+    finally:
+        cluster.shutdown()

@@ -73,9 +73,13 @@ def run_trial(spec: TrialSpec) -> dict:
 
 # --------------------------------------------------------------------------- backends
 
-def _ray_trial(spec: TrialSpec) -> dict:
+def _ray_trial(spec: TrialSpec) -> tuple[dict, str]:
+    """A trial in a Ray worker, and the node that ran it (kept out of the row, so that rows
+    are identical whatever the backend)."""
+    import ray
+
     _one_render_thread()
-    return run_trial(spec)
+    return run_trial(spec), ray.get_runtime_context().get_node_id()
 
 
 def _one_render_thread() -> None:
@@ -121,13 +125,16 @@ class RayBackend:
             kw = {"address": address} if address else {"num_cpus": workers, "include_dashboard": False}
             ray.init(log_to_driver=False, configure_logging=False, **kw)
         self.remote = ray.remote(num_cpus=1)(_ray_trial)
+        self.nodes: set[str] = set()   # the cluster nodes that ran a trial
 
     def run(self, specs, on_row):
         refs = [self.remote.remote(s) for s in specs]
         while refs:
             done, refs = self.ray.wait(refs, num_returns=1)
             for r in done:
-                on_row(self.ray.get(r))
+                row, node = self.ray.get(r)
+                self.nodes.add(node)
+                on_row(row)
 
     def close(self):
         self.ray.shutdown()
