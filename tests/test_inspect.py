@@ -122,3 +122,18 @@ def test_the_deviation_map_shows_each_measured_error_in_its_colour(default_run):
         v = float(r["estimated_error_mm"])
         expected = np.array(colormaps[geo["colormap"]](0.5 + 0.5 * np.clip(v / geo["vmax_mm"], -1, 1))[:3]) * 255
         assert np.abs(img[row, col].astype(float) - expected).max() <= 3, (r["name"], img[row, col], expected)
+
+
+def test_a_target_before_its_surface_point_still_has_a_station():
+    """Trial 3 of a seed-15 study: the product as built stands so that the first SMR target
+    (r·n from its surface point) lies a little before the first point in x; the stations
+    partition the targets, so it is measured (it used to stop the run, 4 runs in 10)."""
+    from twin.jobs.inspect import trial
+    from twin.scenario import load_scenario
+    from twin.study import trial_seed
+
+    sc = load_scenario(ROOT / "scenarios" / "aileron_inspection.toml",
+                       {"plan.feature_lines": 3, "plan.points_per_line": 4})
+    row = trial(sc, trial_seed(15, 3))
+    assert row["ok"], row["reason"]
+    assert row["points_measured"] == 12

@@ -57,7 +57,9 @@ def plan_inspection(cad, T_world_product: np.ndarray, axis_range: np.ndarray, pl
     # for the AGV's stopping error
     stroke = float(np.diff(axis_range[0])[0])
     d = stroke - 2 * STATION_MARGIN
-    x_min = float(nominal[:, 0].min())
+    # the stations partition the SMR targets: a target can stand a little before its surface
+    # point (r·n with n tilted back, as a product placed off its design pose is)
+    x_min = float(min(nominal[:, 0].min(), targets[:, 0].min()))
     stations = gantry_plan.partition_stations(targets, [x_min - 1e-6 + d, 0.0, 0.0], d)
     tours, order = [], []
     for k in range(1, len(stations.positions) + 1):
