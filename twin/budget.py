@@ -170,8 +170,9 @@ def run_budget(scenario: str, *, method: str, trials: int, seed: int, out: Path,
         for st in settings:  # every setting must be a valid scenario: one clear line, before any run
             load_scenario(scenario, dict(st.overrides))
         meta["settings"] = [{"label": st.label, "overrides": dict(st.overrides)} for st in settings]
+        # index-major: a budget stopped part way has whole trial indices (every setting) done
         specs = [TrialSpec(str(scenario), st.overrides, p, i, trial_seed(seed, i))
-                 for p, st in enumerate(settings) for i in range(trials)]
+                 for i in range(trials) for p, st in enumerate(settings)]
     else:
         if not streams:
             raise TwinError("--sources: a sobol budget needs at least one random stream")
