@@ -159,3 +159,13 @@ def test_with_every_source_off_the_docking_is_exact():
     assert row["final.true.position_error_mm"] < 1e-3 and row["global.true.position_error_mm"] < 1e-3
     assert row["final.true.rotation_deg"] < 1e-4
     assert "final.predicted.position_error_95_mm" not in row
+
+
+def test_list_names_every_source_with_its_description(capsys):
+    assert main(["budget", DOCK, "--list"]) == 0
+    out = capsys.readouterr().out
+    for s in for_scenario("dock").budget().SOURCES:
+        assert f"{s.name:<18} {s.description}" in out
+    assert "igps_field" in out.split("random streams")[1]
+    assert main(["budget", DOCK]) == 2
+    assert "--trials is required" in capsys.readouterr().err

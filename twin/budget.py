@@ -130,7 +130,7 @@ def sobol_budget(streams: dict[str, str], y: np.ndarray, seed: int, level: float
 
 # --------------------------------------------------------------------------- the command
 
-def _sources_of(job, names: list[str] | None):
+def sources_of(job, names: list[str] | None):
     mod = job.budget()
     if mod is None:
         raise TwinError(f"job {job.name!r} has no error sources to budget")
@@ -160,7 +160,7 @@ def run_budget(scenario: str, *, method: str, trials: int, seed: int, out: Path,
         raise TwinError(f"--workers {workers!r} is not valid (valid: an integer of at least 1)")
     base = load_scenario(scenario)
     job = for_scenario(base.job)
-    mod, chosen, streams = _sources_of(job, sources)
+    mod, chosen, streams = sources_of(job, sources)
     meta = {"kind": "budget", "scenario": str(scenario), "seed": seed, "job": base.job, "method": method,
             "trials": trials}
     if method == "oat":

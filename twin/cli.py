@@ -182,6 +182,21 @@ def _cmd_budget(args) -> int:
     from twin.budget import run_budget
     from twin.reports.budget import budget_table
 
+    if args.list:
+        from twin.budget import sources_of
+        from twin.jobs import for_scenario
+        from twin.scenario import load_scenario
+
+        _, sources, streams = sources_of(for_scenario(load_scenario(args.scenario).job), None)
+        print("sources (oat):")
+        for s_ in sources:
+            print(f"  {s_.name:<18} {s_.description}")
+        print("random streams (sobol):")
+        for name, what in streams.items():
+            print(f"  {name:<18} {what}")
+        return 0
+    if args.trials is None:
+        raise TwinError("twin budget: --trials is required (or --list)")
     out = Path(args.out) if args.out else Path("runs") / "budget"
     result = run_budget(args.scenario, method=args.method, trials=args.trials, seed=args.seed, out=out,
                         workers=args.workers or os.cpu_count() or 1, backend=args.backend, address=args.address,
@@ -239,9 +254,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("budget", help="which error source limits the job: each source's share of the "
                        "true error, one at a time (oat) or by Sobol indices (sobol)")
     p.add_argument("scenario")
-    p.add_argument("--trials", type=int, required=True,
+    p.add_argument("--trials", type=int,
                    help="trials per setting (oat) or base samples, a power of 2 (sobol)")
     p.add_argument("--method", choices=("oat", "sobol"), default="oat")
+    p.add_argument("--list", action="store_true", help="list the job's sources and random streams, and exit")
     p.add_argument("--workers", type=int, help="parallel workers (default: the core count)")
     p.add_argument("--backend", choices=("local", "ray"), default="local")
     p.add_argument("--address", help="Ray cluster to join (ray backend)")
