@@ -69,7 +69,8 @@ def oat_budget(sources, values: dict[str, np.ndarray], seed: int, level: float =
 
     def shares(idx):
         ms = {k: v[idx].mean(axis=-1) for k, v in sq.items()}
-        total = ms["all"] - ms["none"]
+        # nothing to share when the sources change nothing (NaN, not a division warning)
+        total = np.where(ms["all"] - ms["none"] > 0, ms["all"] - ms["none"], np.nan)
         alone = {s.name: (ms[f"only {s.name}"] - ms["none"]) / total for s in sources}
         tot = {s.name: (ms["all"] - ms[f"without {s.name}"]) / total for s in sources}
         return ms, alone, tot
