@@ -103,7 +103,7 @@ def test_tour_command(tmp_path, capsys):
 
 def test_fit_with_sigma_refuses_point_sets_that_do_not_fit_one_transform(tmp_path, capsys):
     """Issue 14: half the points moved by one transform, half by another (1.4–6 mm apart),
-    σ = 0.05 mm given: the fit must say the kept points are many σ off (exit 3), not drop
+    σ = 0.05 mm given: the fit must say the kept points are many σ off (exit 2), not drop
     two and report a fit. The same points moved by one transform with that noise: exit 0."""
     rng = np.random.default_rng(4)
     a = rng.uniform(-1500, 1500, (10, 3))
@@ -112,7 +112,7 @@ def test_fit_with_sigma_refuses_point_sets_that_do_not_fit_one_transform(tmp_pat
     b = np.vstack([a[:5] @ R1.T, a[5:] @ R2.T + [2.0, -1.0, 0.5]])
     names = [f"P{i}" for i in range(10)]
     f, t = _write(tmp_path / "a.csv", names, a), _write(tmp_path / "b.csv", names, b)
-    assert main(["fit", f, t, "--sigma-mm", "0.05", "--json"]) == 3
+    assert main(["fit", f, t, "--sigma-mm", "0.05", "--json"]) == 2
     captured = capsys.readouterr()
     out = json.loads(captured.out)
     assert out["consistent_with_sigma"] is False and out["chi2_per_dof"] > 10

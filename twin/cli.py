@@ -94,7 +94,7 @@ def _cmd_fit(args) -> int:
         print(f"twin fit: the {len(names) - len(gross)} points kept do not fit one {args.model} transform within "
               f"--sigma-mm {args.sigma_mm:g}: residual RMS {rms * 1e3:.4g} mm = {rms / sigma:.1f}σ "
               f"(χ²/dof {result.chi2_per_dof:.1f}); the point sets are mutually inconsistent", file=sys.stderr)
-        return 3
+        return 2   # refused, as issue 14 asks: the fit above is printed with its verdict, not used
     return 0
 
 
