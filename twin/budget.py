@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from twin.errors import TwinError
-from twin.study import LocalBackend, RayBackend, TrialSpec, open_journal, run_specs, trial_seed
+from twin.study import LocalBackend, RayBackend, TrialSpec, check_counts, open_journal, run_specs, trial_seed
 
 METHODS = ("oat", "sobol")
 #: Bootstrap resamples for the `oat` intervals (and SALib's for `sobol`).
@@ -155,10 +155,7 @@ def run_budget(scenario: str, *, method: str, trials: int, seed: int, out: Path,
 
     if method not in METHODS:
         raise TwinError(f"--method {method!r} is not valid (valid: {', '.join(METHODS)})")
-    if isinstance(trials, bool) or not isinstance(trials, int) or not 2 <= trials <= 100000:
-        raise TwinError(f"--trials {trials!r} is not valid (valid: an integer from 2 to 100000)")
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise TwinError(f"--workers {workers!r} is not valid (valid: an integer of at least 1)")
+    check_counts(trials, workers, 2, 100000)
     base = load_scenario(scenario)
     job = for_scenario(base.job)
     mod, chosen, streams = sources_of(job, sources)

@@ -179,6 +179,13 @@ def read_journal(path: Path) -> list[dict]:
     return rows
 
 
+def check_counts(trials, workers, lo: int, hi: int) -> None:
+    if isinstance(trials, bool) or not isinstance(trials, int) or not lo <= trials <= hi:
+        raise TwinError(f"--trials {trials!r} is not valid (valid: an integer from {lo} to {hi})")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise TwinError(f"--workers {workers!r} is not valid (valid: an integer of at least 1)")
+
+
 def open_journal(out: Path, meta: dict, resume: bool, same: tuple[str, ...]) -> list[dict]:
     """Make DIR, check that a --resume continues the same study (the `same` keys of its meta),
     write the meta (DIR/study.json) and return the rows journaled so far."""
@@ -223,10 +230,7 @@ def run_study(scenario: str, *, trials: int, seed: int, out: Path, workers: int 
               max_trials: int = 100000) -> dict:
     from twin.scenario import load_scenario
 
-    if isinstance(trials, bool) or not isinstance(trials, int) or not 1 <= trials <= max_trials:
-        raise TwinError(f"--trials {trials!r} is not valid (valid: an integer from 1 to {max_trials})")
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise TwinError(f"--workers {workers!r} is not valid (valid: an integer of at least 1)")
+    check_counts(trials, workers, 1, max_trials)
     base = load_scenario(scenario)  # fail early, one clear line, on a bad scenario
     points = parse_sweeps(sweeps)
     for p in points:
