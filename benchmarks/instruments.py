@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from twin.cell import build_cell
+from twin.instruments import offscreen
 from twin.instruments.cameras import Camera
 from twin.instruments.suite import RECEIVERS, build_instruments
 from twin.scenario import load_scenario
@@ -50,14 +51,11 @@ def main() -> None:
 
     print("rendering (EGL, llvmpipe), medians")
     setups = []
-    for _ in range(5):
-        cam = Camera(cell.model, cell.data, "fixture/fork1_measure", downscale=1.0, pixel_noise=2.0,
-                     rng=np.random.default_rng(0), position_sigma=0.0, angle_sigma=0.0)
+    for _ in range(5):  # what `offscreen` saves per trial: a new target, made and freed
         t = time.perf_counter()
-        cam.renderer
+        offscreen.Target(cell.model, 2588, 1940).free()
         setups.append(time.perf_counter() - t)
-        cam.close()
-    print(f"  renderer set-up (2588×1940 buffer)   {statistics.median(setups) * 1e3:8.1f} ms")
+    print(f"  render target set-up (2588×1940 buffer) {statistics.median(setups) * 1e3:5.1f} ms")
     base = None
     lens = s.camera.distortion
     for name, scale, dist in (("fork1_measure", 1.0, (0, 0, 0, 0)), ("fork1_measure", 1.0, lens),

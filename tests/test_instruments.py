@@ -344,6 +344,46 @@ def test_camera_pixel_noise_and_the_lug_hole_is_a_rendered_edge(docked, ideal_sc
     assert abs(fit.radius - r_expected) < 0.5
 
 
+def test_an_aoi_is_the_crop_of_the_whole_sensor(docked, ideal_scenario):
+    """A camera reading out a centred AOI (the as-built default's 1024 × 1024) renders only
+    that window, through the lens, yet gives the whole sensor's pixels: the noise-free images
+    agree within one grey level (the rasteriser's rounding), its K is the sensor's with the
+    principal point moved into the window, and the lug hole is found at the same place on
+    the sensor as accurately. A few pixels on triangle edges that fall exactly on a pixel centre may be
+    rasterised the other way (≤ 20 of a million here). A window one pixel off, or a K not
+    moved, fails."""
+    cell, ins, _, _ = docked
+    name = "fixture/fork1_measure"
+    dist = (-0.02, 0.0, 1e-4, 1e-4)
+    kw = dict(downscale=1.0, pixel_noise=0.0, rng=np.random.default_rng(3), position_sigma=0.0, angle_sigma=0.0,
+              mono=True, distortion=dist)
+    whole, window = Camera(cell.model, cell.data, name, **kw), Camera(cell.model, cell.data, name, aoi=(1024, 1024), **kw)
+    f_whole, f_aoi = whole.capture(), window.capture()
+    whole.close()
+    window.close()
+    x0, y0 = f_aoi.origin_px
+    assert f_aoi.image.shape == (1024, 1024) and (x0, y0) == ((2588 - 1024) // 2, (1940 - 1024) // 2)
+    crop = f_whole.image[y0:y0 + 1024, x0:x0 + 1024].astype(int)
+    diff = np.abs(f_aoi.image.astype(int) - crop)
+    print(f"AOI vs crop: mean {diff.mean():.5f} grey levels; {np.count_nonzero(diff)} pixels differ, "
+          f"{np.count_nonzero(diff > 1)} by more than 1, of {diff.size}")
+    assert np.count_nonzero(diff > 1) < 1e-4 * diff.size and diff.mean() < 0.01
+    off = np.abs(f_whole.image[y0 + 1:y0 + 1025, x0:x0 + 1024].astype(int) - f_aoi.image)
+    assert off.mean() > 0.3  # one row off is seen
+    assert np.allclose(f_aoi.K[:2, 2], f_whole.K[:2, 2] - [x0, y0]) and np.allclose(f_aoi.K[0, 0], f_whole.K[0, 0])
+    r_px = f_whole.K[0, 0] * 15e-3 / (ideal_scenario.forks.camera_distance_mm * 1e-3 - 0.010)
+    fits = [find_circle(f.image, radius_px=r_px, radius_tolerance=0.04) for f in (f_whole, f_aoi)]
+    shift = np.linalg.norm(fits[1].centre + [x0, y0] - fits[0].centre)
+    T_cam_hole = inv_T(f_whole.T_world_cam_true) @ cell.T_world_part_true()
+    hole = project(f_whole.K, transform_points(T_cam_hole, cell.layout.features.lug_holes[:1] + [0, 0.01, 0]))[0]
+    errs = [np.linalg.norm(fits[0].centre - hole), np.linalg.norm(fits[1].centre + [x0, y0] - hole)]
+    print(f"hole centre on the sensor: AOI − whole = {shift:.4f} px; off the pinhole projection "
+          f"{errs[0]:.4f} (whole), {errs[1]:.4f} px (AOI)")
+    # the fit differs only in which contour arcs its RANSAC saw (0.05 px): both are on the hole
+    assert shift < 0.1 and max(errs) < 0.1
+    assert f_aoi.on_sensor().shape == f_whole.image.shape
+
+
 def test_readings_are_bit_identical_under_a_seed(ideal_scenario):
     def run(seed):
         cell = build_cell(ideal_scenario, seed=seed)

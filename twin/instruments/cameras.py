@@ -5,14 +5,18 @@ The MuJoCo camera carries the real sensor (2588 × 1940 px, 2.2 µm pixels, f = 
 OpenCV intrinsic matrix of the rendered image (pixel (0, 0) = centre of the top-left
 pixel), derived from the same model fields and checked against rendered markers in the
 tests. `downscale` renders at a fraction of the resolution with the same field of view (K
-scaled accordingly). The measurement cameras are monochrome, like the AVT F503B (the "B"):
+scaled accordingly). `aoi` reads out only an area of interest centred on the sensor, as
+machine-vision cameras do to raise their frame rate (the Guppy F-503's Format_7 AOI): only
+that window is rendered (an off-axis frustum of the same camera, identical to the crop of
+the full render within one grey level, tested), and the frame's K is the sensor's with its
+principal point moved into the window. The measurement cameras are monochrome, like the AVT F503B (the "B"):
 their frames are the render's luminance (ITU-R 601, `cv2.COLOR_RGB2GRAY`); the monitoring
 cameras are colour. Pixel noise: Gaussian, 1σ `pixel_noise` grey levels per pixel and
 channel, added to the render and quantised to 8 bits, from the run's "cameras" stream.
 
-The renderer is created once per resolution and shared by every camera of that size
-(`renderers`, a pool the instrument suite passes in): creation costs 65–270 ms and
-100–400 MB (FINDINGS), and the three measurement cameras have the same sensor.
+The render target is created once per window size and kept by the process
+(`twin.instruments.offscreen`): creation costs 65–270 ms and 100–400 MB (FINDINGS), the
+three measurement cameras have the same sensor, and every trial's model the same assets.
 Calibrated camera poses (OpenCV frame) differ from the true ones by the scenario's
 hand-eye calibration error; the estimation code gets `T_world_cam_calibrated` only.
 """
@@ -26,6 +30,7 @@ import mujoco
 import numpy as np
 
 from twin.errors import ModelError
+from twin.instruments import offscreen
 from twin.instruments.calibration import calibrated_pose
 from twin.transforms import T_MJCAM_CVCAM, T_from_mujoco
 
@@ -40,6 +45,17 @@ class Frame:
     T_world_cam_true: np.ndarray  # truth, for reports
     clean: np.ndarray | None = None  # the noise-free render, when asked for (tests)
     dist: np.ndarray | None = None   # calibrated Brown–Conrady k1, k2, p1, p2 of this image (with K)
+    origin_px: tuple[int, int] = (0, 0)  # where the image's pixel (0, 0) sits on the sensor (its AOI)
+    sensor_px: tuple[int, int] | None = None  # the whole sensor's width, height (none: the image's)
+
+    def on_sensor(self) -> np.ndarray:
+        """The image placed on its whole sensor (black outside the AOI): for recordings."""
+        if self.sensor_px is None or self.image.shape[1::-1] == tuple(self.sensor_px):
+            return self.image
+        full = np.zeros((self.sensor_px[1], self.sensor_px[0]) + self.image.shape[2:], self.image.dtype)
+        x0, y0 = self.origin_px
+        full[y0:y0 + self.image.shape[0], x0:x0 + self.image.shape[1]] = self.image
+        return full
 
 
 def intrinsics_from_model(model: mujoco.MjModel, cam: int, width: int, height: int) -> np.ndarray:
@@ -64,6 +80,14 @@ def intrinsics_from_model(model: mujoco.MjModel, cam: int, width: int, height: i
 _MAPS: dict = {}
 
 
+def shifted(K: np.ndarray, x0: float, y0: float) -> np.ndarray:
+    """K of the window whose pixel (0, 0) is pixel (x0, y0) of the image K describes."""
+    K = K.copy()
+    K[0, 2] -= x0
+    K[1, 2] -= y0
+    return K
+
+
 def distortion_map(K: np.ndarray, dist: np.ndarray, width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
     """For every pixel of the distorted image, where it comes from in the pinhole image: the
     pixel undistorted through (K, dist), for `cv2.remap`."""
@@ -83,14 +107,16 @@ def distortion_map(K: np.ndarray, dist: np.ndarray, width: int, height: int) -> 
 class Camera:
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, name: str, *, downscale: float,
                  pixel_noise: float, rng: np.random.Generator, position_sigma: float, angle_sigma: float,
-                 mono: bool = False, renderers: dict | None = None, calibrated_in: np.ndarray | None = None,
+                 mono: bool = False, calibrated_in: np.ndarray | None = None,
                  distortion=(0.0, 0.0, 0.0, 0.0), focal_sigma: float = 0.0, principal_sigma_px: float = 0.0,
-                 distortion_sigma: float = 0.0):
+                 distortion_sigma: float = 0.0, aoi: tuple[int, int] | None = None):
         """`calibrated_in`: the frame the calibration reports the camera in, as a transform of
         world (a camera calibrated against its fork reports where it sits relative to the
         fork, placed at the fork's design pose); none: world itself. `distortion`: the lens
         as built (k1, k2, p1, p2); the `*_sigma` are the intrinsic calibration's residuals
-        (relative focal length, principal point in full-resolution pixels, each coefficient)."""
+        (relative focal length, principal point in full-resolution pixels, each coefficient).
+        `aoi`: the read-out window (width, height) in full-resolution pixels, centred on the
+        sensor; none or zeros: the whole sensor."""
         self.model, self.data, self.name = model, data, name
         self.id = model.camera(name).id
         res = model.cam_resolution[self.id]
@@ -117,7 +143,29 @@ class Camera:
         self.K[0, 2] += dc[0]
         self.K[1, 2] += dc[1]
         self.dist = self.dist_true + calib_rng.normal(0.0, distortion_sigma, 4)
-        self._renderers = {} if renderers is None else renderers
+        self._target: offscreen.Target | None = None
+        self._window(aoi, downscale)
+
+    def _window(self, aoi, downscale: float) -> None:
+        """The AOI on the sensor, and the pinhole window the render must cover so the lens's
+        resampling has every source pixel (plus the cubic kernel's reach)."""
+        W, H = self.width, self.height
+        w, h = (W, H) if aoi is None or not all(aoi) else \
+            (min(W, max(16, int(round(aoi[0] * downscale)))), min(H, max(16, int(round(aoi[1] * downscale)))))
+        if (w, h) != (W, H) and not self.model.cam_sensorsize[self.id].all():
+            raise ModelError(f"camera {self.name}: an AOI needs the camera's sensor size in the model")
+        self.aoi = ((W - w) // 2, (H - h) // 2, w, h)
+        x0, y0 = self.aoi[:2]
+        self._map = None
+        rx0, ry0, rx1, ry1 = x0, y0, x0 + w, y0 + h
+        if self.dist_true.any():
+            mx, my = distortion_map(shifted(self.K_true, x0, y0), self.dist_true, w, h)
+            rx0 = max(0, x0 + int(np.floor(mx.min())) - 3)
+            ry0 = max(0, y0 + int(np.floor(my.min())) - 3)
+            rx1 = min(W, x0 + int(np.ceil(mx.max())) + 4)
+            ry1 = min(H, y0 + int(np.ceil(my.max())) + 4)
+            self._map = (mx, my) if (rx0, ry0) == (x0, y0) else (mx + np.float32(x0 - rx0), my + np.float32(y0 - ry0))
+        self._render_window = (rx0, ry0, rx1 - rx0, ry1 - ry0)
 
     def T_world_cam_true(self) -> np.ndarray:
         """True pose of the OpenCV camera frame (z forward, y down) in world."""
@@ -125,21 +173,34 @@ class Camera:
         return T_from_mujoco(d.cam_xpos[self.id], d.cam_xmat[self.id]) @ T_MJCAM_CVCAM
 
     @property
-    def renderer(self) -> mujoco.Renderer:
-        key = (self.width, self.height)
-        if key not in self._renderers:
-            self._renderers[key] = mujoco.Renderer(self.model, height=self.height, width=self.width)
-        return self._renderers[key]
+    def renderer(self) -> offscreen.Target:
+        """The render target of this camera's window (the process's, shared: `offscreen`)."""
+        if self._target is None:
+            self._target = offscreen.target(self.model, *self._render_window[2:])
+        return self._target
+
+    def _render(self) -> np.ndarray:
+        """The pinhole render of the window: the camera's frustum narrowed to it (off-axis)."""
+        r = self.renderer
+        scene = r.update(self.model, self.data, self.id)
+        x0, y0, w, h = self._render_window
+        if (w, h) != (self.width, self.height):
+            for cam in scene.camera:   # both eyes (mono rendering uses their mean)
+                left, top = cam.frustum_center - cam.frustum_width, cam.frustum_top
+                sx = 2.0 * cam.frustum_width / self.width     # frustum_width is the half-width
+                sy = (cam.frustum_top - cam.frustum_bottom) / self.height
+                cam.frustum_center = left + (x0 + w / 2.0) * sx
+                cam.frustum_width = w / 2.0 * sx
+                cam.frustum_top = top - y0 * sy
+                cam.frustum_bottom = top - (y0 + h) * sy
+        return r.read()
 
     def capture(self, keep_clean: bool = False) -> Frame:
-        r = self.renderer
-        r.update_scene(self.data, camera=self.id)
-        clean = r.render()
+        clean = self._render()
         if self.mono:
             clean = cv2.cvtColor(clean, cv2.COLOR_RGB2GRAY)
-        if self.dist_true.any():  # the lens: the pinhole render resampled through the distortion
-            clean = cv2.remap(clean, *distortion_map(self.K_true, self.dist_true, self.width, self.height),
-                              cv2.INTER_CUBIC, borderMode=cv2.BORDER_REPLICATE)
+        if self._map is not None:  # the lens: the pinhole render resampled through the distortion
+            clean = cv2.remap(clean, *self._map, cv2.INTER_CUBIC, borderMode=cv2.BORDER_REPLICATE)
         if self.pixel_noise > 0:
             noisy = self._noise.standard_normal(clean.shape, dtype=np.float32)
             noisy *= self.pixel_noise
@@ -147,11 +208,11 @@ class Camera:
             image = np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
         else:
             image = clean.copy()
-        return Frame(self.data.time, self.name, image, self.K.copy(), self.T_world_cam_calibrated.copy(),
-                     self.T_world_cam_true(), clean.copy() if keep_clean else None, self.dist.copy())
+        x0, y0 = self.aoi[:2]
+        return Frame(self.data.time, self.name, image, shifted(self.K, x0, y0), self.T_world_cam_calibrated.copy(),
+                     self.T_world_cam_true(), clean.copy() if keep_clean else None, self.dist.copy(),
+                     (x0, y0), (self.width, self.height))
 
     def close(self) -> None:
-        """Close the renderers of this camera's pool (shared: closes them for every camera)."""
-        for r in self._renderers.values():
-            r.close()
-        self._renderers.clear()
+        """Let go of the render target (the process keeps it for the next model: `offscreen`)."""
+        self._target = None

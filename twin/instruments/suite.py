@@ -58,17 +58,17 @@ def build_instruments(cell, receivers: tuple[str, ...] | None = None) -> Docking
     if s.plungers.hysteresis_um:
         cell.observers.append(plungers.follow)
     cam_rngs = rng.cameras.spawn(len(CAMERAS))
-    renderers: dict = {}  # one renderer per resolution, shared
     cameras = {}
     for name, cam_rng in zip(CAMERAS, cam_rngs):
         cameras[name] = Camera(m, d, name, downscale=s.camera.downscale, pixel_noise=s.camera.pixel_noise,
                                rng=cam_rng, position_sigma=s.camera.calibration_position_error,
                                angle_sigma=s.camera.calibration_angle_error_rad,
-                               mono=name.endswith("_measure"), renderers=renderers,
+                               mono=name.endswith("_measure"),
                                calibrated_in=_fork_calibration_frame(cell.layout, int(name[len("fixture/fork")]) - 1),
                                distortion=s.camera.distortion, focal_sigma=s.camera.calibration_focal,
                                principal_sigma_px=s.camera.calibration_principal_px,
-                               distortion_sigma=s.camera.calibration_distortion)
+                               distortion_sigma=s.camera.calibration_distortion,
+                               aoi=s.camera.aoi_px if name.endswith("_measure") else None)
     legs = Encoders(m, d, [f"hexapod/leg{k}_encoder" for k in range(1, 7)], s.hexapod.encoder_resolution)
     return DockingInstruments(igps, tracker, plungers, cameras, legs)
 

@@ -130,6 +130,9 @@ class CameraConfig(Section):
     calibration_principal_px: float = _f(lo=0.0, hi=100.0,
                                          doc="1σ of the calibrated cx, cy, pixels of the full-resolution image")
     calibration_distortion: float = _f(lo=0.0, hi=1.0, doc="1σ of each calibrated k1, k2, p1, p2")
+    aoi_px: tuple[int, ...] = _f(length=2, lo=0, hi=20000, default=(0, 0),
+                                 doc="the measurement cameras' read-out window (width, height), full-resolution "
+                                     "pixels, centred on the sensor; 0, 0 = the whole sensor")
 
 
 @dataclasses.dataclass(frozen=True)

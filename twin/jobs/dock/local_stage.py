@@ -78,15 +78,15 @@ def local_measure(run) -> dict:
                               radius_tolerance=dock.hole_radius_tolerance, undistort=undistort)
         except SolverError as exc:
             if run.rec is not None:
-                run.rec.image(run.rec.scene.camera_path(f"fixture/fork{k + 1}_measure"), frame.image)
+                run.rec.image(run.rec.scene.camera_path(f"fixture/fork{k + 1}_measure"), frame.on_sensor())
             raise StopRun(f"measurement camera of fork {k + 1}: {exc}") from None
         frames.append(frame)
         fits.append(fit)
         run.frames[k] = (frame.image, (fit.centre, fit.radius))  # the last, for the run's report
         if run.rec is not None:
             run.rec.at(run.cell.data.time)
-            run.rec.image(run.rec.scene.camera_path(f"fixture/fork{k + 1}_measure"), frame.image,
-                          circle=(fit.centre, fit.radius))
+            run.rec.image(run.rec.scene.camera_path(f"fixture/fork{k + 1}_measure"), frame.on_sensor(),
+                          circle=(fit.centre + frame.origin_px, fit.radius))
             for j in range(4):
                 run.rec.scalar(f"plungers/fork{k + 1}_plunger{j + 1}", run.cell.data.time, travel[k, j] * 1e3)
     centres = np.array([f.centre for f in fits])
@@ -108,7 +108,9 @@ def local_measure(run) -> dict:
         forks.append({"fork": k + 1, "alpha_deg": float(np.degrees(lug.alpha)),
                       "gamma_deg": float(np.degrees(lug.gamma)), "da_mm": delta[0] * 1e3,
                       "db_mm": delta[1] * 1e3, "dc_mm": delta[2] * 1e3,
-                      "circle_px": [float(fits[k].centre[0]), float(fits[k].centre[1]), fits[k].radius],
+                      # on the sensor, wherever the AOI sits
+                      "circle_px": [float(fits[k].centre[0] + frames[k].origin_px[0]),
+                                    float(fits[k].centre[1] + frames[k].origin_px[1]), fits[k].radius],
                       "circle_rms_px": fits[k].rms,
                       "predicted_1sigma": {"alpha_deg": float(np.degrees(sd[0])), "gamma_deg": float(np.degrees(sd[1])),
                                            "da_mm": sd[2] * 1e3, "db_mm": sd[3] * 1e3, "dc_mm": sd[4] * 1e3}})
