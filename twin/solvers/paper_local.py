@@ -33,11 +33,11 @@ def pitch(T_target: np.ndarray, T_part: np.ndarray) -> float:
 
 
 def estimate(travel: np.ndarray, centres: np.ndarray, Ks, T_world_cams, geometries, T_world_target: np.ndarray,
-             angle_weights, position_weights, solve_beta: bool, beta: float | None) -> Local:
+             angle_weights, position_weights, solve_beta: bool, beta: float | None, fork=lug_in_fork.estimate) -> Local:
     """`geometries`: each fork's `lug_in_fork.ForkGeometry` (its axes those of the target);
     `beta`: the measured pitch (e.g. `pitch`), or None to solve it from the centres
-    (`solve_beta`) or leave it."""
-    forks = [lug_in_fork.estimate(travel[k], centres[k], Ks[k], T_world_cams[k], g) for k, g in enumerate(geometries)]
+    (`solve_beta`) or leave it. `fork`: `lug_in_fork.estimate`, or a memo of it."""
+    forks = [fork(travel[k], centres[k], Ks[k], T_world_cams[k], g) for k, g in enumerate(geometries)]
     alpha = plane_angles.fuse(np.array([f.alpha for f in forks]), angle_weights)
     gamma = plane_angles.fuse(np.array([f.gamma for f in forks]), angle_weights)
     R_wf = geometries[0].R_world_fork
@@ -52,10 +52,11 @@ def estimate(travel: np.ndarray, centres: np.ndarray, Ks, T_world_cams, geometri
     return Local(forks, alpha, gamma, corr.beta, T_corr_world, E)
 
 
-def igps_pose(angles: dict, tx: dict, design: dict) -> np.ndarray:
+def igps_pose(angles: dict, tx: dict, design: dict, fixes: dict | None = None) -> np.ndarray:
     """A body's pose from its receivers' averaged angles: rays intersected, a rigid fit (the
-    global stage's robust fit without its gross-error test: the same pose when none is named)."""
-    fixes = locate_averaged(angles, tx)
+    global stage's robust fit without its gross-error test: the same pose when none is named).
+    `fixes`: a memo of the intersections, for calls with the same transmitter poses `tx`."""
+    fixes = locate_averaged(angles, tx, fixes)
     names = [n for n in fixes if n in design]
     fit = registration.fit_transform(np.array([design[n] for n in names]), np.array([fixes[n][0].point for n in names]))
     return make_T(fit.R, fit.t)

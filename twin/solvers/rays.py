@@ -62,6 +62,14 @@ def intersect_rays(origins: np.ndarray, directions: np.ndarray) -> RayFix:
     return RayFix(point=P, distances=d, condition=cond, rays=len(M))
 
 
+def intersect_batch(origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
+    """`intersect_rays`'s point for B ray sets at once, origins and directions (B, n, 3), without
+    its checks: for many small variations of one checked set (finite differences)."""
+    u = directions / np.linalg.norm(directions, axis=-1, keepdims=True)
+    A = np.eye(3) - u[..., :, None] * u[..., None, :]           # (B, n, 3, 3)
+    return np.linalg.solve(A.sum(axis=1), np.einsum("bnij,bnj->bi", A, origins)[..., None])[..., 0]
+
+
 def averaged_angles(sweeps: list) -> dict[str, dict[str, np.ndarray]]:
     """receiver → {transmitter: mean (azimuth, elevation)} over one or more iGPS sweeps (lists
     of readings: `target` the receiver, `instrument` the transmitter, `measured`, `valid`):
@@ -95,14 +103,26 @@ def locate_receivers(sweeps: list, T_world_tx: dict[str, np.ndarray]) -> dict:
     return locate_averaged(averaged_angles(sweeps), T_world_tx)
 
 
-def locate_averaged(angles: dict[str, dict[str, np.ndarray]], T_world_tx: dict[str, np.ndarray]) -> dict:
-    """`locate_receivers` from angles already averaged (`averaged_angles`)."""
+def locate_averaged(angles: dict[str, dict[str, np.ndarray]], T_world_tx: dict[str, np.ndarray],
+                    memo: dict | None = None) -> dict:
+    """`locate_receivers` from angles already averaged (`averaged_angles`). `memo`: earlier
+    intersections by receiver and angles, kept across calls with the same `T_world_tx` (a
+    finite difference moves one receiver's angles: the others are not intersected again)."""
     out = {}
     for name, usable in angles.items():
         if len(usable) < 2:
             continue
+        key = (name, tuple((t, np.asarray(a, float).tobytes()) for t, a in usable.items()))
+        if memo is not None and key in memo:
+            if memo[key] is not None:
+                out[name] = memo[key]
+            continue
         try:
             out[name] = fix_from_angles(usable, T_world_tx)
         except SolverError:
-            continue
+            out[name] = None
+        if memo is not None:
+            memo[key] = out[name]
+        if out[name] is None:
+            del out[name]
     return out

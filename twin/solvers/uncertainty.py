@@ -32,12 +32,33 @@ ONE_SIGMA = 0.6827
 STEP_ANGLE, STEP_POSITION = 1e-7, 1e-7
 
 
-def _point(seen: dict, tx: dict[str, np.ndarray]) -> np.ndarray:
-    return rays.fix_from_angles(seen, tx)[0].point
-
-
-def _points(obs: dict, tx: dict[str, np.ndarray], design: dict) -> dict[str, np.ndarray]:
-    return {n: _point(seen, tx) for n, seen in obs.items() if len(seen) >= 2 and n in design}
+def _point_sensitivity(seen: dict, tx: dict[str, np.ndarray]) -> tuple[np.ndarray, dict, dict]:
+    """A receiver's point (the batch's) and its derivatives: by each transmitter's (azimuth,
+    elevation) (3, 2), and by each transmitter's calibration residual about its rotor (3, 6):
+    finite differences of the ray intersection, all variations in one batch."""
+    names = list(seen)
+    n = len(names)
+    R = np.array([tx[t][:3, :3] for t in names])
+    M0 = np.array([tx[t][:3, 3] for t in names])
+    d0 = rays.ray_direction(*np.array([seen[t] for t in names]).T)            # (n, 3) local rays
+    u0 = np.einsum("nij,nj->ni", R, d0)
+    M, u = np.repeat(M0[None], 1 + 8 * n, axis=0), np.repeat(u0[None], 1 + 8 * n, axis=0)
+    for j, t in enumerate(names):
+        for k in range(2):                               # one angle of one ray
+            ae = np.array(seen[t], float) + STEP_ANGLE * np.eye(2)[k]
+            u[1 + 2 * j + k, j] = R[j] @ rays.ray_direction(*ae)
+        for k in range(6):                               # one transmitter's calibration
+            e = np.zeros(6)
+            e[k] = STEP_ANGLE if k < 3 else STEP_POSITION
+            T = tx[t] @ pose_exp(e)
+            b = 1 + 2 * n + 6 * j + k
+            M[b, j], u[b, j] = T[:3, 3], T[:3, :3] @ d0[j]
+    P = rays.intersect_batch(M, u)
+    dP = P[1:] - P[0]
+    steps6 = np.r_[np.full(3, STEP_ANGLE), np.full(3, STEP_POSITION)]
+    by_angle = {t: (dP[2 * j:2 * j + 2] / STEP_ANGLE).T for j, t in enumerate(names)}
+    by_tx = {t: (dP[2 * n + 6 * j:2 * n + 6 * j + 6] / steps6[:, None]).T for j, t in enumerate(names)}
+    return P[0], by_angle, by_tx
 
 
 def _fit(points: dict, design: dict) -> np.ndarray:
@@ -75,7 +96,10 @@ def relative_pose_covariance(obs_fixture: dict | None, obs_part: dict, tx: dict[
     bodies = {"part": (obs_part, design_part)}
     if obs_fixture is not None:
         bodies["fixture"] = (obs_fixture, design_fixture)
-    pts = {b: _points(o, tx, d) for b, (o, d) in bodies.items()}
+    sens = {b: {n: _point_sensitivity(seen, tx) for n, seen in o.items() if len(seen) >= 2 and n in d}
+            for b, (o, d) in bodies.items()}
+    # the points themselves as the pipeline computes them (its checks, its rounding)
+    pts = {b: {n: rays.fix_from_angles(bodies[b][0][n], tx)[0].point for n in sens[b]} for b in bodies}
     poses = {b: _fit(pts[b], bodies[b][1]) for b in bodies}
 
     def relative(p: dict) -> np.ndarray:
@@ -83,39 +107,41 @@ def relative_pose_covariance(obs_fixture: dict | None, obs_part: dict, tx: dict[
 
     E0 = relative(poses)
     iE0 = inv_T(E0)
+
+    def d_error(b: str, moved_points: dict, moved_design: dict, h: float) -> np.ndarray:
+        return pose_log(iE0 @ relative({**poses, b: _fit(moved_points, moved_design)})) / h
+
+    # chain rule: ε by each body's points and CAD points (finite differences of the fit), then
+    # each input through the points it moves (`_point_sensitivity`)
+    by_point, by_cad = {}, {}
+    for b, (obs, design) in bodies.items():
+        for name in pts[b]:
+            e3 = STEP_POSITION * np.eye(3)
+            by_point[b, name] = np.array([d_error(b, {**pts[b], name: pts[b][name] + e3[k]}, design, STEP_POSITION)
+                                          for k in range(3)]).T
+            if sources.mount:
+                by_cad[b, name] = np.array([d_error(b, pts[b], {**design, name: design[name] + e3[k]},
+                                                    STEP_POSITION) for k in range(3)]).T
     columns, sigmas = [], []
-
-    def add(moved_poses: dict, h: float, sigma: float) -> None:
-        columns.append(pose_log(iE0 @ relative({**poses, **moved_poses})) / h)
-        sigmas.append(sigma)
-
-    for b, (obs, design) in bodies.items():  # each averaged angle moves one point of one body
+    for b in bodies:  # each averaged angle moves one point of one body
         s = sources.angle_fixture if b == "fixture" else sources.angle_part
         if not s:
             continue
-        for name, seen in obs.items():
-            if name not in pts[b]:
-                continue
-            for t in seen:
-                for k in range(2):
-                    moved = dict(seen)
-                    moved[t] = seen[t] + STEP_ANGLE * np.eye(2)[k]
-                    add({b: _fit({**pts[b], name: _point(moved, tx)}, design)}, STEP_ANGLE, s)
-    for t, T in tx.items():  # a transmitter's calibration moves every point it sees
+        for name, (_, by_angle, _) in sens[b].items():
+            for t in by_angle:
+                columns += list((by_point[b, name] @ by_angle[t]).T)
+                sigmas += [s, s]
+    for t in tx:  # a transmitter's calibration moves every point it sees
+        col = sum((by_point[b, name] @ sens[b][name][2][t] for b in bodies for name in sens[b]
+                   if t in sens[b][name][2]), np.zeros((6, 6)))
         for k in range(6):
             sigma = sources.tx_angle if k < 3 else sources.tx_position
-            if not sigma:
-                continue
-            e = np.zeros(6)
-            e[k] = STEP_ANGLE if k < 3 else STEP_POSITION
-            moved_tx = {**tx, t: T @ pose_exp(e)}  # the residual about the rotor (calibrated_pose)
-            add({b: _fit(_points(o, moved_tx, d), d) for b, (o, d) in bodies.items()}, e[k], sigma)
-    if sources.mount:  # a receiver's nest moves its CAD point in its body's fit
-        for b, (obs, design) in bodies.items():
-            for name in pts[b]:
-                for k in range(3):
-                    moved = {**design, name: design[name] + STEP_POSITION * np.eye(3)[k]}
-                    add({b: _fit(pts[b], moved)}, STEP_POSITION, sources.mount)
+            if sigma:
+                columns.append(col[:, k])
+                sigmas.append(sigma)
+    for J3 in by_cad.values():  # a receiver's nest moves its CAD point in its body's fit
+        columns += list(J3.T)
+        sigmas += [sources.mount] * 3
     J = np.array(columns).T
     return E0, (J * np.square(sigmas)) @ J.T
 

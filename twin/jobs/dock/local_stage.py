@@ -156,19 +156,28 @@ def local_measure(run) -> dict:
 def paper_estimator(jd, design, dock):
     """The paper's local estimate of E as a function of the observations alone (for its
     propagated covariance): the forks in the design world, the pitch from the two iGPS poses.
-    A finite difference moves one observation, so each body's pose is kept for the angles it
-    was computed from."""
+    A finite difference moves one observation, so what the others give is remembered: each
+    body's pose for its angles, each receiver's intersection, each fork's α, γ and centre for
+    its readings (the functions are pure: the memo changes nothing but the time)."""
     T_wt = design.T_world_target
     geometries = [lug_in_fork.ForkGeometry(f.mounts, PLUNGER_AXIS, f.zero_reach, f.half_thickness, T_wt[:3, :3],
                                            transform_points(T_wt, f.origin[None])[0]) for f in jd.forks]
     Ks, T_cams = [f.K for f in jd.forks], [T_wt @ f.T_fixture_cam for f in jd.forks]
     poses: dict = {}
+    fixes: dict = {}
+    forks: dict = {}
 
     def pose(angles: dict, receivers: dict) -> np.ndarray:
         key = tuple((n, t, a.tobytes()) for n, seen in angles.items() for t, a in seen.items())
         if key not in poses:
-            poses[key] = paper_local.igps_pose(angles, jd.tx, receivers)
+            poses[key] = paper_local.igps_pose(angles, jd.tx, receivers, fixes)
         return poses[key]
+
+    def fork(travel, centre, K, T_cam, g):
+        key = (id(g), travel.tobytes(), np.asarray(centre, float).tobytes())
+        if key not in forks:
+            forks[key] = lug_in_fork.estimate(travel, centre, K, T_cam, g)
+        return forks[key]
 
     def estimate(obs) -> np.ndarray:
         beta = None
@@ -176,7 +185,7 @@ def paper_estimator(jd, design, dock):
             beta = paper_local.pitch(pose(obs.angles_fixture, jd.receivers_fixture),
                                      pose(obs.angles_part, jd.receivers_part))
         return paper_local.estimate(obs.travel, obs.centre_px, Ks, T_cams, geometries, T_wt, dock.angle_weights,
-                                    dock.position_weights, dock.pitch_source == "centres", beta).E
+                                    dock.position_weights, dock.pitch_source == "centres", beta, fork).E
     return estimate
 
 
