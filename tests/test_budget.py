@@ -9,7 +9,7 @@ import json
 import numpy as np
 import pytest
 
-from twin import budget, study
+from twin import backends, budget, study
 from twin.cli import main
 from twin.jobs import for_scenario
 
@@ -47,7 +47,7 @@ def linear_trial(spec: study.TrialSpec) -> dict:
 
 @pytest.fixture
 def synthetic(monkeypatch):
-    monkeypatch.setattr(study, "run_trial", linear_trial)
+    monkeypatch.setattr(backends, "run_trial", linear_trial)   # where the local backend calls it
 
 
 def _close(r: dict, key: str, truth: float) -> None:

@@ -12,25 +12,21 @@ Nothing lost: each finished trial is one JSON line appended (and flushed to disk
 At the end the journal is written as `DIR/trials.parquet` (pyarrow), `DIR/summary.json` and
 the plots. A failing trial is a row with its reason, never a crash of the study.
 
-Backends: `local` (a process pool; each worker builds its own MuJoCo models — only the
-scenario path, overrides and seed cross the process boundary) and `ray` (an existing Ray
-cluster with `address`, or a local Ray instance), installed with `pip install "twin[cluster]"`.
+Backends (`twin.backends`): `local` (this process and a pool of spawned ones) and `ray`.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 import json
 import math
-import multiprocessing
 import os
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
 import numpy as np
 
+from twin.backends import LocalBackend, RayBackend, TrialSpec, run_trial  # noqa: F401
 from twin.errors import TwinError
 
 
@@ -38,106 +34,6 @@ def trial_seed(study_seed: int, index: int) -> int:
     """The seed of trial `index`: child `index` of SeedSequence(study_seed), as a 63-bit int."""
     child = np.random.SeedSequence(study_seed, spawn_key=(index,))
     return int(child.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
-
-
-@dataclasses.dataclass(frozen=True)
-class TrialSpec:
-    scenario: str
-    overrides: tuple[tuple[str, float], ...]  # the sweep point
-    point: int
-    index: int
-    seed: int
-    redraw: tuple[tuple[str, int], ...] = ()  # streams seeded apart (a Sobol budget's factors)
-
-
-def run_trial(spec: TrialSpec) -> dict:
-    """One trial, in whatever process runs it; returns its flat row."""
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    t0 = time.perf_counter()
-    row = {"point": spec.point, "index": spec.index, "seed": spec.seed,
-           **{f"sweep.{k}": v for k, v in spec.overrides}, **{f"redraw.{k}": v for k, v in spec.redraw}}
-    try:
-        from twin.jobs import for_scenario
-        from twin.scenario import load_scenario
-
-        scenario = load_scenario(spec.scenario, dict(spec.overrides))
-        job = for_scenario(scenario.job).impl()
-        row |= job.trial(scenario, spec.seed, dict(spec.redraw)) if spec.redraw else job.trial(scenario, spec.seed)
-    except TwinError as exc:
-        row |= {"status": "failed", "reason": str(exc), "ok": False}
-    except Exception as exc:  # a bug in one trial must not end the study; its row says what
-        row |= {"status": "failed", "reason": f"{type(exc).__name__}: {exc}", "ok": False}
-    row["wall_time_s"] = time.perf_counter() - t0
-    return row
-
-
-# --------------------------------------------------------------------------- backends
-
-def _ray_trial(spec: TrialSpec) -> tuple[dict, str]:
-    """A trial in a Ray worker, and the node that ran it (kept out of the row, so that rows
-    are identical whatever the backend)."""
-    import ray
-
-    _one_render_thread()
-    return run_trial(spec), ray.get_runtime_context().get_node_id()
-
-
-def _one_render_thread() -> None:
-    """In a pool worker: Mesa's llvmpipe renders on as many threads as there are cores, so
-    K workers would fight over them; one render thread per worker keeps them apart. A
-    trial's result does not depend on it (rendering is deterministic either way)."""
-    os.environ.setdefault("LP_NUM_THREADS", "1")
-
-
-class LocalBackend:
-    def __init__(self, workers: int):
-        self.workers = workers
-        # spawn, not fork: a parent that has rendered holds GL state a forked child would
-        # inherit (and hang on); each worker imports twin and builds its own models
-        ctx = multiprocessing.get_context("spawn")
-        self.pool = (ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_one_render_thread)
-                     if workers > 1 else None)
-
-    def run(self, specs, on_row):
-        if self.pool is None:
-            for s in specs:
-                on_row(run_trial(s))
-            return
-        pending = {self.pool.submit(run_trial, s) for s in specs}
-        while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for f in done:
-                on_row(f.result())
-
-    def close(self):
-        if self.pool is not None:
-            self.pool.shutdown()
-
-
-class RayBackend:
-    def __init__(self, workers: int, address: str | None):
-        try:
-            import ray
-        except ImportError:
-            raise TwinError('the ray backend needs Ray: pip install "twin[cluster]"') from None
-        self.ray = ray
-        if not ray.is_initialized():
-            kw = {"address": address} if address else {"num_cpus": workers, "include_dashboard": False}
-            ray.init(log_to_driver=False, configure_logging=False, **kw)
-        self.remote = ray.remote(num_cpus=1)(_ray_trial)
-        self.nodes: set[str] = set()   # the cluster nodes that ran a trial
-
-    def run(self, specs, on_row):
-        refs = [self.remote.remote(s) for s in specs]
-        while refs:
-            done, refs = self.ray.wait(refs, num_returns=1)
-            for r in done:
-                row, node = self.ray.get(r)
-                self.nodes.add(node)
-                on_row(row)
-
-    def close(self):
-        self.ray.shutdown()
 
 
 # --------------------------------------------------------------------------- the study

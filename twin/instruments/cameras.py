@@ -144,18 +144,22 @@ class Camera:
         self.K[1, 2] += dc[1]
         self.dist = self.dist_true + calib_rng.normal(0.0, distortion_sigma, 4)
         self._target: offscreen.Target | None = None
-        self._window(aoi, downscale)
-
-    def _window(self, aoi, downscale: float) -> None:
-        """The AOI on the sensor, and the pinhole window the render must cover so the lens's
-        resampling has every source pixel (plus the cubic kernel's reach)."""
         W, H = self.width, self.height
         w, h = (W, H) if aoi is None or not all(aoi) else \
             (min(W, max(16, int(round(aoi[0] * downscale)))), min(H, max(16, int(round(aoi[1] * downscale)))))
         if (w, h) != (W, H) and not self.model.cam_sensorsize[self.id].all():
             raise ModelError(f"camera {self.name}: an AOI needs the camera's sensor size in the model")
         self.aoi = ((W - w) // 2, (H - h) // 2, w, h)
-        x0, y0 = self.aoi[:2]
+        self._render_window: tuple[int, int, int, int] | None = None   # at the first frame
+
+    def _window(self) -> tuple[int, int, int, int]:
+        """The pinhole window the render must cover so that the lens's resampling of the AOI has
+        every source pixel (plus the cubic kernel's reach); made at the first frame, as the map
+        costs 0.15 s per megapixel (and most cameras of a trial never take one)."""
+        if self._render_window is not None:
+            return self._render_window
+        W, H = self.width, self.height
+        x0, y0, w, h = self.aoi
         self._map = None
         rx0, ry0, rx1, ry1 = x0, y0, x0 + w, y0 + h
         if self.dist_true.any():
@@ -166,6 +170,7 @@ class Camera:
             ry1 = min(H, y0 + int(np.ceil(my.max())) + 4)
             self._map = (mx, my) if (rx0, ry0) == (x0, y0) else (mx + np.float32(x0 - rx0), my + np.float32(y0 - ry0))
         self._render_window = (rx0, ry0, rx1 - rx0, ry1 - ry0)
+        return self._render_window
 
     def T_world_cam_true(self) -> np.ndarray:
         """True pose of the OpenCV camera frame (z forward, y down) in world."""
@@ -176,14 +181,14 @@ class Camera:
     def renderer(self) -> offscreen.Target:
         """The render target of this camera's window (the process's, shared: `offscreen`)."""
         if self._target is None:
-            self._target = offscreen.target(self.model, *self._render_window[2:])
+            self._target = offscreen.target(self.model, *self._window()[2:])
         return self._target
 
     def _render(self) -> np.ndarray:
         """The pinhole render of the window: the camera's frustum narrowed to it (off-axis)."""
         r = self.renderer
         scene = r.update(self.model, self.data, self.id)
-        x0, y0, w, h = self._render_window
+        x0, y0, w, h = self._window()
         if (w, h) != (self.width, self.height):
             for cam in scene.camera:   # both eyes (mono rendering uses their mean)
                 left, top = cam.frustum_center - cam.frustum_width, cam.frustum_top

@@ -20,10 +20,9 @@ import dataclasses
 import itertools
 
 import numpy as np
-from scipy.stats import chi2
-from scipy.stats import f as f_dist
 
 from twin.errors import SolverError
+from twin.solvers.quantiles import chi2_ppf, f_ppf
 
 MODELS = ("rigid", "similarity")
 #: Collinearity test: the smallest singular value of the centred points relative to the largest.
@@ -145,9 +144,9 @@ def robust_fit(from_pts: np.ndarray, to_pts: np.ndarray, model: str = "rigid",
     best = _lmeds(a, b, model)
     # Robust scale of the least-median fit (|r|²/σ² ~ χ²(3), small-sample factor of
     # Rousseeuw & Leroy): it only picks the starting set.
-    s0 = float(np.sqrt(np.median(best.norms ** 2) / chi2.ppf(0.5, 3))) * (1 + 5 / (n - 3))
+    s0 = float(np.sqrt(np.median(best.norms ** 2) / chi2_ppf(0.5, 3))) * (1 + 5 / (n - 3))
     s0 = sigma if sigma is not None else s0
-    core = best.norms <= max(np.sqrt(chi2.ppf(GROSS_ERROR_LEVEL, 3)) * s0, floor)
+    core = best.norms <= max(np.sqrt(chi2_ppf(GROSS_ERROR_LEVEL, 3)) * s0, floor)
     if core.sum() < 4:
         core = best.norms <= np.sort(best.norms)[3]
     for _ in range(2 * n):
@@ -181,7 +180,7 @@ def robust_fit(from_pts: np.ndarray, to_pts: np.ndarray, model: str = "rigid",
     if sigma is not None and 3 * k > params:
         dof = 3 * k - params
         q = float(np.sum(fit.norms[core] ** 2) / max(sigma, floor) ** 2)
-        per_dof, consistent = q / dof, bool(q <= chi2.ppf(GROSS_ERROR_LEVEL, dof))
+        per_dof, consistent = q / dof, bool(q <= chi2_ppf(GROSS_ERROR_LEVEL, dof))
     return RobustFit(fit, fit_all, np.flatnonzero(~core), s, max(threshold, floor), consistent, per_dof)
 
 
@@ -192,8 +191,8 @@ def _critical(s: float, m: int, params: int, known: bool) -> float:
 
 def _quantile(m: int, params: int, known: bool) -> float:
     dof = 3 * m - params
-    return float(chi2.ppf(GROSS_ERROR_LEVEL, 3) if known
-                 else 3 * f_dist.ppf(GROSS_ERROR_LEVEL, 3, max(dof, 1)))
+    return float(chi2_ppf(GROSS_ERROR_LEVEL, 3) if known
+                 else 3 * f_ppf(GROSS_ERROR_LEVEL, 3, max(dof, 1)))
 
 
 def _outlier_statistic(a, b, model, rest, i, sigma, params, floor) -> float:

@@ -21,9 +21,9 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from scipy.stats import chi2
 
 from twin.solvers import rays, registration
+from twin.solvers.quantiles import chi2_ppf
 from twin.transforms import inv_T, make_T, rotvec_from_matrix, rotvec_to_matrix
 
 #: Probability of a 1σ interval of a Gaussian, for the "1σ" of a non-Gaussian ΔP.
@@ -166,7 +166,7 @@ def quadratic_form_quantiles(Q: np.ndarray, cov: np.ndarray, probs: tuple[float,
     if lam.sum() <= 0:
         return [0.0 for _ in probs]
     c, nu = (lam**2).sum() / lam.sum(), lam.sum() ** 2 / (lam**2).sum()
-    return [float(np.sqrt(c * chi2.ppf(p, nu))) for p in probs]
+    return [float(np.sqrt(c * chi2_ppf(p, nu))) for p in probs]
 
 
 def nees(error: np.ndarray, cov: np.ndarray) -> float:

@@ -8,7 +8,6 @@ measure again, until inside tolerance or the iteration limit."""
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import chi2
 
 from twin.errors import SolverError
 from twin.jobs.dock.design import PLUNGER_READS  # 1 ms apart: read at 1 kHz
@@ -17,6 +16,7 @@ from twin.jobs.dock.report import DOCKED, NOT_CONVERGED, record_forks
 from twin.jobs.dock.safety import StopRun
 from twin.solvers import joint, legs, lug_in_fork, monocular, paper_local, plane_angles
 from twin.solvers.circle import find_circle
+from twin.solvers.quantiles import chi2_ppf
 from twin.solvers.uncertainty import pose_log
 from twin.transforms import inv_T, transform_points
 
@@ -33,7 +33,7 @@ PLUNGER_RETRY = 3.0
 REMEASURED = ("iGPS angles, part", "plungers", "cameras")
 #: χ²₆ at 95 %: a correction whose Mahalanobis distance under that repeatability is below it
 #: is not significant.
-REPEATABLE = float(chi2.ppf(0.95, 6))
+REPEATABLE = float(chi2_ppf(0.95, 6))
 
 
 def plunger_travels(run) -> np.ndarray:

@@ -197,12 +197,12 @@ def _full_rank(cov) -> bool:
 def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, record: Path | None = None,
              spawn: bool = False, connect: str | None = None, progress=None, redraw=None) -> DockReport:
     """Run the docking; the report (and recording) are written even when the run stops."""
-    from twin.cell.geometry import describe
-    from twin.record import Recorder, blueprint
-
     t0 = time.perf_counter()
     run = DockingRun(scenario, seed=seed, progress=progress, redraw=redraw)
     if record is not None or spawn or connect:
+        from twin.cell.geometry import describe   # rerun's import (0.5 s) only when recording
+        from twin.record import Recorder, blueprint
+
         docked_at = run.design.T_world_target[:3, 3]
         run.rec = Recorder("twin_dock", seed=run.cell.seed, geometry=describe(run.cell.model),
                            blueprint=lambda scene: blueprint.dock(scene, docked_at),

@@ -107,14 +107,15 @@ class InspectionRun:
 def run_inspect(scenario, *, seed=None, out: Path | None = None, record: Path | None = None,
                 spawn=False, connect=None, progress=None, redraw=None) -> dict:
     """Run the inspection; the report (and recording) are written even when the run stops."""
-    from twin.cell.geometry import describe
-    from twin.record import Recorder, blueprint
-
     t0 = time.perf_counter()
     run = InspectionRun(scenario, seed=seed, progress=progress, redraw=redraw)
-    rec = Recorder("twin_inspect", seed=run.cell.seed, geometry=describe(run.cell.model), blueprint=blueprint.inspect,
-                   path=record, spawn=spawn, connect=connect) \
-        if (record is not None or spawn or connect) else None
+    rec = None
+    if record is not None or spawn or connect:
+        from twin.cell.geometry import describe   # rerun's import (0.5 s) only when recording
+        from twin.record import Recorder, blueprint
+
+        rec = Recorder("twin_inspect", seed=run.cell.seed, geometry=describe(run.cell.model),
+                       blueprint=blueprint.inspect, path=record, spawn=spawn, connect=connect)
     run.rec = rec
     status, reason = "inspected", None
     try:

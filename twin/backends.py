@@ -1,0 +1,157 @@
+"""Where a study's trials run: the local backend (this process and K − 1 spawned workers)
+or Ray. Only a `TrialSpec` (the scenario path, the sweep point's overrides, the seed) crosses
+a process boundary; every worker builds its own MuJoCo models, and a trial's row depends on
+its spec alone, whichever process runs it.
+
+The local backend's K workers are this process and a pool of K − 1 spawned ones (spawn, not
+fork: a process that has rendered holds GL state a forked child would inherit and hang on).
+This process is warm already — its imports, render targets and lens maps are made — and
+would otherwise only wait; a spawned worker pays its start-up (≈ 1.3 s: interpreter,
+imports, render target, lens map) once, then keeps it for every trial it runs. Trials are
+handed out one at a time as each worker frees up, so the workers finish within a trial of
+each other. Rows reach the journal from this process's thread only.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import multiprocessing
+import os
+import queue
+import threading
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+from twin.errors import TwinError
+
+
+@dataclasses.dataclass(frozen=True)
+class TrialSpec:
+    scenario: str
+    overrides: tuple[tuple[str, float], ...]  # the sweep point
+    point: int
+    index: int
+    seed: int
+    redraw: tuple[tuple[str, int], ...] = ()  # streams seeded apart (a Sobol budget's factors)
+
+
+def run_trial(spec: TrialSpec) -> dict:
+    """One trial, in whatever process runs it; returns its flat row."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    t0 = time.perf_counter()
+    row = {"point": spec.point, "index": spec.index, "seed": spec.seed,
+           **{f"sweep.{k}": v for k, v in spec.overrides}, **{f"redraw.{k}": v for k, v in spec.redraw}}
+    try:
+        from twin.jobs import for_scenario
+        from twin.scenario import load_scenario
+
+        scenario = load_scenario(spec.scenario, dict(spec.overrides))
+        job = for_scenario(scenario.job).impl()
+        row |= job.trial(scenario, spec.seed, dict(spec.redraw)) if spec.redraw else job.trial(scenario, spec.seed)
+    except TwinError as exc:
+        row |= {"status": "failed", "reason": str(exc), "ok": False}
+    except Exception as exc:  # a bug in one trial must not end the study; its row says what
+        row |= {"status": "failed", "reason": f"{type(exc).__name__}: {exc}", "ok": False}
+    row["wall_time_s"] = time.perf_counter() - t0
+    return row
+
+
+# --------------------------------------------------------------------------- backends
+
+def _ray_trial(spec: TrialSpec) -> tuple[dict, str]:
+    """A trial in a Ray worker, and the node that ran it (kept out of the row, so that rows
+    are identical whatever the backend)."""
+    import ray
+
+    _one_render_thread()
+    return run_trial(spec), ray.get_runtime_context().get_node_id()
+
+
+def _one_render_thread() -> None:
+    """In a pool worker: Mesa's llvmpipe renders on as many threads as there are cores, so
+    K workers would fight over them; one render thread per worker keeps them apart. A
+    trial's result does not depend on it (rendering is deterministic either way)."""
+    os.environ.setdefault("LP_NUM_THREADS", "1")
+
+
+class LocalBackend:
+    def __init__(self, workers: int):
+        self.workers = workers
+        ctx = multiprocessing.get_context("spawn")
+        self.pool = (ProcessPoolExecutor(max_workers=workers - 1, mp_context=ctx, initializer=_one_render_thread)
+                     if workers > 1 else None)
+
+    def run(self, specs, on_row):
+        todo: queue.SimpleQueue = queue.SimpleQueue()
+        for s in specs:
+            todo.put(s)
+        done: queue.SimpleQueue = queue.SimpleQueue()   # rows (or a pool's failure) from the feeders
+
+        def feed() -> None:  # one per pool worker: hand it the next trial as soon as it is free
+            while True:
+                try:
+                    spec = todo.get_nowait()
+                except queue.Empty:
+                    return
+                try:
+                    done.put(self.pool.submit(run_trial, spec).result())
+                except Exception as exc:  # the pool itself broke (a worker killed): say so here
+                    done.put(exc)
+                    return
+
+        def drain() -> None:
+            while True:
+                try:
+                    row = done.get_nowait()
+                except queue.Empty:
+                    return
+                if isinstance(row, Exception):
+                    raise TwinError(f"a study worker process failed: {row}")
+                on_row(row)
+
+        feeders = [threading.Thread(target=feed, daemon=True) for _ in range(self.workers - 1)]
+        for t in feeders:
+            t.start()
+        while True:   # this process is a worker too
+            try:
+                spec = todo.get_nowait()
+            except queue.Empty:
+                break
+            on_row(run_trial(spec))
+            drain()
+        while any(t.is_alive() for t in feeders):
+            time.sleep(0.05)
+            drain()
+        drain()
+
+    def close(self):
+        if self.pool is not None:
+            self.pool.shutdown()
+
+
+class RayBackend:
+    def __init__(self, workers: int, address: str | None):
+        try:
+            import ray
+        except ImportError:
+            raise TwinError('the ray backend needs Ray: pip install "twin[cluster]"') from None
+        self.ray = ray
+        if not ray.is_initialized():
+            kw = {"address": address} if address else {"num_cpus": workers, "include_dashboard": False}
+            ray.init(log_to_driver=False, configure_logging=False, **kw)
+        self.remote = ray.remote(num_cpus=1)(_ray_trial)
+        self.nodes: set[str] = set()   # the cluster nodes that ran a trial
+
+    def run(self, specs, on_row):
+        refs = [self.remote.remote(s) for s in specs]
+        while refs:
+            done, refs = self.ray.wait(refs, num_returns=1)
+            for r in done:
+                row, node = self.ray.get(r)
+                self.nodes.add(node)
+                on_row(row)
+
+    def close(self):
+        self.ray.shutdown()
+
+
