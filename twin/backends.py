@@ -68,10 +68,14 @@ def _ray_trial(spec: TrialSpec) -> tuple[dict, str]:
 
 
 def _one_render_thread() -> None:
-    """In a pool worker: Mesa's llvmpipe renders on as many threads as there are cores, so
-    K workers would fight over them; one render thread per worker keeps them apart. A
-    trial's result does not depend on it (rendering is deterministic either way)."""
+    """In a worker of a study with several: Mesa's llvmpipe and OpenCV each run as many
+    threads as there are cores, so K workers would fight over them; one thread each keeps
+    them apart. A trial's result does not depend on it (both are deterministic either way).
+    llvmpipe reads its setting when the process makes its first GL context."""
     os.environ.setdefault("LP_NUM_THREADS", "1")
+    import cv2
+
+    cv2.setNumThreads(1)
 
 
 class LocalBackend:
@@ -82,6 +86,18 @@ class LocalBackend:
                      if workers > 1 else None)
 
     def run(self, specs, on_row):
+        if self.pool is None:
+            return self._run(specs, on_row)
+        import cv2
+
+        threads = cv2.getNumThreads()
+        cv2.setNumThreads(1)   # this process is one of the workers (its GL context may be made already)
+        try:
+            return self._run(specs, on_row)
+        finally:
+            cv2.setNumThreads(threads)
+
+    def _run(self, specs, on_row):
         todo: queue.SimpleQueue = queue.SimpleQueue()
         for s in specs:
             todo.put(s)
