@@ -357,7 +357,8 @@ def test_an_aoi_is_the_crop_of_the_whole_sensor(docked, ideal_scenario):
     dist = (-0.02, 0.0, 1e-4, 1e-4)
     kw = dict(downscale=1.0, pixel_noise=0.0, rng=np.random.default_rng(3), position_sigma=0.0, angle_sigma=0.0,
               mono=True, distortion=dist)
-    whole, window = Camera(cell.model, cell.data, name, **kw), Camera(cell.model, cell.data, name, aoi=(1024, 1024), **kw)
+    whole = Camera(cell.model, cell.data, name, **kw)
+    window = Camera(cell.model, cell.data, name, aoi=(1024, 1024), **kw)
     f_whole, f_aoi = whole.capture(), window.capture()
     whole.close()
     window.close()

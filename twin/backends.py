@@ -128,17 +128,24 @@ class LocalBackend:
         feeders = [threading.Thread(target=feed, daemon=True) for _ in range(self.workers - 1)]
         for t in feeders:
             t.start()
-        while True:   # this process is a worker too
-            try:
-                spec = todo.get_nowait()
-            except queue.Empty:
-                break
-            on_row(run_trial(spec))
+        try:
+            while True:   # this process is a worker too
+                try:
+                    spec = todo.get_nowait()
+                except queue.Empty:
+                    break
+                on_row(run_trial(spec))
+                drain()
+            while any(t.is_alive() for t in feeders):
+                time.sleep(0.05)
+                drain()
             drain()
-        while any(t.is_alive() for t in feeders):
-            time.sleep(0.05)
-            drain()
-        drain()
+        finally:   # stopped early (an interrupt, a broken pool): the feeders take nothing more
+            while not todo.empty():
+                try:
+                    todo.get_nowait()
+                except queue.Empty:
+                    break
 
     def close(self):
         if self.pool is not None:

@@ -9,9 +9,9 @@ scaled accordingly). `aoi` reads out only an area of interest centred on the sen
 machine-vision cameras do to raise their frame rate (the Guppy F-503's Format_7 AOI): only
 that window is rendered (an off-axis frustum of the same camera, identical to the crop of
 the full render within one grey level, tested), and the frame's K is the sensor's with its
-principal point moved into the window. The measurement cameras are monochrome, like the AVT F503B (the "B"):
-their frames are the render's luminance (ITU-R 601, `cv2.COLOR_RGB2GRAY`); the monitoring
-cameras are colour. Pixel noise: Gaussian, 1σ `pixel_noise` grey levels per pixel and
+principal point moved into the window. The measurement cameras are monochrome, like the AVT
+F503B (the "B"): their frames are the render's luminance (ITU-R 601, `cv2.COLOR_RGB2GRAY`);
+the monitoring cameras are colour. Pixel noise: Gaussian, 1σ `pixel_noise` grey levels per pixel and
 channel, added to the render and quantised to 8 bits, from the run's "cameras" stream.
 
 The render target is created once per window size and kept by the process
@@ -168,7 +168,8 @@ class Camera:
             ry0 = max(0, y0 + int(np.floor(my.min())) - 3)
             rx1 = min(W, x0 + int(np.ceil(mx.max())) + 4)
             ry1 = min(H, y0 + int(np.ceil(my.max())) + 4)
-            self._map = (mx, my) if (rx0, ry0) == (x0, y0) else (mx + np.float32(x0 - rx0), my + np.float32(y0 - ry0))
+            self._map = (mx, my) if (rx0, ry0) == (x0, y0) else \
+                (mx + np.float32(x0 - rx0), my + np.float32(y0 - ry0))   # into the render's pixels
         self._render_window = (rx0, ry0, rx1 - rx0, ry1 - ry0)
         return self._render_window
 
