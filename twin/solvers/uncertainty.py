@@ -8,8 +8,9 @@ Inputs and their 1σ — what the estimation may know, never the truth:
 - every transmitter's calibrated pose: its calibration residual (6 per transmitter, shared by
   both bodies, so their errors correlate);
 - every receiver's CAD point: its nest's position tolerance.
-The Jacobian comes from finite differences of the pipeline itself, so the prediction is of
-the estimator that runs. The error vector ε = (rotation vector, translation) is that of the
+The Jacobian comes from finite differences of the pipeline's own steps (each receiver's ray
+intersection, each body's rigid fit), chained, so the prediction is of the estimator that
+runs (within 3e-8 of differencing the whole pipeline per input, which cost 3× more). The error vector ε = (rotation vector, translation) is that of the
 relative pose E = T_F⁻¹·T_P in E's own frame: E_true = E_est·exp(ε).
 
 ΔP (SPEC §4.7) of a small error ε is a quadratic form εᵀQε, so its distribution is a weighted
