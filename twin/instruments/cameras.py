@@ -104,6 +104,28 @@ def distortion_map(K: np.ndarray, dist: np.ndarray, width: int, height: int) -> 
     return _MAPS[key]
 
 
+def lens_window(K: np.ndarray, dist: np.ndarray, aoi: tuple[int, int, int, int], width: int, height: int):
+    """For the AOI (x0, y0, w, h) of a width × height image through the lens (K, dist): the
+    pinhole window (x, y, w, h) the render must cover so that the lens's resampling has every
+    source pixel (plus the cubic kernel's reach), and the resampling map into that window's
+    pixels (none without a lens). Kept with the maps: every camera of one sensor shares it."""
+    key = ("window", K.tobytes(), np.asarray(dist, float).tobytes(), tuple(aoi), width, height)
+    if key not in _MAPS:
+        x0, y0, w, h = aoi
+        rx0, ry0, rx1, ry1 = x0, y0, x0 + w, y0 + h
+        lens = None
+        if np.any(dist):
+            mx, my = distortion_map(shifted(K, x0, y0), dist, w, h)
+            rx0 = max(0, x0 + int(np.floor(mx.min())) - 3)
+            ry0 = max(0, y0 + int(np.floor(my.min())) - 3)
+            rx1 = min(width, x0 + int(np.ceil(mx.max())) + 4)
+            ry1 = min(height, y0 + int(np.ceil(my.max())) + 4)
+            lens = (mx, my) if (rx0, ry0) == (x0, y0) else \
+                (mx + np.float32(x0 - rx0), my + np.float32(y0 - ry0))   # into the render's pixels
+        _MAPS[key] = ((rx0, ry0, rx1 - rx0, ry1 - ry0), lens)
+    return _MAPS[key]
+
+
 class Camera:
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, name: str, *, downscale: float,
                  pixel_noise: float, rng: np.random.Generator, position_sigma: float, angle_sigma: float,
@@ -158,19 +180,7 @@ class Camera:
         costs 0.15 s per megapixel (and most cameras of a trial never take one)."""
         if self._render_window is not None:
             return self._render_window
-        W, H = self.width, self.height
-        x0, y0, w, h = self.aoi
-        self._map = None
-        rx0, ry0, rx1, ry1 = x0, y0, x0 + w, y0 + h
-        if self.dist_true.any():
-            mx, my = distortion_map(shifted(self.K_true, x0, y0), self.dist_true, w, h)
-            rx0 = max(0, x0 + int(np.floor(mx.min())) - 3)
-            ry0 = max(0, y0 + int(np.floor(my.min())) - 3)
-            rx1 = min(W, x0 + int(np.ceil(mx.max())) + 4)
-            ry1 = min(H, y0 + int(np.ceil(my.max())) + 4)
-            self._map = (mx, my) if (rx0, ry0) == (x0, y0) else \
-                (mx + np.float32(x0 - rx0), my + np.float32(y0 - ry0))   # into the render's pixels
-        self._render_window = (rx0, ry0, rx1 - rx0, ry1 - ry0)
+        self._render_window, self._map = lens_window(self.K_true, self.dist_true, self.aoi, self.width, self.height)
         return self._render_window
 
     def T_world_cam_true(self) -> np.ndarray:

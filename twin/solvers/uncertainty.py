@@ -33,10 +33,17 @@ ONE_SIGMA = 0.6827
 STEP_ANGLE, STEP_POSITION = 1e-7, 1e-7
 
 
-def _point_sensitivity(seen: dict, tx: dict[str, np.ndarray]) -> tuple[np.ndarray, dict, dict]:
+def _moved_transmitters(tx: dict[str, np.ndarray]) -> dict[str, list[np.ndarray]]:
+    """Each transmitter's pose with each of its 6 calibration residuals stepped (about its rotor,
+    as `calibrated_pose` draws them): the same for every receiver it sees."""
+    steps = np.r_[np.full(3, STEP_ANGLE), np.full(3, STEP_POSITION)]
+    return {t: [T @ pose_exp(steps[k] * np.eye(6)[k]) for k in range(6)] for t, T in tx.items()}
+
+
+def _point_sensitivity(seen: dict, tx: dict[str, np.ndarray], moved_tx: dict) -> tuple[np.ndarray, dict, dict]:
     """A receiver's point (the batch's) and its derivatives: by each transmitter's (azimuth,
-    elevation) (3, 2), and by each transmitter's calibration residual about its rotor (3, 6):
-    finite differences of the ray intersection, all variations in one batch."""
+    elevation) (3, 2), and by each transmitter's calibration residual about its rotor (3, 6,
+    from `_moved_transmitters`): finite differences of the ray intersection, in one batch."""
     names = list(seen)
     n = len(names)
     R = np.array([tx[t][:3, :3] for t in names])
@@ -48,10 +55,7 @@ def _point_sensitivity(seen: dict, tx: dict[str, np.ndarray]) -> tuple[np.ndarra
         for k in range(2):                               # one angle of one ray
             ae = np.array(seen[t], float) + STEP_ANGLE * np.eye(2)[k]
             u[1 + 2 * j + k, j] = R[j] @ rays.ray_direction(*ae)
-        for k in range(6):                               # one transmitter's calibration
-            e = np.zeros(6)
-            e[k] = STEP_ANGLE if k < 3 else STEP_POSITION
-            T = tx[t] @ pose_exp(e)
+        for k, T in enumerate(moved_tx[t]):              # one transmitter's calibration
             b = 1 + 2 * n + 6 * j + k
             M[b, j], u[b, j] = T[:3, 3], T[:3, :3] @ d0[j]
     P = rays.intersect_batch(M, u)
@@ -97,7 +101,8 @@ def relative_pose_covariance(obs_fixture: dict | None, obs_part: dict, tx: dict[
     bodies = {"part": (obs_part, design_part)}
     if obs_fixture is not None:
         bodies["fixture"] = (obs_fixture, design_fixture)
-    sens = {b: {n: _point_sensitivity(seen, tx) for n, seen in o.items() if len(seen) >= 2 and n in d}
+    moved_tx = _moved_transmitters(tx)
+    sens = {b: {n: _point_sensitivity(seen, tx, moved_tx) for n, seen in o.items() if len(seen) >= 2 and n in d}
             for b, (o, d) in bodies.items()}
     # the points themselves as the pipeline computes them (its checks, its rounding)
     pts = {b: {n: rays.fix_from_angles(bodies[b][0][n], tx)[0].point for n in sens[b]} for b in bodies}
