@@ -1,35 +1,125 @@
-"""Behaviour pinned across refactors: the reports of `twin dock` (seeds 0–4, in
+"""Behaviour pinned across refactors and machines: the reports of `twin dock` (seeds 0–4, in
 test_dock.py), `twin inspect` (seeds 0–1, in test_inspect.py) and a 4-trial `twin
-montecarlo` (in test_study.py) must equal, bit for bit, the golden reports saved before the
-package layout changed (issue 11). Since the as-built sources came (issue 12) they run on
-the perfect-world scenarios `ideal.toml` and `ideal_inspection.toml`, which reproduce them;
-the inspection report has gained fields, which its comparison allows. The docking goldens
-were regenerated once, when the wing part's body tree gained its root and tip halves (issue
-13; welded in the ideal scenario): the same physics summed in another order moved every
-docking number by at most 7.2e-8 of its unit (an axis tilt in degrees) and the 4-trial
-study's by at most 1.8e-4 mm (an estimated ΔP after the local stage). The study's golden was
-regenerated once more when its percentile intervals became honest (issue 14): at 4 trials
-there is no distribution-free 95 % interval for p95 or p99, so the four `_ci95` entries that
-were [min, max] are now null; nothing else moved. Only wall times, paths
-and software versions are left out (`golden_io.VOLATILE`). Here: the comparison itself.
+montecarlo` (in test_study.py) must equal the golden reports in behaviour: every count,
+status, name, fault and flag exactly, every float within the tolerance of its unit
+(`golden_io.TOLERANCE`, each 10× below the finest figure a report prints). Bits are not
+compared: the same code on the same seed differs in the last bits from one processor to
+another (vectorised kernels round differently), and that is not a change of behaviour.
+Bit-identity stays where it is a property, on one machine: 1 against 2 workers, Ray, a
+resumed study (test_study.py).
 
-A difference means behaviour moved: a stream re-ordered, an expression re-associated, a
-solver changed. If that is intended, say which numbers moved and why in the change, and
-regenerate with `python tests/golden_io.py` from a tree whose behaviour you have checked.
+The goldens run on the perfect-world scenarios `ideal.toml` and `ideal_inspection.toml`;
+reports that have gained fields since are allowed them. Their history: regenerated once
+when the wing part's body tree gained its root and tip halves (issue 13: every docking
+number moved by at most 7.2e-8 of its unit, the 4-trial study's by at most 1.8e-4 mm),
+once when the study's percentile intervals became honest (issue 14: four `_ci95`
+entries became null), and once for MuJoCo 4.1 (issue 22), on 4.1.0. 4.1 removed the
+per-geom `solmix` through which the plunger tips' stiff solref/solimp won over the lugs'
+soft defaults by 1e6 : 1; the tips now win by `priority`, so the contact takes exactly the
+tip's parameters where 1e-6 of the lug's was mixed in before. That moved the averaged
+plunger readings by about one count of one reading and, through the loop, the docking's
+final true ΔP by at most 0.11 µm (seed 0: 17.752 → 17.866 µm), |Δθ| by at most 2e-6 °,
+each fork's coaxiality by at most 0.074 µm, the 4-trial study's p95 ΔP by 0.09 µm; no
+count, status, iteration or coverage moved, and the inspection (whose skin already won by
+priority) moved by 5e-11 mm. MuJoCo 4.0.1 and 4.1.0 on these models agree within the
+tolerances (1.3e-9 mm, 9e-9 °). Only wall times, paths and software versions are left out
+(`golden_io.VOLATILE`). Here: the comparison itself, both ways.
+
+A difference means behaviour moved: a stream re-ordered, a solver changed, a contact
+re-tuned. If that is intended, say which numbers moved, by how much and why in the change,
+and regenerate with `python tests/golden_io.py` from a tree whose behaviour you have checked.
 """
+
+import numpy as np
+import pytest
 
 import golden_io
 
 
-def test_the_comparison_sees_a_one_ulp_change_and_nothing_else():
-    import numpy as np
+def _moved(name, path, change):
+    data = golden_io.load(name)
+    node = data
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = change(node[path[-1]])
+    return data
 
-    golden = golden_io.load("dock_seed0")
-    moved = golden_io.load("dock_seed0")
-    v = moved["stages"][-1]["true"]["position_error_mm"]
-    moved["stages"][-1]["true"]["position_error_mm"] = float(np.nextafter(v, np.inf))
-    assert golden_io.diff(golden, moved) is not None
-    assert golden_io.diff(golden, golden_io.load("dock_seed0")) is None
+
+DOCK_POSITION = ("stages", -1, "true", "position_error_mm")
+DOCK_ANGLE = ("stages", -1, "true", "angle_error_deg")
+FORK_ANGLE = ("forks_after", 0, "estimated", "alpha_deg")
+STUDY_P95 = ("summary", "points", 0, "final.true.position_error_mm", "p95")
+STUDY_ANGLE = ("summary", "points", 0, "final.true.angle_error_deg", "mean")
+CSV_POSITION = ("points_csv", 7, "measured_z_mm")
+
+
+@pytest.mark.parametrize("name, path", [("dock_seed0", DOCK_POSITION), ("dock_seed0", DOCK_ANGLE),
+                                        ("dock_seed0", FORK_ANGLE), ("montecarlo_4", STUDY_P95),
+                                        ("montecarlo_4", STUDY_ANGLE)])
+def test_a_one_ulp_change_is_the_same_behaviour(name, path):
+    moved = _moved(name, path, lambda v: float(np.nextafter(v, np.inf)))
+    assert moved != golden_io.load(name)
+    assert golden_io.diff(golden_io.load(name), moved) is None
+
+
+def test_a_one_ulp_change_in_points_csv_is_the_same_behaviour():
+    moved = _moved("inspect_seed0", CSV_POSITION, lambda v: repr(float(np.nextafter(float(v), -np.inf))))
+    assert golden_io.diff(golden_io.load("inspect_seed0"), moved) is None
+
+
+@pytest.mark.parametrize("name, path, step", [
+    ("dock_seed0", DOCK_POSITION, 1e-4),           # 0.1 µm in a position
+    ("dock_seed0", ("forks_after", 2, "true", "db_mm"), -1e-4),
+    ("dock_seed0", DOCK_ANGLE, 1e-5),              # 1e-5 ° in an angle
+    ("dock_seed0", FORK_ANGLE, -1e-5),
+    ("montecarlo_4", STUDY_P95, 1e-4),             # the unit comes from the key above `p95`
+    ("montecarlo_4", STUDY_ANGLE, 1e-5),
+    ("montecarlo_4", ("trials", 1, "final.true.d_alpha_deg"), 1e-5),
+])
+def test_a_change_a_report_would_print_is_a_difference(name, path, step):
+    moved = _moved(name, path, lambda v: v + step)
+    found = golden_io.diff(golden_io.load(name), moved)
+    assert found is not None and path[-1] in found
+
+
+def test_a_tenth_of_a_micrometre_in_points_csv_is_a_difference():
+    moved = _moved("inspect_seed0", CSV_POSITION, lambda v: repr(float(v) + 1e-4))
+    assert "measured_z_mm" in golden_io.diff(golden_io.load("inspect_seed0"), moved)
+
+
+@pytest.mark.parametrize("name, path, change", [
+    ("dock_seed0", ("iterations",), lambda v: v + 1),
+    ("dock_seed0", ("status",), lambda v: "stopped"),
+    ("dock_seed0", ("stages", 0, "estimate_error", "within_95"), lambda v: not v),
+    ("inspect_seed0", ("points_csv", 3, "tries"), lambda v: str(int(v) + 1)),
+    ("inspect_seed0", ("points_csv", 3, "fault"), lambda v: "no contact"),
+    ("montecarlo_4", ("summary", "points", 0, "succeeded"), lambda v: v - 1),
+    # a share of trials, not an angle, though its key ends in _deg: 1 trial in 24 moves it
+    ("montecarlo_4", ("summary", "points", 0, "uncertainty", "coverage_95_by_metric", "alpha_deg"),
+     lambda v: v - 1 / 24),
+])
+def test_counts_statuses_names_and_flags_are_compared_exactly(name, path, change):
+    moved = _moved(name, path, change)
+    assert golden_io.diff(golden_io.load(name), moved) is not None
+
+
+def test_every_float_in_every_golden_has_a_stated_tolerance():
+    """A float whose unit the table does not know fails instead of passing unchecked."""
+    for name in ("dock_seed0", "inspect_seed0", "montecarlo_4"):
+        assert golden_io.diff(golden_io.load(name), golden_io.load(name)) is None, name
+    assert "no stated tolerance" in golden_io.diff({"gain": 1.0}, {"gain": 1.0})
+
+
+def test_the_tolerances_are_ten_times_below_what_the_reports_print():
+    assert golden_io.TOLERANCE["mm"] <= 1e-4 / 10      # 0.1 µm
+    assert golden_io.TOLERANCE["um"] <= 1e-1 / 10
+    assert golden_io.TOLERANCE["deg"] <= 1e-5 / 10
+
+
+def test_keys_only_in_the_golden_or_the_run_are_named():
     moved = golden_io.load("dock_seed0")
     moved["stages"][-1]["true"]["extra"] = 1.0
-    assert "only in run" in golden_io.diff(golden, moved)
+    assert "only in run" in golden_io.diff(golden_io.load("dock_seed0"), moved)
+    assert golden_io.diff(golden_io.load("dock_seed0"), moved, new_keys_allowed=True) is None
+    del moved["stages"][-1]["true"]["position_error_mm"]
+    assert "only in golden" in golden_io.diff(golden_io.load("dock_seed0"), moved, new_keys_allowed=True)

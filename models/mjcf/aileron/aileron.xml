@@ -21,7 +21,7 @@
         <!-- the only collision geom: class 1 (touches the SMR, conaffinity 8) -->
         <geom name="surface" type="hfield" hfield="true_surface" pos="0.75 0.25 0"
               contype="1" conaffinity="8" condim="1" priority="1" group="2" material="skin"
-              solref="0.002 1" solimp="0.99 0.999 1e-5" solmix="1e6"/>
+              solref="0.002 1" solimp="0.99 0.999 1e-5"/>
         <site name="product_origin" size="0.01" group="4"/>
       </body>
     </body>

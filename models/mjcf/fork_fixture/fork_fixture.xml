@@ -20,8 +20,11 @@
       <!-- Spring plunger (Keyence GT2-S5 class, air-retract): a rod on a slide along its
            body z (+y of the fork, towards the lug face), pushed out by a preloaded spring,
            pulled back by an air actuator. The tip touches only lugs (conaffinity 2 =
-           the lug boxes' contype); its stiff solref/solimp win the contact mix
-           (solmix), which keeps the tip's sink into the face below 0.1 µm.
+           the lug boxes' contype); its priority makes its stiff solref/solimp the
+           contact's, which keeps the tip's sink into the face below 0.1 µm. Priority
+           also makes its condim and friction the contact's: condim 3 and the default
+           friction are what MuJoCo 4.0's mixing (maximum of the two) gave the
+           tip-on-lug contact this was validated with.
            Numbers: README.md; compose.py rewrites them from the scenario. -->
       <default class="plunger">
         <joint type="slide" axis="0 0 1" range="0 0.005" stiffness="100" springref="0.01115"
@@ -29,8 +32,8 @@
         <geom type="capsule" contype="0" conaffinity="0" group="2" rgba="0.75 0.75 0.78 1" mass="0.015"/>
         <general gainprm="-3" ctrlrange="0 1" ctrllimited="true"/>
         <default class="plunger_tip">
-          <geom type="sphere" size="0.0015" contype="0" conaffinity="2" condim="1" group="3"
-                solref="0.002 1" solimp="0.9999 0.9999 1e-6" solmix="1e6" rgba="0.9 0.1 0.1 1" mass="0.005"/>
+          <geom type="sphere" size="0.0015" contype="0" conaffinity="2" condim="3" priority="1" group="3"
+                solref="0.002 1" solimp="0.9999 0.9999 1e-6" rgba="0.9 0.1 0.1 1" mass="0.005"/>
         </default>
       </default>
     </default>
