@@ -56,9 +56,11 @@ def save(name: str, data: dict) -> None:
 #: How far a float may move and still be the same behaviour, by the unit its key names (SPEC §8:
 #: the unit is the key's suffix, or that of the nearest key above it, as in a study's
 #: `final.true.position_error_mm.p95`). Each is 10× below the finest figure a report prints
-#: and far above what a change of processor or BLAS does to the same code on the same seed:
-#: 1e-16 relative in one run, 2e-8 ° in the 4-trial study's mean angle (FINDINGS, "The same
-#: code on another processor"). A float whose unit is not here is a failure, not a guess.
+#: and far above what a change of processor or BLAS does to the same code on the same seed to
+#: the simulated world: ≤ 1.3e-9 mm and 9e-9 ° in the docking runs, 5e-11 mm in the
+#: inspections, 2e-8 ° in the 4-trial study's mean angle (measured on an AMD EPYC without
+#: AVX-512 against goldens written with it, and between MuJoCo 4.0.1 and 4.1.0). A float
+#: whose unit is not here is a failure, not a guess.
 TOLERANCE = {
     "mm": 1e-5,       # 0.01 µm: the reports print mm to 4 places (0.1 µm)
     "um": 1e-2,       # the same 0.01 µm, where a key is in µm
@@ -70,17 +72,39 @@ TOLERANCE = {
     "fraction": 1e-9,  # coverage and shares: ratios of counts, exact up to rounding
     "per_minute": 1e-6,  # points per minute of simulated time, printed to 1 place
 }
+#: What the cell believes (keys under `estimated` and `estimate_error`) is made from
+#: quantised readings: plunger travels in counts of 0.1 µm, 20 averaged. Where the world
+#: puts a reading at a count's edge, another processor's last bits round it the other way:
+#: measured, trial 0 of the 4-trial study flipped two counts of one averaged reading, 1.3e-5 °
+#: in a fork's estimated α and 1.5e-4 mm in the estimated ΔP, with every true figure within
+#: the tolerances above. One count of one reading is 5 nm of averaged travel: 6.3e-6 ° of α
+#: over the plungers' 45 mm lever, 0.29 µm at the evaluation points' 2.6 m. So an estimate
+#: is compared within about five counts' worth; the world it was made of stays pinned by
+#: `TOLERANCE`, and a change in how the cell estimates moves the compensation, so the truth.
+QUANTISED = TOLERANCE | {
+    "mm": 1.5e-3,     # five counts at the 2.6 m lever
+    "um": 1.5,
+    "deg": 3e-5,      # five counts over the 45 mm plunger lever
+    "px": 1e-3,
+    "nees": 0.1,      # of an error that moves with the estimate
+}
 _UNITS = (("_percent", "percent"), ("_per_minute", "per_minute"), ("_mm", "mm"), ("_um", "um"),
           ("_deg", "deg"), ("_px", "px"), ("_s", "s"))
 #: Keys (or key prefixes) that are dimensionless figures, whatever the keys below them say
 #: (`coverage_95_by_metric.alpha_deg` is a share of trials, not an angle).
 _DIMENSIONLESS = (("coverage", "fraction"), ("share_", "fraction"), ("nees", "nees"))
+_BELIEFS = ("estimated", "estimate_error")
+
+
+def _parts(path: tuple[str, ...]) -> tuple[str, ...]:
+    """A study's rows flatten their keys with dots (`global.estimate_error.nees`): each part
+    counts as a key."""
+    return tuple(part for key in path for part in key.split("."))
 
 
 def unit_of(path: tuple[str, ...]) -> str | None:
-    """The unit of the float at `path` (its keys, list positions left out), or None. A study's
-    rows flatten their keys with dots (`global.estimate_error.nees`): each part counts."""
-    path = tuple(part for key in path for part in key.split("."))
+    """The unit of the float at `path` (its keys, list positions left out), or None."""
+    path = _parts(path)
     for key in path:
         for prefix, unit in _DIMENSIONLESS:
             if key.startswith(prefix):
@@ -90,6 +114,15 @@ def unit_of(path: tuple[str, ...]) -> str | None:
             if key.endswith(suffix):
                 return unit
     return None
+
+
+def tolerance_of(path: tuple[str, ...]) -> float | None:
+    """How far the float at `path` may move: `QUANTISED` for what the cell believes,
+    `TOLERANCE` for everything else; None where no unit is known."""
+    unit = unit_of(path)
+    if unit is None:
+        return None
+    return (QUANTISED if any(p in _BELIEFS for p in _parts(path)) else TOLERANCE)[unit]
 
 
 def _number(value):
@@ -104,18 +137,18 @@ def _number(value):
     return None
 
 
-def _same_float(a: float, b: float, unit: str) -> bool:
+def _same_float(a: float, b: float, tolerance: float) -> bool:
     if math.isnan(a) or math.isnan(b):
         return math.isnan(a) and math.isnan(b)
     if math.isinf(a) or math.isinf(b):
         return a == b
-    return abs(a - b) <= TOLERANCE[unit]
+    return abs(a - b) <= tolerance
 
 
 def diff(a, b, where="", new_keys_allowed=False, _path=()) -> str | None:
     """The first place where two JSON trees differ in behaviour, for a readable failure.
     Integers, strings, booleans, None, counts and names must be equal; floats within the
-    tolerance of their unit (`TOLERANCE`), written as floats or, in points.csv, as strings.
+    tolerance of their unit (`tolerance_of`), written as floats or, in points.csv, as strings.
     With `new_keys_allowed`, keys that only the run has (a report that gained a field since
     the golden) are not a difference; every golden key must still be there."""
     if isinstance(a, dict) and isinstance(b, dict):
@@ -136,7 +169,7 @@ def diff(a, b, where="", new_keys_allowed=False, _path=()) -> str | None:
             if d:
                 return d
         return None
-    unit = unit_of(_path)
+    unit, tolerance = unit_of(_path), tolerance_of(_path)
     x, y = _number(a), _number(b)
     is_float = isinstance(a, float) or (isinstance(a, str) and unit is not None and x is not None
                                         and not _is_int_text(a))
@@ -145,8 +178,8 @@ def diff(a, b, where="", new_keys_allowed=False, _path=()) -> str | None:
             return f"{where}: a float with no stated tolerance (golden_io.TOLERANCE)"
         if y is None or type(a) is not type(b):
             return f"{where}: golden {a!r}, run {b!r}"
-        if not _same_float(x, y, unit):
-            return f"{where}: golden {a!r}, run {b!r} (differ by {abs(x - y):.3g} {unit}, tolerance {TOLERANCE[unit]:g})"
+        if not _same_float(x, y, tolerance):
+            return f"{where}: golden {a!r}, run {b!r} (differ by {abs(x - y):.3g} {unit}, tolerance {tolerance:g})"
         return None
     return None if a == b and type(a) is type(b) else f"{where}: golden {a!r}, run {b!r}"
 

@@ -1,10 +1,13 @@
 """Behaviour pinned across refactors and machines: the reports of `twin dock` (seeds 0–4, in
 test_dock.py), `twin inspect` (seeds 0–1, in test_inspect.py) and a 4-trial `twin
 montecarlo` (in test_study.py) must equal the golden reports in behaviour: every count,
-status, name, fault and flag exactly, every float within the tolerance of its unit
-(`golden_io.TOLERANCE`, each 10× below the finest figure a report prints). Bits are not
-compared: the same code on the same seed differs in the last bits from one processor to
-another (vectorised kernels round differently), and that is not a change of behaviour.
+status, name, fault and flag exactly, every float of the world within the tolerance of its
+unit (`golden_io.TOLERANCE`, each 10× below the finest figure a report prints), every float
+the cell believes (an estimate) within a few counts of the readings it was made from
+(`golden_io.QUANTISED`). Bits are not compared: the same code on the same seed differs in
+the last bits from one processor to another (vectorised kernels round differently), and a
+plunger reading at a count's edge then rounds the other way; neither is a change of
+behaviour.
 Bit-identity stays where it is a property, on one machine: 1 against 2 workers, Ray, a
 resumed study (test_study.py).
 
@@ -47,14 +50,17 @@ def _moved(name, path, change):
 
 DOCK_POSITION = ("stages", -1, "true", "position_error_mm")
 DOCK_ANGLE = ("stages", -1, "true", "angle_error_deg")
-FORK_ANGLE = ("forks_after", 0, "estimated", "alpha_deg")
+FORK_ANGLE = ("forks_after", 0, "true", "alpha_deg")
+FORK_BELIEF = ("forks_after", 0, "estimated", "alpha_deg")
+FINAL_BELIEF = ("stages", -1, "estimated", "position_error_mm")
 STUDY_P95 = ("summary", "points", 0, "final.true.position_error_mm", "p95")
 STUDY_ANGLE = ("summary", "points", 0, "final.true.angle_error_deg", "mean")
 CSV_POSITION = ("points_csv", 7, "measured_z_mm")
 
 
 @pytest.mark.parametrize("name, path", [("dock_seed0", DOCK_POSITION), ("dock_seed0", DOCK_ANGLE),
-                                        ("dock_seed0", FORK_ANGLE), ("montecarlo_4", STUDY_P95),
+                                        ("dock_seed0", FORK_ANGLE), ("dock_seed0", FORK_BELIEF),
+                                        ("montecarlo_4", STUDY_P95),
                                         ("montecarlo_4", STUDY_ANGLE)])
 def test_a_one_ulp_change_is_the_same_behaviour(name, path):
     moved = _moved(name, path, lambda v: float(np.nextafter(v, np.inf)))
@@ -80,6 +86,19 @@ def test_a_change_a_report_would_print_is_a_difference(name, path, step):
     moved = _moved(name, path, lambda v: v + step)
     found = golden_io.diff(golden_io.load(name), moved)
     assert found is not None and path[-1] in found
+
+
+@pytest.mark.parametrize("path, count, passes", [
+    (FORK_BELIEF, 6.3e-6, True),     # one plunger count in one of 20 readings, over 45 mm
+    (FORK_BELIEF, 6.3e-5, False),    # ten
+    (FINAL_BELIEF, 2.9e-4, True),    # one count at the evaluation points' 2.6 m lever
+    (FINAL_BELIEF, 2.9e-3, False),
+])
+def test_what_the_cell_believes_is_compared_within_a_few_reading_counts(path, count, passes):
+    """An estimate comes from quantised readings, and a reading at a count's edge rounds
+    either way on another processor (golden_io.QUANTISED): one count passes, ten fail."""
+    moved = _moved("dock_seed0", path, lambda v: v + count)
+    assert (golden_io.diff(golden_io.load("dock_seed0"), moved) is None) is passes
 
 
 def test_a_tenth_of_a_micrometre_in_points_csv_is_a_difference():
@@ -111,6 +130,7 @@ def test_every_float_in_every_golden_has_a_stated_tolerance():
 
 
 def test_the_tolerances_are_ten_times_below_what_the_reports_print():
+    """For the world's figures; the cell's beliefs are held to a few reading counts."""
     assert golden_io.TOLERANCE["mm"] <= 1e-4 / 10      # 0.1 µm
     assert golden_io.TOLERANCE["um"] <= 1e-1 / 10
     assert golden_io.TOLERANCE["deg"] <= 1e-5 / 10
