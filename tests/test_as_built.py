@@ -21,7 +21,8 @@ SOURCES = ("fixture_position_mm", "fixture_angle_deg", "feature_position_um", "f
 #: the physical world's other sources (issue 13), off in these per-source tests: the shop
 #: isothermal, the iGPS noise white, the part and the legs rigid, the plungers frictionless,
 #: the AGV welded
-PHYSICS_OFF = {"thermal.offset_k": 0.0, "thermal.drift_k_per_h": 0.0, "igps.field_arcsec": 0.0,
+PHYSICS_OFF = {"thermal.offset_k": 0.0, "thermal.drift_k_per_h": 0.0, "thermal.band_k": 0.0,
+               "thermal.drift_band_k_per_h": 0.0, "igps.field_arcsec": 0.0,
                "part.structure": "rigid", "hexapod.leg_stiffness_n_per_um": 0.0, "plungers.hysteresis_um": 0.0,
                "agv.wheel_stiffness_n_per_um": 0.0}
 

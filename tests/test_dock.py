@@ -27,6 +27,23 @@ def docked_run(ideal_runs):
     return ideal_runs.read(3)
 
 
+def test_the_perfect_world_meets_every_requirement_at_a_floor_of_zero(docked_run):
+    """Every as-built source off: the best these parts allow is the design itself (floor 0),
+    the docking puts every pin in and every KC in tolerance, and what it leaves at the KCs is
+    all its own (the instruments' noise is still on: not zero either)."""
+    _, report, _ = docked_run
+    so, f = report["sign_off"], report["floor"]
+    assert so["joints_in"] == so["joints"] == 3 and so["kc"]["in_tolerance"]
+    assert f["hole_on_hole"]["kc_worst_mm"] < 1e-6 and f["best_kcs"]["kc_worst_mm"] < 1e-6
+    assert f["hole_on_hole"]["worst_coaxiality_mm"] < 1e-6
+    assert 1e-3 < so["kc"]["worst_mm"] < report["requirement"]["kc_tolerance_mm"]
+    assert so["floor"]["excess_kc_mm"] == pytest.approx(so["kc"]["worst_mm"], abs=1e-6)
+    assert so["worst_joint"]["worst_coaxiality_mm"] > 1e-3   # the docking is not perfect either
+    # what the cell believes of the same joints and KCs, with its 95 %
+    b = so["believed"]
+    assert b["worst_coaxiality_bound_95_mm"] > b["worst_coaxiality_mm"] > 0.0
+
+
 def test_ideal_docking_reaches_the_papers_accuracy(docked_run):
     rc, report, out = docked_run
     assert rc == 0 and report["status"] == "docked", report["reason"]

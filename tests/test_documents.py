@@ -36,6 +36,9 @@ def test_the_docking_run_report(ideal_runs):
     _, _, out = ideal_runs.read(3)
     text = check_document(out / "report.md", tables=3, images=5)   # 2 figures, 3 camera frames
     assert "seed: 3" in text and "status: **docked**" in text and "mujoco" in text
+    # it opens with what an engineer signs off, in words (issue 23)
+    assert text.startswith("# Fork-lug docking run\n\n## What the docking achieved\n\n- Will the pins go in? 3 of 3")
+    assert "Key characteristics: the worst" in text and "The loop's residual" in text
     assert "0.058" in text and "0.0046" in text   # the paper's local figure and Table 2 beside the run's
 
 

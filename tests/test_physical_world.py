@@ -15,7 +15,9 @@ ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = ROOT / "scenarios" / "fork_lug_docking.toml"
 #: calibration and the masts' thermal growth off, so that what is left is the sweep noise and the field
 NO_CALIBRATION = {"igps.calibration_position_error_mm": 0.0, "igps.calibration_angle_error_arcsec": 0.0,
-                  "thermal.drift_k_per_h": 0.0}
+                  "thermal.drift_k_per_h": 0.0, "thermal.drift_band_k_per_h": 0.0}
+#: the shop at one temperature, the one a test sets (no draw within the band)
+FIXED = {"thermal.band_k": 0.0, "thermal.drift_band_k_per_h": 0.0}
 
 
 def _point_errors(s, n_sweeps, seeds):
@@ -76,8 +78,8 @@ def _span(cell, prefix, a, b):
 def test_a_warmer_shop_scales_the_lug_span_by_its_cte(offset):
     """+5 K grows the span between the outer lugs by 5 × 23 µm/m/K and the forks' by 5 × 12:
     the mismatch the docking has to absorb. Isothermal, both are the CAD's."""
-    cold = build_cell(load_scenario(DEFAULT, AS_BUILT_OFF | {"thermal.offset_k": 0.0}), seed=0)
-    warm_s = load_scenario(DEFAULT, AS_BUILT_OFF | {"thermal.offset_k": offset})
+    cold = build_cell(load_scenario(DEFAULT, AS_BUILT_OFF | FIXED | {"thermal.offset_k": 0.0}), seed=0)
+    warm_s = load_scenario(DEFAULT, AS_BUILT_OFF | FIXED | {"thermal.offset_k": offset})
     warm = build_cell(warm_s, seed=0)
     for prefix, a, b, cte in (("part", "P_R1", "P_R3", warm_s.thermal.part_cte_per_k),
                               ("fixture", "fork1", "fork3", warm_s.thermal.fixture_cte_per_k)):
@@ -86,19 +88,41 @@ def test_a_warmer_shop_scales_the_lug_span_by_its_cte(offset):
         assert (L1 / L0 - 1.0) == pytest.approx(offset * cte, rel=1e-6), prefix
 
 
+def test_each_run_draws_its_shop_within_the_band_and_a_cold_and_a_warm_one_differ_by_the_cte():
+    """The default's shop is a day drawn per run from 20 ± 2 K (drift ±0.5 K/h) on its own
+    stream: a study sees cold days and warm ones, and the part's lug span follows the CTE."""
+    from twin.cell.layout import build_layout
+    from twin.seeding import streams
+
+    s = load_scenario(DEFAULT, AS_BUILT_OFF)
+    th = s.thermal
+    days = {}
+    for seed in range(16):
+        rng = streams(seed)
+        t = build_layout(s, rng.hexapod_geometry, rng.agv_stop, None, rng.thermal).thermal
+        assert abs(t.offset - th.offset_k) <= th.band_k and abs(t.drift * 3600.0) <= th.drift_band_k_per_h
+        days[seed] = t.offset
+    cold, warm = min(days, key=days.get), max(days, key=days.get)
+    assert days[cold] < -0.5 and days[warm] > 0.5
+    spans = {seed: _span(build_cell(s, seed=seed), "part", "P_R1", "P_R3") for seed in (cold, warm)}
+    predicted = (1.0 + th.part_cte_per_k * days[warm]) / (1.0 + th.part_cte_per_k * days[cold])
+    assert spans[warm] / spans[cold] == pytest.approx(predicted, rel=1e-9)
+    assert spans[warm] / spans[cold] - 1.0 > 20e-6     # 23 ppm/K over more than 1 K: not a no-op
+
+
 def test_the_igps_network_reads_a_warmed_mast_as_a_raised_receiver():
     """Masts that have grown since the calibration (drift × age × CTE × height) put every
     receiver lower, in the network's frame, by about that rise: with the white noise, field and
     calibration off, the error of a receiver is the thermal shift alone, and none with it off."""
     quiet = NO_CALIBRATION | {"igps.angle_noise_arcsec": 0.0, "igps.field_arcsec": 0.0}
-    s = load_scenario(DEFAULT)
+    s = load_scenario(DEFAULT, FIXED | {"thermal.drift_k_per_h": 0.5})   # the band's warmest afternoon
     th = s.thermal
     rises = [th.mast_cte_per_k * tx.position_m[2] * th.drift_k_per_s * th.igps_calibration_age_h * 3600.0
              for tx in s.igps.transmitters]
     assert min(rises) > 50e-6  # the default's masts rise 80–100 µm
     errs = {}
     for drift in (th.drift_k_per_h, 0.0):
-        cell = build_cell(load_scenario(DEFAULT, quiet | {"thermal.drift_k_per_h": drift}), seed=0)
+        cell = build_cell(load_scenario(DEFAULT, quiet | FIXED | {"thermal.drift_k_per_h": drift}), seed=0)
         ins = build_instruments(cell)
         fix = locate_receivers([ins.igps.measure(["P_A3"])], ins.igps.calibrated_poses())["P_A3"][0].point
         errs[drift] = fix - cell.data.site_xpos[cell.model.site("part/P_A3").id]
@@ -118,7 +142,7 @@ def test_the_wing_sags_under_1_g_as_a_cantilever_of_its_stated_stiffness():
     from twin.jobs.dock.run import DockingRun
     from twin.transforms import inv_T, make_T
 
-    s = load_scenario(DEFAULT, AS_BUILT_OFF | {"thermal.offset_k": 0.0})
+    s = load_scenario(DEFAULT, AS_BUILT_OFF | FIXED | {"thermal.offset_k": 0.0})
     p = s.part
     run = DockingRun(s, seed=0)
     try:

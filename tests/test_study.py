@@ -97,6 +97,20 @@ def test_montecarlo_outputs_equal_the_golden_ones(tmp_path):
     run_study(str(DEFAULT), trials=4, seed=0, out=tmp_path, workers=2)
     assert golden_io.diff(golden_io.load("montecarlo_4"), golden_io.study_outputs(tmp_path),
                           new_keys_allowed=True) is None
+    # beside the paper's figures, what the engineer signs off (issue 23): the perfect world
+    # puts every pin in, every trial; the share comes with its exact interval
+    so = json.loads((tmp_path / "summary.json").read_text())["points"][0]["sign_off"]
+    assert so["final.joints.true_all_in"]["share"] == 1.0
+    assert so["final.joints.true_all_in"]["share_ci95"] == pytest.approx([0.3976, 1.0], abs=1e-4)
+    assert so["floor.hole_on_hole.kc_worst_mm"]["p95"] < 1e-6 < so["final.kc.true_worst_mm"]["p50"]
+
+
+def test_a_share_of_trials_comes_with_its_clopper_pearson_interval():
+    from twin.study import share_ci
+
+    assert share_ci(0, 10) == pytest.approx((0.0, 0.30850), abs=1e-5)
+    assert share_ci(10, 10) == pytest.approx((0.69150, 1.0), abs=1e-5)
+    assert share_ci(5, 10) == pytest.approx((0.18709, 0.81291), abs=1e-5)
 
 
 @pytest.mark.parametrize("args", [["--trials", "0"], ["--trials", "-3"], ["--trials", "2", "--workers", "-1"]])

@@ -23,6 +23,9 @@ CENTRES_MM = {
 #: §3.1.3 / abstract: composite errors [mm, deg] after the global and the local stage.
 GLOBAL = (0.16, 0.02)
 LOCAL = (0.058, 0.009)
+#: Fig. 10: the 3-D deviation analysis's range [mm] (theoretical against actual model, fitted
+#: through common points), after the global and after the local stage.
+DEVIATION_RANGE_MM = {"global": 0.175, "local": 0.075}
 
 # --------------------------------------------------------------------------- inspection (Han et al. 2016)
 

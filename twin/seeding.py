@@ -37,6 +37,7 @@ class Streams:
     as_built: np.random.Generator          # the docking cell's as-built deviations from CAD
     inspection_as_built: np.random.Generator  # the inspection cell's: product pose, tooling, gantry
     igps_field: np.random.Generator        # each iGPS transmitter's systematic angle error field
+    thermal: np.random.Generator           # the shop's temperature and drift within their band
 
 
 def streams(seed: int, redraw: dict[str, int] | None = None) -> Streams:

@@ -197,6 +197,23 @@ def percentile_ci(v: np.ndarray, q: float, level: float = 0.95) -> tuple[float, 
     return float(s[max(lo - 1, 0)]), float(s[min(hi - 1, n - 1)])
 
 
+def _stats(v: np.ndarray) -> dict:
+    return {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if len(v) > 1 else 0.0,
+            "p50": float(np.percentile(v, 50)), "p95": float(np.percentile(v, 95)),
+            "p99": float(np.percentile(v, 99)),
+            "p95_ci95": percentile_ci(v, 0.95), "p99_ci95": percentile_ci(v, 0.99)}
+
+
+def share_ci(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
+    """Clopper–Pearson interval of a share k of n: exact, never outside [0, 1]."""
+    from scipy.stats import beta
+
+    a = (1.0 - level) / 2.0
+    lo = 0.0 if k == 0 else float(beta.ppf(a, k, n - k + 1))
+    hi = 1.0 if k == n else float(beta.ppf(1.0 - a, k + 1, n - k))
+    return lo, hi
+
+
 def summarise(rows, points, job, meta) -> dict:
     out = {**meta, "points": []}
     for pi, p in enumerate(points):
@@ -206,12 +223,17 @@ def summarise(rows, points, job, meta) -> dict:
                  "failures": sorted({(r.get("reason") or r.get("status") or "?")[:120] for r in rs if not r.get("ok")})}
         for key in _metric_keys(job):
             v = np.array([r[key] for r in ok if r.get(key) is not None], float)
-            if len(v) == 0:
-                continue
-            entry[key] = {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if len(v) > 1 else 0.0,
-                          "p50": float(np.percentile(v, 50)), "p95": float(np.percentile(v, 95)),
-                          "p99": float(np.percentile(v, 99)),
-                          "p95_ci95": percentile_ci(v, 0.95), "p99_ci95": percentile_ci(v, 0.99)}
+            if len(v):
+                entry[key] = _stats(v)
+        sign = {key: _stats(np.array([r[key] for r in ok if r.get(key) is not None], float))
+                for key in getattr(_job(job), "SIGN_OFF", ()) if any(r.get(key) is not None for r in ok)}
+        for key in getattr(_job(job), "SHARES", ()):
+            flags = [bool(r[key]) for r in ok if r.get(key) is not None]
+            if flags:
+                sign[key] = {"share": float(np.mean(flags)), "trials": len(flags),
+                             "share_ci95": share_ci(sum(flags), len(flags))}
+        if sign:
+            entry["sign_off"] = sign
         stages = {}
         for stage in getattr(_job(job), "CALIBRATION", ()):  # the predicted uncertainty against the truth
             err = [r for r in ok if r.get(f"{stage}.estimate_error.within_95") is not None]

@@ -65,7 +65,7 @@ def build_cell(scenario, *, seed: int | None = None, edit=None, redraw: dict | N
     check_reachable(scenario)
     seed = resolve_seed(scenario.seed, seed)
     rng = streams(seed, redraw)
-    layout = build_layout(scenario, rng.hexapod_geometry, rng.agv_stop, rng.as_built)
+    layout = build_layout(scenario, rng.hexapod_geometry, rng.agv_stop, rng.as_built, rng.thermal)
     spec = compose_cell(scenario, layout)
     if edit is not None:
         edit(spec)

@@ -186,8 +186,15 @@ class Thermal:
     mast_cte: float = 0.0
 
     @classmethod
-    def from_config(cls, cfg) -> "Thermal":
-        return cls(cfg.offset_k, cfg.drift_k_per_s, cfg.igps_calibration_age_h * 3600.0, cfg.part_cte_per_k,
+    def from_config(cls, cfg, rng: np.random.Generator | None = None) -> "Thermal":
+        """The run's shop: `offset_k` and `drift_k_per_h`, or, with a band and the run's
+        "thermal" stream, a draw within it (a cold day and a warm one; both numbers are drawn
+        whenever a band is set, so a study's trials draw in step)."""
+        offset, drift = cfg.offset_k, cfg.drift_k_per_s
+        if rng is not None and (cfg.band_k or cfg.drift_band_k_per_h):
+            u = rng.uniform(-1.0, 1.0, 2)
+            offset, drift = offset + cfg.band_k * u[0], drift + cfg.drift_band_k_per_h / 3600.0 * u[1]
+        return cls(float(offset), float(drift), cfg.igps_calibration_age_h * 3600.0, cfg.part_cte_per_k,
                    cfg.fixture_cte_per_k, cfg.hexapod_cte_per_k, cfg.mast_cte_per_k)
 
     @property
@@ -267,12 +274,14 @@ def _frames(s, nominal: HexapodGeometry, parking_rng: np.random.Generator | None
 
 
 def build_layout(s, rng: np.random.Generator, parking_rng: np.random.Generator | None = None,
-                 as_built_rng: np.random.Generator | None = None) -> CellLayout:
+                 as_built_rng: np.random.Generator | None = None,
+                 thermal_rng: np.random.Generator | None = None) -> CellLayout:
     """All frames of the cell; `rng` is the run's `hexapod_geometry` stream, `parking_rng`
     its "agv_stop" stream (the parking scatter), `as_built_rng` its "as_built" stream (none:
-    the cell as designed)."""
+    the cell as designed), `thermal_rng` its "thermal" stream (the shop's temperature within
+    its band)."""
     nominal = hexapod_nominal(s.hexapod)
-    thermal = Thermal.from_config(s.thermal)
+    thermal = Thermal.from_config(s.thermal, thermal_rng)
     true = hexapod_as_built(s.hexapod, rng)
     if thermal.hexapod_cte and thermal.offset:
         # a warmer steel leg is longer at the same encoder reading

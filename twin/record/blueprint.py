@@ -28,13 +28,15 @@ def cell_view(docked_at=None, eye=DOCK_EYE) -> rrb.Spatial3DView:
 
 
 def dock(scene, docked_at=None) -> rrb.Blueprint:
-    """The cell in 3-D beside the fork cameras; the errors per phase at their own scale (the
-    approach in mm, the global and the local stage in µm with the predicted 95 %), the forks
-    before and after, leg lengths and plungers."""
+    """What the docking achieved, in words (`reports/sign_off`), above the fork cameras; the
+    cell in 3-D beside them; the errors per phase at their own scale (the approach in mm, the
+    global and the local stage in µm with the predicted 95 %), the forks before and after, leg
+    lengths and plungers."""
     return rrb.Blueprint(
         rrb.Horizontal(
             cell_view(docked_at),
             rrb.Vertical(
+                rrb.TextLogView(origin="/sign_off", name="what the docking achieved"),
                 rrb.Horizontal(*[rrb.Spatial2DView(origin="/" + scene.camera_path(c), name=f"fork {k}")
                                  for k, c in enumerate(DOCK_CAMERAS, start=1)]),
                 rrb.Horizontal(
@@ -49,7 +51,7 @@ def dock(scene, docked_at=None) -> rrb.Blueprint:
                     rrb.TimeSeriesView(origin="/legs/length", name="leg lengths (mm)"),
                     rrb.TimeSeriesView(origin="/plungers", name="plungers (mm)"),
                 ),
-                row_shares=[3, 2, 2, 2],
+                row_shares=[1, 3, 2, 2, 2],
             ),
             column_shares=[3, 2],
         ),

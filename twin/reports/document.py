@@ -74,8 +74,15 @@ def _dock_figures(r: dict, out: Path) -> list[str]:
 def dock(r: dict, out: Path, frames: list[str] = ()) -> Path:
     """The docking run's report.md (with errors.png, forks.png and the camera frames `frames`,
     files already in `out`)."""
-    lines = _head("Fork-lug docking run", r)
-    lines += ["## Stages", ""]
+    from twin.reports import sign_off
+
+    lines = ["# Fork-lug docking run", ""]
+    headline = sign_off.lines(r)
+    if headline:
+        lines += ["## What the docking achieved", ""] + [f"- {h}" for h in headline] + [""]
+        lines += _joint_table(r)
+    lines += _head("Run", r)[2:]
+    lines += ["## Stages (the paper's ΔP and Δθ, eq. 22)", ""]
     rows = []
     for s in r["stages"]:
         e, t, p = s["estimated"], s["true"], s.get("predicted") or {}
@@ -92,6 +99,13 @@ def dock(r: dict, out: Path, frames: list[str] = ()) -> Path:
                       glob.get("angle_error_deg")],
                      ["after the local stage", paper.LOCAL[0], final.get("position_error_mm"), paper.LOCAL[1],
                       final.get("angle_error_deg")]])
+    kcs = {s["name"]: s["kc"]["true"]["worst_mm"] for s in r["stages"] if s.get("kc")}
+    if "global" in kcs and r["stages"][-1].get("kc"):
+        lines += ["The paper's Fig. 10 deviation analysis against the twin's worst key characteristic (true):", ""]
+        lines += _table(["", "paper, deviation range mm", "twin, worst KC mm (true)"],
+                        [["after the global stage", f"±{paper.DEVIATION_RANGE_MM['global']}", f"{kcs['global']:.3f}"],
+                         ["after the local stage", f"±{paper.DEVIATION_RANGE_MM['local']}",
+                          f"{r['stages'][-1]['kc']['true']['worst_mm']:.3f}"]])
     if r.get("forks_before") and r.get("forks_after"):
         lines += ["## Per fork, before → after compensation (paper's Tables 2 and 3)", ""]
         rows = []
@@ -111,12 +125,48 @@ def dock(r: dict, out: Path, frames: list[str] = ()) -> Path:
         lines += [" ".join(f"![{f}]({f})" for f in frames), ""]
     if r.get("watch"):
         w = r["watch"]
-        lines += ["## Collision watch", "", f"closest believed clearance {w['closest_estimated_clearance_mm']} mm, "
-                  f"closest true {w['closest_true_clearance_mm']} mm, deepest true contact "
+        fmt = lambda v: "—" if v is None else f"{v:.3f}"  # noqa: E731
+        lines += ["## Collision watch", "", f"closest believed clearance {fmt(w['closest_estimated_clearance_mm'])} mm, "
+                  f"closest true {fmt(w['closest_true_clearance_mm'])} mm, deepest true contact "
                   f"{w['deepest_true_contact_um']:.1f} µm", ""]
     path = out / "report.md"
     path.write_text("\n".join(lines))
     return path
+
+
+def _joint_table(r: dict) -> list[str]:
+    """Per joint after the local stage: coaxiality at its two faces, tilt, the gaps, in or not —
+    true, as the cell believes it (with its predicted 95 %), and at the two floor poses."""
+    if not r.get("forks_after"):
+        return []
+    floor = r.get("floor") or {}
+    rows = []
+    for k, f in enumerate(r["forks_after"]):
+        t, e = f["true"]["joint"], f["estimated"]["joint"]
+        hole = (floor.get("hole_on_hole") or {}).get("joints")
+        best = (floor.get("best_kcs") or {}).get("joints")
+        rows.append([f"fork {f['fork']}", "in" if t["meets"] else "out",
+                     " / ".join(f"{v:.3f}" for v in t["coaxiality_faces_mm"]),
+                     " / ".join(f"{v:.3f}" for v in e["coaxiality_faces_mm"]) + (f" ± {e['coaxiality_95_mm']:.3f}"
+                                                                                 if "coaxiality_95_mm" in e else ""),
+                     f"{t['axis_tilt_deg']:.4f}", " / ".join(f"{v:.3f}" for v in t["gaps_mm"]),
+                     f"{max(hole[k]['coaxiality_faces_mm']):.3f}" if hole else "—",
+                     f"{max(best[k]['coaxiality_faces_mm']):.3f}" if best else "none"])
+    out = _table(["joint", "pin goes in (true)", "coaxiality at faces mm (true)",
+                  "coaxiality mm (believed ± 95 %)", "axis tilt ° (true)", "gaps mm (true)",
+                  "coaxiality at hole-on-hole fit mm", "coaxiality at best-KC pose mm"], rows)
+    st = r["stages"][-1] if r.get("stages") else None
+    if st and st.get("kc"):
+        kt, ke = st["kc"]["true"], st["kc"].get("estimated") or {}
+        hole = (floor.get("hole_on_hole") or {}).get("kc_points_mm")
+        best = (floor.get("best_kcs") or {}).get("kc_points_mm")
+        um = lambda seq, i: "—" if not seq else f"{seq[i]:.3f}"  # noqa: E731  (a KC at the µm it means)
+        rows = [[f"P_E{i + 1}", um(kt["points_mm"], i), um(ke.get("points_mm"), i), um(ke.get("predicted_95_mm"), i),
+                 um(hole, i), um(best, i)] for i in range(len(kt["points_mm"]))]
+        out += [f"Key characteristics (tolerance {kt['tolerance_mm']:.3f} mm), distance from the design position:", ""]
+        out += _table(["KC", "achieved mm (true)", "believed mm", "predicted 95 % mm", "hole-on-hole fit mm",
+                       "best-KC pose mm"], rows)
+    return out
 
 
 def inspect(r: dict, out: Path) -> Path:
@@ -149,6 +199,12 @@ def study(summary: dict, out: Path) -> Path:
     for e in summary["points"]:
         title = ", ".join(f"{k} = {v}" for k, v in e["sweep"].items()) or "no sweep"
         lines += [f"## {title}", "", f"{e['succeeded']} of {e['trials']} trials succeeded.", ""]
+        from twin.reports.study import sign_off_lines
+
+        signed = sign_off_lines(e)
+        if signed:
+            lines += ["What the engineer signs off:", ""] + [f"- {s}" for s in signed] + [""]
+            lines += ["The paper's figures (eq. 22):", ""]
         rows = []
         for key, st in e.items():
             if isinstance(st, dict) and "p95" in st:

@@ -2,6 +2,46 @@
 
 from __future__ import annotations
 
+from twin import paper
+
+#: How the sign-off figures read (issue 23), in the order a person asks them.
+SIGN_OFF_LABELS = {
+    "final.joints.true_all_in": "every pin goes in (all 3 joints meet their requirement)",
+    "final.joints.believed_all_in": "the cell believes every pin goes in",
+    "final.kc.true_in_tolerance": "every KC within its tolerance",
+    "floor.no_pose_meets_every_requirement": "no pose of the parts meets every joint",
+    "final.joints.true_worst_coaxiality_mm": "worst joint's coaxiality, true",
+    "final.joints.believed_bound_95_worst_coaxiality_mm": "worst joint's coaxiality, the cell's 95 % bound",
+    "final.kc.true_worst_mm": "worst KC after the local stage, true",
+    "global.kc.true_worst_mm": "worst KC after the global stage, true",
+    "floor.hole_on_hole.kc_worst_mm": "worst KC at the hole-on-hole fit (floor)",
+    "floor.best_kcs.kc_worst_mm": "worst KC at the best pose with every joint in (floor)",
+    "floor.excess_kc_mm": "the docking's own share: achieved minus floor, worst KC",
+}
+
+
+def sign_off_lines(e: dict) -> list[str]:
+    """The sign-off figures of one sweep point, in words, beside the paper's."""
+    so = e.get("sign_off") or {}
+    out = []
+    for key, label in SIGN_OFF_LABELS.items():
+        st = so.get(key)
+        if st is None:
+            continue
+        if "share" in st:
+            lo, hi = st["share_ci95"]
+            out.append(f"{label}: {st['share'] * 100:.1f} % of {st['trials']} [{lo * 100:.1f}, {hi * 100:.1f}] %")
+        else:
+            ci = st["p95_ci95"]
+            out.append(f"{label}: median {st['p50']:.3f} mm, p95 {st['p95']:.3f} mm"
+                       + (f" [{ci[0]:.3f}, {ci[1]:.3f}]" if ci else " (too few trials for an interval)"))
+    if out:
+        after = [v for k in (1, 2, 3) for v in paper.CENTRES_MM[k]["after"]]
+        out.append(f"the paper: Table 3 after compensation Δa, Δb, Δc {min(after):.3f}–{max(after):.3f} mm; Fig. 10 "
+                   f"deviation range ±{paper.DEVIATION_RANGE_MM['global']} mm after the global stage, "
+                   f"±{paper.DEVIATION_RANGE_MM['local']} mm after the local one")
+    return out
+
 
 def _with_unit(key: str, value: float) -> str:
     return f"{value:g} mm" if key.endswith("_mm") else f"{value:g}°" if key.endswith("_deg") else f"{value:g}"
@@ -16,6 +56,8 @@ def print_study(summary: dict, scenario: str, seed: int, out, paper_limits: dict
         print(f"  {sweep}: {e['succeeded']} of {e['trials']} trials succeeded"
               + (f", {e['share_within_paper'] * 100:.1f} % within the paper's {within}"
                  if "share_within_paper" in e else ""))
+        for line in sign_off_lines(e):
+            print(f"    {line}")
         for key, st in e.items():
             if isinstance(st, dict) and "p95" in st:
                 ci = st["p95_ci95"]

@@ -210,14 +210,33 @@ class ThermalConfig(Section):
     """The shop's temperature against 20 °C, the CAD's reference (models/mjcf/cell/README.md,
     "Thermal"). 0 K offset and drift: isothermal."""
 
-    offset_k: float = _f(lo=-30.0, hi=30.0, doc="shop temperature minus 20 °C at the run's start")
-    drift_k_per_h: float = _f(lo=-20.0, hi=20.0, doc="how fast the shop warms (or cools) during the run")
+    offset_k: float = _f(lo=-30.0, hi=30.0, doc="shop temperature minus 20 °C at the run's start (the band's centre)")
+    drift_k_per_h: float = _f(lo=-20.0, hi=20.0, doc="how fast the shop warms (or cools) during the run (the band's centre)")
     igps_calibration_age_h: float = _f(lo=0.0, hi=1000.0,
                                        doc="how long before the run the iGPS network was calibrated (the shop has drifted since)")
     part_cte_ppm_per_k: float = _f(lo=0.0, hi=100.0, doc="the wing part (aluminium)")
     fixture_cte_ppm_per_k: float = _f(lo=0.0, hi=100.0, doc="the fork fixture (steel)")
     hexapod_cte_ppm_per_k: float = _f(lo=0.0, hi=100.0, doc="the hexapod's legs (steel)")
     mast_cte_ppm_per_k: float = _f(lo=0.0, hi=100.0, doc="the iGPS transmitters' masts (steel)")
+    band_k: float = _f(lo=0.0, hi=30.0, default=0.0,
+                       doc="each run draws its offset uniformly within ± this of offset_k (0: offset_k itself)")
+    drift_band_k_per_h: float = _f(lo=0.0, hi=20.0, default=0.0,
+                                   doc="each run draws its drift uniformly within ± this of drift_k_per_h (0: fixed)")
+
+
+@dataclasses.dataclass(frozen=True)
+class JointsConfig(Section):
+    """What the assembly engineer signs off (issue 23): each fork–lug joint so that its pin
+    goes in, and the part's key characteristics (its evaluation points P_E, at 20 °C) against
+    their design positions in the fixed part's frame. Sources: models/mjcf/fork_fixture/README.md
+    ("Joint requirements")."""
+
+    coaxiality_mm: float = _f(lo=0.0, hi=10.0, lo_open=True,
+                              doc="the lug-hole axis from the fork's, at each lug face, at most (the pin fit's least clearance)")
+    tilt_deg: float = _f(lo=0.0, hi=10.0, lo_open=True, doc="the angle between the hole axes, at most")
+    gap_mm: float = _f(lo=0.0, hi=10.0, doc="the gap left between each lug face and its ear, at least")
+    kc_tolerance_mm: float = _f(lo=0.0, hi=100.0, lo_open=True,
+                                doc="each key characteristic's distance from its design position, at most")
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -236,6 +255,7 @@ class DockScenario(ScenarioBase):
     thermal: ThermalConfig = _f()
     plungers: PlungerConfig = _f()
     dock: DockConfig = _f()
+    joints: JointsConfig = _f()
 
 
 def check(s: DockScenario) -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 from twin.jobs.common import add_run_arguments, outputs, progress_printer
-from twin.jobs.dock.report import DOCKED
+from twin.jobs.dock.report import DOCKED, sign_off
 from twin.jobs.dock.run import run_dock
 from twin.paper import LOCAL
 
@@ -16,6 +16,15 @@ METRICS = ("final.true.position_error_mm", "final.true.angle_error_deg")
 #: of |θ|, and its NEES.
 CALIBRATION = ("global", "final")
 PAPER_LIMITS = dict(zip(METRICS, LOCAL))
+#: What the engineer signs off, summarised by a study beside the paper's figures (issue 23):
+#: the worst joint's coaxiality (true, and the cell's own 95 % bound on it), the worst KC
+#: after each stage, the best these parts allow and the docking's share beyond it.
+SIGN_OFF = ("final.joints.true_worst_coaxiality_mm", "final.joints.believed_bound_95_worst_coaxiality_mm",
+            "final.kc.true_worst_mm", "global.kc.true_worst_mm", "floor.hole_on_hole.kc_worst_mm",
+            "floor.best_kcs.kc_worst_mm", "floor.excess_kc_mm")
+#: Flags a study gives as the share of trials, with its interval.
+SHARES = ("final.joints.true_all_in", "final.joints.believed_all_in", "final.kc.true_in_tolerance",
+          "floor.no_pose_meets_every_requirement")
 #: Per fork, what the paper's Tables 2 and 3 give.
 FORK_KEYS = ("alpha_deg", "gamma_deg", "da_mm", "db_mm", "dc_mm")
 
@@ -40,7 +49,8 @@ def run_cli(scenario, args) -> int:
 
 def trial(scenario, seed: int, redraw: dict | None = None) -> dict:
     r = run_dock(scenario, seed=seed, redraw=redraw)
-    row = {"status": r.status, "reason": r.reason, "iterations": r.iterations, "sim_time_s": r.sim_time}
+    row = {"status": r.status, "reason": r.reason, "iterations": r.iterations, "sim_time_s": r.sim_time,
+           "shop.offset_k": r.shop["offset_k"], "shop.drift_k_per_h": r.shop["drift_k_per_h"]}
     stages = {st.name: st for st in r.stages}
     final = r.stages[-1] if r.stages else None
     for label, st in (("global", stages.get("global")), ("final", final)):
@@ -60,8 +70,29 @@ def trial(scenario, seed: int, redraw: dict | None = None) -> dict:
                 row[f"forks_{label}.fork{entry['fork']}.predicted_1sigma.{k}"] = sd[k]
                 row[f"forks_{label}.fork{entry['fork']}.within_95.{k}"] = bool(
                     abs(entry["estimated"][k] - entry["true"][k]) <= 1.96 * sd[k])
+    for st in (stages.get("global"),):
+        if st is not None and st.kc:
+            row["global.kc.true_worst_mm"] = st.kc["true"]["worst_mm"]
+    so = sign_off(r.forks_after, final, r.floor)
+    if so:
+        b = so["believed"]
+        row.update({"final.joints.true_in": so["joints_in"], "final.joints.true_all_in": so["joints_in"] == so["joints"],
+                    "final.joints.true_worst_coaxiality_mm": max(f["true"]["joint"]["worst_coaxiality_mm"]
+                                                                 for f in r.forks_after),
+                    "final.joints.believed_all_in": b["joints_in"] == so["joints"],
+                    "final.joints.believed_worst_coaxiality_mm": b["worst_coaxiality_mm"],
+                    "final.joints.believed_bound_95_worst_coaxiality_mm": b["worst_coaxiality_bound_95_mm"],
+                    "final.kc.true_worst_mm": so["kc"]["worst_mm"], "final.kc.true_in_tolerance": so["kc"]["in_tolerance"],
+                    "final.kc.believed_worst_mm": b.get("kc_worst_mm")})
+        f = so.get("floor")
+        if f:
+            row.update({"floor.hole_on_hole.kc_worst_mm": f["hole_on_hole_kc_worst_mm"],
+                        "floor.hole_on_hole.worst_coaxiality_mm": r.floor["hole_on_hole"]["worst_coaxiality_mm"],
+                        "floor.best_kcs.kc_worst_mm": f["best_kcs_kc_worst_mm"],
+                        "floor.no_pose_meets_every_requirement": f["no_pose_meets_every_requirement"],
+                        "floor.excess_kc_mm": f["excess_kc_mm"]})
     row["ok"] = r.status == DOCKED
     return row
 
 
-__all__ = ["CALIBRATION", "METRICS", "PAPER_LIMITS", "add_arguments", "run_cli", "run_dock", "trial"]
+__all__ = ["CALIBRATION", "METRICS", "PAPER_LIMITS", "SHARES", "SIGN_OFF", "add_arguments", "run_cli", "run_dock", "trial"]

@@ -13,8 +13,8 @@ import numpy as np
 from twin import igps_field
 from twin.cell.compose import PLUNGER_TIP_RADIUS, plunger_geometry, plunger_mounts
 from twin.cell.layout import FeaturePoints
-from twin.solvers import docking_metrics, joint, lug_in_fork, plane_angles, uncertainty
-from twin.transforms import make_T
+from twin.solvers import docking_metrics, joint, joints, lug_in_fork, plane_angles, uncertainty
+from twin.transforms import make_T, transform_points
 
 
 @dataclasses.dataclass(frozen=True)
@@ -37,6 +37,9 @@ class DockDesign:
     strain_sigma: tuple[float, float]  # the part's and the fixture's thermal scale − 1, 1σ (CTE × band/√3)
     dock: object                     # the scenario's `[dock]` settings
     hexapod: object                  # the scenario's `[hexapod]` limits
+    requirement: joints.Requirement  # what each joint needs for its pin to go in (`[joints]`)
+    lug: joints.LugGeometry          # the lug and the fork's gap, as drawn
+    kc_tolerance: float              # each key characteristic's tolerance [m]
 
     @property
     def R_world_fork(self) -> np.ndarray:
@@ -88,6 +91,39 @@ class DockDesign:
                             fixture_anchor=self.features.lug_holes.mean(axis=0),
                             elevation_limit=ig.elevation_limit_rad)
 
+    def joint(self, e: dict) -> dict:
+        """A fork's joint against its requirement (`solvers.joints`), from its entry of α, γ,
+        Δa, Δb, Δc (true or estimated; with the estimate's `predicted_1sigma`, the predicted
+        95 % of its coaxiality too), in mm and degrees."""
+        f = joints.figures(np.array([e["da_mm"], e["db_mm"], e["dc_mm"]]) * 1e-3, np.radians(e["alpha_deg"]),
+                           np.radians(e["gamma_deg"]), self.lug)
+        r = joints.rate(f, self.requirement, self.lug)
+        out = {"coaxiality_faces_mm": [c * 1e3 for c in f["coaxiality"]],
+               "worst_coaxiality_mm": max(f["coaxiality"]) * 1e3, "axis_tilt_deg": float(np.degrees(f["tilt"])),
+               "gaps_mm": [g * 1e3 for g in f["gaps"]], "meets": r["meets"], "requirement_used": r["used"],
+               "margins": {"coaxiality_mm": r["margins"]["coaxiality"] * 1e3,
+                           "tilt_deg": float(np.degrees(r["margins"]["tilt"])), "gap_mm": r["margins"]["gap"] * 1e3}}
+        sd = e.get("predicted_1sigma")
+        if sd:
+            out["coaxiality_95_mm"] = 1e3 * joints.coaxiality_95(
+                np.array([sd["da_mm"], sd["dc_mm"]]) * 1e-3, np.radians([sd["alpha_deg"], sd["gamma_deg"]]), self.lug)
+        return out
+
+    def kcs(self, T_target_part: np.ndarray, cov: np.ndarray | None = None) -> dict:
+        """The key characteristics (the evaluation points P_E, at 20 °C: the part's design points)
+        of a pose relative to the target (= the fixed part's frame): each one's distance from
+        its design position [mm], the worst against the tolerance; with a covariance of the
+        pose's error, each one's predicted 95 %."""
+        pts = self.features.evaluation
+        d = np.linalg.norm(transform_points(T_target_part, pts) - pts, axis=1) * 1e3
+        out = {"points_mm": [float(v) for v in d], "worst_mm": float(d.max()), "worst": f"P_E{int(d.argmax()) + 1}",
+               "tolerance_mm": self.kc_tolerance * 1e3, "in_tolerance": bool(d.max() <= self.kc_tolerance * 1e3)}
+        if cov is not None:
+            p95 = [uncertainty.quadratic_form_quantiles(uncertainty.dp_form([p[None]], np.ones(1)), cov, (0.95,))[0]
+                   for p in pts]
+            out["predicted_95_mm"] = [v * 1e3 for v in p95]
+        return out
+
     def quality(self, T_target_part: np.ndarray, d_alpha=None, d_gamma=None) -> dict:
         """The paper's docking metrics (§4.7) of a pose relative to the target."""
         if d_alpha is None:
@@ -136,4 +172,7 @@ def dock_design(scenario, layout) -> DockDesign:
         strain_sigma=(s.thermal.part_cte_per_k * s.dock.temperature_band_k / np.sqrt(3.0),
                       s.thermal.fixture_cte_per_k * s.dock.temperature_band_k / np.sqrt(3.0)),
         dock=s.dock, hexapod=s.hexapod,
-        stand_off=s.forks.stand_off)
+        stand_off=s.forks.stand_off,
+        requirement=joints.Requirement(s.joints.coaxiality, s.joints.tilt_rad, s.joints.gap),
+        lug=joints.LugGeometry(s.part.lug_thickness, s.forks.clearance, s.part.lug_width / 2.0),
+        kc_tolerance=s.joints.kc_tolerance)

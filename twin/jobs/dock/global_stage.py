@@ -143,5 +143,8 @@ def global_stage(run) -> None:
     run.move(platform_goal(run, T_wb, T_target_aim), "insertion into the forks")
     run.settle()
     T_est, info = igps_pose(run)
-    run.add_stage("global", design.quality(inv_T(T_target) @ T_est), forks=run.truth.forks(),
+    forks = run.truth.forks()
+    for f in forks:   # where the global stage left each joint (the truth: nothing local is measured yet)
+        f["joint"] = design.joint(f)
+    run.add_stage("global", design.quality(inv_T(T_target) @ T_est), forks=forks,
                   prediction=predicted(run, info, T_target))

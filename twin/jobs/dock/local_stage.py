@@ -199,6 +199,8 @@ def local_stage(run) -> tuple[str, str | None]:
         if run.watch is not None:
             run.watch.local_reference(meas["T_corr_world"], run.T_bp_cmd)
         true_forks = run.truth.forks()
+        for e in meas["forks"] + true_forks:   # will each pin go in, as the cell believes and truly
+            e["joint"] = run.design.joint(e)
         table = [{"fork": e["fork"], "estimated": e, "true": t} for e, t in zip(meas["forks"], true_forks)]
         if run.forks_before is None:
             run.forks_before = table

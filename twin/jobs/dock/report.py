@@ -24,9 +24,12 @@ class Stage:
     forks: list[dict] | None = None
     predicted: dict | None = None       # the estimate's predicted uncertainty (1σ, 95 %)
     estimate_error: dict | None = None  # its actual error, from the truth: ΔP, |θ|, NEES, inside 95 %
+    kc: dict | None = None              # the key characteristics: true, and estimated with their 95 %
 
     def as_dict(self) -> dict:
         out = {"name": self.name, "sim_time_s": self.sim_time, "estimated": self.estimated, "true": self.true}
+        if self.kc is not None:
+            out["kc"] = self.kc
         if self.forks is not None:
             out["forks"] = self.forks
         if self.predicted is not None:
@@ -51,10 +54,16 @@ class DockReport:
     recording: str | None
     watch: dict | None = None  # the collision watch's view beside the truth's (real watch only)
     blunders: list[str] = dataclasses.field(default_factory=list)  # named by the joint estimate
+    floor: dict | None = None   # the best the as-built parts allow (truth), beside the achieved pose
+    requirement: dict | None = None  # what each joint needs and the KCs' tolerance (the scenario's `[joints]`)
+    shop: dict | None = None         # the run's shop temperature against 20 °C and its drift (truth)
 
     def as_dict(self) -> dict:
+        so = sign_off(self.forks_after, self.stages[-1] if self.stages else None, self.floor)
         return {
             "scenario": self.scenario, "seed": self.seed, "status": self.status, "reason": self.reason,
+            **({"sign_off": so} if so else {}), **({"requirement": self.requirement} if self.requirement else {}),
+            **({"floor": self.floor} if self.floor else {}), **({"shop": self.shop} if self.shop else {}),
             "iterations": self.iterations, "wall_time_s": self.wall_time, "sim_time_s": self.sim_time,
             "stage_wall_times_s": self.stage_wall_times,
             "stages": [s.as_dict() for s in self.stages],
@@ -66,6 +75,51 @@ class DockReport:
     def write(self, out: Path) -> None:
         out.mkdir(parents=True, exist_ok=True)
         (out / "report.json").write_text(json.dumps(self.as_dict(), indent=1))
+
+
+def requirement(design) -> dict:
+    """The joints' requirement and the KCs' tolerance, in mm and degrees, with a sentence."""
+    q = design.requirement
+    out = {"coaxiality_mm": q.coaxiality * 1e3, "tilt_deg": float(np.degrees(q.tilt)), "gap_mm": q.gap * 1e3,
+           "kc_tolerance_mm": design.kc_tolerance * 1e3}
+    out["text"] = (f"coaxiality ≤ {out['coaxiality_mm']:.3f} mm at each lug face, axis tilt ≤ {out['tilt_deg']:.4f}°, "
+                   f"a gap ≥ {out['gap_mm']:.3f} mm between each lug face and its ear")
+    return out
+
+
+def sign_off(forks_after: list[dict] | None, final: Stage | None, floor: dict | None) -> dict | None:
+    """What the engineer reads first: will each pin go in (joints in, the worst one and its
+    margin), are the key characteristics in tolerance, how far the docking is from the best
+    these parts allow — true, and as the cell believes it with its predicted 95 %."""
+    if not forks_after or final is None or not final.kc:
+        return None
+    true = [f["true"]["joint"] for f in forks_after]
+    est = [f["estimated"]["joint"] for f in forks_after]
+    k = max(range(len(true)), key=lambda i: true[i]["requirement_used"])
+    kc, kc_est = final.kc["true"], final.kc.get("estimated")
+    out = {"joints": len(true), "joints_in": sum(j["meets"] for j in true),
+           "worst_joint": {"fork": k + 1, "worst_coaxiality_mm": true[k]["worst_coaxiality_mm"],
+                           "axis_tilt_deg": true[k]["axis_tilt_deg"], "margins": true[k]["margins"],
+                           "requirement_used": true[k]["requirement_used"], "meets": true[k]["meets"]},
+           "believed": {"joints_in": sum(j["meets"] for j in est),
+                        "worst_coaxiality_mm": max(j["worst_coaxiality_mm"] for j in est),
+                        # the cell's upper 95 % bound on each joint's coaxiality, the worst of them
+                        "worst_coaxiality_bound_95_mm": max(j["worst_coaxiality_mm"] + j.get("coaxiality_95_mm", 0.0)
+                                                            for j in est)},
+           "kc": {"worst_mm": kc["worst_mm"], "worst": kc["worst"], "tolerance_mm": kc["tolerance_mm"],
+                  "in_tolerance": kc["in_tolerance"]}}
+    if kc_est:
+        out["believed"]["kc_worst_mm"] = kc_est["worst_mm"]
+        if "predicted_95_mm" in kc_est:
+            out["believed"]["kc_worst_bound_95_mm"] = max(a + b for a, b in zip(kc_est["points_mm"], kc_est["predicted_95_mm"]))
+    if floor:
+        best = floor["best_kcs"] or floor["hole_on_hole"]
+        out["floor"] = {"hole_on_hole_kc_worst_mm": floor["hole_on_hole"]["kc_worst_mm"],
+                        "best_kcs_kc_worst_mm": floor["best_kcs"]["kc_worst_mm"] if floor["best_kcs"] else None,
+                        "no_pose_meets_every_requirement": floor["no_pose_meets_every_requirement"],
+                        # the docking's own share of the worst KC: what it left beyond the best pose
+                        "excess_kc_mm": kc["worst_mm"] - best["kc_worst_mm"]}
+    return out
 
 
 def software_versions() -> dict:

@@ -26,7 +26,8 @@ from twin.jobs.dock.clearance import ClearanceWatch
 from twin.jobs.dock.design import dock_design
 from twin.jobs.dock.global_stage import global_stage
 from twin.jobs.dock.local_stage import local_stage
-from twin.jobs.dock.report import DOCKED, STOPPED, DockReport, Stage, record_forks, record_static
+from twin.jobs.dock.report import (DOCKED, STOPPED, DockReport, Stage, record_forks, record_static, requirement,
+                                   sign_off)
 from twin.jobs.dock.safety import ContactWatch, StopRun
 from twin.jobs.dock.truth import Truth
 from twin.solvers import uncertainty
@@ -64,6 +65,7 @@ class DockingRun:
         self.frames: dict[int, tuple] = {}  # each fork's last measurement frame and fitted circle
         self.forks_before: list[dict] | None = None   # the paper's Tables 2 and 3, before …
         self.forks_after: list[dict] | None = None    # … and after compensation
+        self.floor: dict | None = None   # the best the as-built parts allow (truth, reports only)
         self.T_bp_cmd = self.design.T_base_platform_start  # what the controller holds
         self.target = self.design.T_world_target  # where the forks are taken to be (global stage)
         self.ctl.hold(self.T_bp_cmd)
@@ -126,11 +128,12 @@ class DockingRun:
         ref = self.truth.T_world_target if reference is None else reference
         T_true = self.truth.T_ref_part(ref)
         true = self.design.quality(T_true)
-        st = Stage(name, float(self.cell.data.time), estimated, true, forks)
+        st = Stage(name, float(self.cell.data.time), estimated, true, forks, kc={"true": self.design.kcs(T_true)})
         # a world whose stated uncertainties are all zero (an error budget's "all off") predicts
         # nothing: no covariance that fixes every direction, no prediction
         if prediction is not None and _full_rank(prediction[1]):
             st.predicted, st.estimate_error = self._uncertainty(*prediction, T_true)
+            st.kc["estimated"] = self.design.kcs(*prediction)
         self.stages.append(st)
         phase = "local" if name.startswith("local") else "global" if name in ("stand-off", "global") else None
         if self.rec is not None and phase:  # each phase at its own scale: µm and millidegrees
@@ -218,6 +221,7 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
         t = time.perf_counter()
         status, reason = local_stage(run)
         walls["local"] = time.perf_counter() - t
+        run.floor = run.truth.floor(run.design)
     except StopRun as exc:
         status, reason = STOPPED, str(exc)
         if progress:
@@ -228,12 +232,19 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
         if run.rec is not None:
             if run.forks_after is not None:
                 record_forks(run.rec, "after", run.forks_after)
+            from twin.reports.sign_off import lines as headline
+
+            so = sign_off(run.forks_after, run.stages[-1] if run.stages else None, run.floor)
+            for line in headline({"sign_off": so, "requirement": requirement(run.design),
+                                  "stages": [st.as_dict() for st in run.stages]}):
+                run.rec.text("sign_off", line)
             run.rec.text("events", f"{status}: {reason or ''}", "INFO" if status == DOCKED else "WARN")
             run.rec.close()
     report = DockReport(scenario.path, run.cell.seed, status, reason, run.stages, run.iterations,
                         time.perf_counter() - t0, float(run.cell.data.time), walls, run.forks_before,
                         run.forks_after, run.gross_errors, str(record) if record else None, run.watch_summary(),
-                        run.blunders)
+                        run.blunders, run.floor, requirement(run.design),
+                        {"offset_k": run.cell.layout.thermal.offset, "drift_k_per_h": run.cell.layout.thermal.drift * 3600.0})
     if out is not None:
         report.write(out)
         write_document(report, run.frames, out)

@@ -33,12 +33,14 @@ SOURCES = (
             "agv.parking_scatter_mm": 0.0, "agv.parking_scatter_deg": 0.0, "agv.wheel_stiffness_n_per_um": 0.0}),
     Source("bending", "the wing box bending under gravity and its support", {"part.structure": "rigid"}),
     Source("thermal", "shop temperature: offset from 20 °C and drift over the run",
-           {"thermal.offset_k": 0.0, "thermal.drift_k_per_h": 0.0}),
+           {"thermal.offset_k": 0.0, "thermal.drift_k_per_h": 0.0, "thermal.band_k": 0.0,
+            "thermal.drift_band_k_per_h": 0.0}),
 )
 
 #: The random streams a Sobol budget redraws (its factors), with what each one draws. The
-#: sources above without a stream (bending, thermal, offsets) are fixed for a scenario: they
-#: carry no variance, only their bias, which the `oat` budget's mean square counts.
+#: sources above without a stream (bending, offsets) are fixed for a scenario: they carry no
+#: variance, only their bias, which the `oat` budget's mean square counts. The shop's
+#: temperature is both: a source (`oat` switches it off) and, within its band, a stream.
 STREAMS = {
     "igps": "iGPS calibration residual and angle noise",
     "igps_field": "iGPS transmitters' systematic field",
@@ -47,8 +49,11 @@ STREAMS = {
     "as_built": "the cell as built: fixture pose, lugs and forks, receiver nests, plunger sleeves",
     "hexapod_geometry": "hexapod anchors and leg zeros",
     "agv_stop": "the AGV's parking scatter",
+    "thermal": "the shop's temperature and drift within their band",
 }
 
 #: What a budget decomposes: the true error after each stage.
 METRICS = ("global.true.position_error_mm", "global.true.rotation_deg",
-           "final.true.position_error_mm", "final.true.rotation_deg")
+           "final.true.position_error_mm", "final.true.rotation_deg",
+           # what the engineer signs off (issue 23): will the pins go in, are the KCs in tolerance
+           "final.joints.true_worst_coaxiality_mm", "final.kc.true_worst_mm")

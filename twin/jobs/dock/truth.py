@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from twin.jobs.dock.clearance import lug_fork_pairs, smallest_distance
-from twin.solvers import plane_angles
-from twin.transforms import inv_T, make_T
+from twin.solvers import floor, plane_angles
+from twin.transforms import inv_T, make_T, transform_points
 
 
 class Truth:
@@ -58,3 +58,28 @@ class Truth:
                         "dc_mm": c[2] * 1e3, "coaxiality_mm": float(np.hypot(c[0], c[2]) * 1e3),
                         "axis_tilt_deg": float(np.degrees(np.arccos(np.clip(axis[1], -1, 1))))})
         return out
+
+    def floor(self, design) -> dict:
+        """The best this as-built part and fixture allow, from their true lug and fork poses
+        now (`solvers.floor`): the hole-on-hole fit and the best KCs with every joint in, each
+        beside the pose achieved."""
+        d = self.cell.data
+        pose = lambda b: make_T(d.xmat[b].reshape(3, 3), d.xpos[b])  # noqa: E731
+        setting = floor.Setting(self.T_world_part(), np.array([pose(b) for b in self._lug_bodies]),
+                                np.array([pose(b) for b in self._fork_bodies]), design.features.evaluation,
+                                transform_points(self.T_world_target, design.features.evaluation),
+                                design.lug, design.requirement)
+        xi, hole = floor.hole_on_hole(setting)
+        best = floor.best_kcs(setting, xi)
+        return {"achieved": _floor_pose(floor.evaluate(setting)), "hole_on_hole": _floor_pose(hole),
+                "best_kcs": _floor_pose(best), "no_pose_meets_every_requirement": best is None}
+
+
+def _floor_pose(p) -> dict | None:
+    if p is None:
+        return None
+    js = [{"coaxiality_faces_mm": [c * 1e3 for c in j["coaxiality"]], "axis_tilt_deg": float(np.degrees(j["tilt"])),
+           "gaps_mm": [g * 1e3 for g in j["gaps"]], "meets": j["meets"], "requirement_used": j["used"]} for j in p.joints]
+    return {"kc_points_mm": [float(v) * 1e3 for v in p.kc], "kc_worst_mm": float(p.kc.max()) * 1e3,
+            "joints_in": sum(j["meets"] for j in js), "worst_coaxiality_mm": max(max(j["coaxiality_faces_mm"]) for j in js),
+            "joints": js}

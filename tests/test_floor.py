@@ -1,0 +1,95 @@
+"""Will the pin go in, and the best these parts allow (issue 23): `solvers.joints` on known
+lug poses, and `solvers.floor` on synthetic parts whose truth is known."""
+
+import numpy as np
+import pytest
+
+from twin.solvers import floor, joints
+from twin.solvers.uncertainty import pose_exp
+from twin.transforms import make_T, transform_points
+
+LUG = joints.LugGeometry(thickness=0.02, clearance=0.5e-3, face_half_width=0.04)
+REQ = joints.Requirement(coaxiality=20e-6, tilt=np.radians(0.0573), gap=0.0)
+HOLES = np.array([[-2.15, -0.7, 1.4], [-2.15, 0.0, 1.6], [-2.15, 0.7, 1.4]])
+KCS = np.array([[0.0, 1.0, 1.45], [-1.8, 0.4, 1.5], [0.0, -1.0, 1.45], [1.8, -0.4, 1.5], [1.8, 1.0, 1.45]])
+T_WT = make_T(p=[5.0, 4.0, 1.2])
+
+
+def setting(part_error=np.zeros(6), lug_errors=None):
+    """The part off its target by `part_error` (ξ), each lug off its CAD by `lug_errors`."""
+    T_wp = T_WT @ pose_exp(np.asarray(part_error, float))
+    dev = lug_errors if lug_errors is not None else [np.eye(4)] * 3
+    lugs = np.array([T_wp @ make_T(p=h) @ d for h, d in zip(HOLES, dev)])
+    forks = np.array([T_WT @ make_T(p=h) for h in HOLES])
+    return floor.Setting(T_wp, lugs, forks, KCS, transform_points(T_WT, KCS), LUG, REQ)
+
+
+# --------------------------------------------------------------------------- one joint
+
+def test_a_lug_offset_and_tilted_reads_its_coaxiality_at_each_face():
+    """Δa = 10 µm and a flip α = 0.5 mrad tilt the hole axis towards z: at the faces y = ±10 mm
+    the axis is 10 µm off in x and ±5 µm in z."""
+    alpha = 0.5e-3
+    f = joints.figures(np.array([10e-6, 0.0, 0.0]), alpha, 0.0, LUG)
+    expect = np.hypot(10e-6, np.tan(alpha) * 0.01)
+    assert f["coaxiality"] == pytest.approx([expect, expect], rel=1e-9)
+    assert f["tilt"] == pytest.approx(alpha, rel=1e-12)
+    # centred (Δb = 0), the tilt closes each 0.25 mm gap by tan α × 40 mm
+    assert f["gaps"] == pytest.approx([0.25e-3 - 0.04 * np.tan(alpha)] * 2, rel=1e-9)
+    f = joints.figures(np.array([0.0, 0.1e-3, 0.0]), 0.0, 0.0, LUG)
+    assert f["gaps"] == pytest.approx([0.35e-3, 0.15e-3], rel=1e-9)   # pushed 0.1 mm towards +y
+
+
+@pytest.mark.parametrize("offset, meets", [(19.9e-6, True), (20.1e-6, False)])
+def test_the_requirement_is_met_up_to_its_limit_and_not_beyond(offset, meets):
+    f = joints.figures(np.array([0.0, 0.0, offset]), 0.0, 0.0, LUG)
+    r = joints.rate(f, REQ, LUG)
+    assert r["meets"] is meets
+    assert r["margins"]["coaxiality"] == pytest.approx(20e-6 - offset, abs=1e-15)
+    assert r["used"] == pytest.approx(offset / 20e-6, rel=1e-9)
+    # a lug bearing on its ear is out, however coaxial
+    pushed = joints.figures(np.array([0.0, 0.26e-3, 0.0]), 0.0, 0.0, LUG)
+    assert joints.rate(pushed, REQ, LUG)["meets"] is False
+
+
+# --------------------------------------------------------------------------- the floor
+
+def test_with_no_tolerances_both_floor_poses_are_the_design():
+    s = setting(part_error=[1e-4, -2e-4, 5e-5, 3e-4, -1e-4, 2e-4])
+    achieved = floor.evaluate(s)
+    xi, hole = floor.hole_on_hole(s)
+    best = floor.best_kcs(s, xi)
+    assert achieved.kc.max() > 1e-4 and not achieved.all_in      # the part is off by ~0.3 mm
+    for p in (hole, best):
+        assert p.kc.max() < 1e-10 and p.all_in
+        assert np.allclose(p.T_world_part, T_WT, atol=1e-10)
+
+
+def test_a_lug_planted_far_off_fails_its_joint_even_at_the_floor():
+    """Lug 2 machined 0.1 mm off in z (5× the 20 µm requirement): no rigid pose of the part
+    puts it in its fork, so the hole-on-hole fit leaves it out and no pose meets every joint."""
+    s = setting(lug_errors=[np.eye(4), make_T(p=[0.0, 0.0, 1e-4]), np.eye(4)])
+    xi, hole = floor.hole_on_hole(s)
+    assert not hole.joints[1]["meets"] and max(hole.joints[1]["coaxiality"]) > REQ.coaxiality
+    assert floor.best_kcs(s, xi) is None
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_neither_floor_pose_is_worse_than_the_achieved_one_on_its_own_objective(seed):
+    """Lugs off by a few µm (inside the requirement), the part where a docking left it: the
+    hole-on-hole fit fits the holes at least as well, the best-KC pose places the KCs at least
+    as well while every joint stays in."""
+    rng = np.random.default_rng(seed)
+    lugs = [make_T(p=rng.normal(0.0, 4e-6, 3)) for _ in range(3)]
+    s = setting(part_error=np.r_[rng.normal(0.0, 2e-6, 3), rng.normal(0.0, 3e-6, 3)], lug_errors=lugs)
+    achieved = floor.evaluate(s)
+    xi, hole = floor.hole_on_hole(s)
+    best = floor.best_kcs(s, xi)
+    holes_sq = lambda x: float(np.sum(floor._hole_residuals(s, x / floor.SCALE) ** 2))  # noqa: E731
+    assert holes_sq(xi) <= holes_sq(np.zeros(6)) + 1e-12
+    assert achieved.all_in, [j["used"] for j in achieved.joints]
+    assert best is not None and best.all_in
+    assert np.mean(best.kc ** 2) <= np.mean(achieved.kc ** 2) + 1e-18
+    assert np.mean(best.kc ** 2) <= np.mean(hole.kc ** 2) + 1e-18
+    # and the parts' own tolerances do leave something: the hole fit is not the design
+    assert hole.kc.max() > 1e-6

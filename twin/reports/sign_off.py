@@ -1,0 +1,47 @@
+"""The docking's headline in words an assembly engineer reads first (issue 23): will each pin
+go in, are the key characteristics in tolerance, how far the result is from the best these
+parts allow, and what the cell believes of each with its predicted 95 %. The terminal
+summary, report.md and the recording open with these lines."""
+
+from __future__ import annotations
+
+
+def _mm(v: float | None) -> str:
+    """A distance at the µm it means."""
+    return "—" if v is None else f"{v:.3f} mm"
+
+
+def lines(r: dict) -> list[str]:
+    """The headline sentences of a docking report (`report.json`'s dict); none if the run
+    never reached its local stage."""
+    so = r.get("sign_off")
+    if not so:
+        return []
+    w, b, kc = so["worst_joint"], so["believed"], so["kc"]
+    req = r.get("requirement", {})
+    out = [f"Will the pins go in? {so['joints_in']} of {so['joints']} joints meet their requirement"
+           + (f" ({req['text']})" if req.get("text") else "") + ". "
+           + f"Worst: fork {w['fork']}, coaxiality {_mm(w['worst_coaxiality_mm'])}, "
+           + (f"{_mm(-w['margins']['coaxiality_mm'])} over." if w["margins"]["coaxiality_mm"] < 0
+              else f"{_mm(w['margins']['coaxiality_mm'])} to spare.")
+           + f" The cell believes {b['joints_in']} of {so['joints']} in (worst {_mm(b['worst_coaxiality_mm'])}, "
+           + f"at most {_mm(b['worst_coaxiality_bound_95_mm'])} at 95 %)."]
+    line = (f"Key characteristics: the worst, {kc['worst']}, is {_mm(kc['worst_mm'])} from its design position "
+            f"against a tolerance of {_mm(kc['tolerance_mm'])}: {'in' if kc['in_tolerance'] else 'out'}.")
+    if "kc_worst_mm" in b:
+        line += (f" The cell believes {_mm(b['kc_worst_mm'])}"
+                 + (f" (at most {_mm(b['kc_worst_bound_95_mm'])} at 95 %)." if "kc_worst_bound_95_mm" in b else "."))
+    out.append(line)
+    f = so.get("floor")
+    if f:
+        best = ("no pose of these parts meets every joint's requirement" if f["no_pose_meets_every_requirement"]
+                else f"the pose that places the KCs best with every joint in leaves {_mm(f['best_kcs_kc_worst_mm'])}")
+        out.append(f"Against the best these parts allow: a perfect hole-on-hole fit leaves the worst KC at "
+                   f"{_mm(f['hole_on_hole_kc_worst_mm'])}; {best}. The docking's own share of the worst KC: "
+                   f"{_mm(f['excess_kc_mm'])}; the rest is the parts' tolerances.")
+    st = r["stages"][-1] if r.get("stages") else None
+    if st and st.get("estimated"):
+        out.append(f"The loop's residual (its own re-measurement after the last move, which the loop drives to zero; "
+                   f"not the docking's accuracy): ΔP {_mm(st['estimated']['position_error_mm'])}, against the true "
+                   f"{_mm(st['true']['position_error_mm'])} (the paper's eq. 22 figures are in its comparison table).")
+    return out

@@ -1,0 +1,124 @@
+"""The best a part and a fixture allow (issue 23): two poses of the part, from given lug and
+fork poses, against which a docking's achieved pose is measured.
+
+- **hole on hole**: the pose whose three lug-hole axes fit the three fork-hole axes best, in
+  least squares: each lug's axis at its two faces onto its fork's axis, each lug centred in
+  its gap. What a perfect docking to these joints would leave at the key characteristics.
+- **best KCs**: the pose that puts the key characteristics (points of the part) nearest their
+  design positions, in least squares, while every joint still meets its requirement
+  (`joints`); or none, when no pose meets every requirement.
+
+Both act on the part as a rigid body: ξ = (ω, t), a small rotation vector and a translation
+in the part's frame, moves it to T_world_part · exp(ξ) and every lug with it. Pure: the
+caller gives the poses (for a report, the simulation's true ones).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from scipy.optimize import least_squares, minimize
+
+from twin.solvers import joints, plane_angles
+from twin.transforms import inv_T, transform_points
+from twin.solvers.uncertainty import pose_exp
+
+#: The optimiser's variables: ξ in µrad and µm, so that both are O(1..100) at a docking's scale.
+SCALE = 1e-6
+
+
+@dataclasses.dataclass(frozen=True)
+class Setting:
+    """What the floor is computed from [m]: the part's pose, each lug's and each fork's pose
+    (world), the key characteristics (part frame, design) and where they belong (world)."""
+
+    T_world_part: np.ndarray
+    T_world_lugs: np.ndarray      # (3, 4, 4)
+    T_world_forks: np.ndarray     # (3, 4, 4)
+    kc_part: np.ndarray           # (n, 3) design points on the part
+    kc_world: np.ndarray          # (n, 3) their design positions in the fixed part's frame, in world
+    lug: joints.LugGeometry
+    requirement: joints.Requirement
+
+
+@dataclasses.dataclass(frozen=True)
+class Pose:
+    T_world_part: np.ndarray
+    joints: list[dict]            # per lug: `joints.figures` and `joints.rate`
+    kc: np.ndarray                # (n,) each KC's distance from its design position [m]
+
+    @property
+    def all_in(self) -> bool:
+        return all(j["meets"] for j in self.joints)
+
+
+def _moved(s: Setting, xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(T_world_part, (3, 4, 4) lug-in-fork poses) of the part moved by ξ [SI]."""
+    T = s.T_world_part @ pose_exp(xi)
+    move = T @ inv_T(s.T_world_part)
+    T_fl = np.array([inv_T(Tf) @ move @ Tl for Tf, Tl in zip(s.T_world_forks, s.T_world_lugs)])
+    return T, T_fl
+
+
+def _figures(s: Setting, T_fl: np.ndarray) -> list[dict]:
+    out = []
+    for T in T_fl:
+        a, g = plane_angles.normal_angles(T[:3, :3])
+        out.append(joints.figures(T[:3, 3], a, g, s.lug))
+    return out
+
+
+def evaluate(s: Setting, xi: np.ndarray | None = None) -> Pose:
+    """The joints and KCs of the part moved by ξ (none: where it is)."""
+    T, T_fl = _moved(s, np.zeros(6) if xi is None else xi)
+    figs = _figures(s, T_fl)
+    rated = [f | joints.rate(f, s.requirement, s.lug) for f in figs]
+    kc = np.linalg.norm(transform_points(T, s.kc_part) - s.kc_world, axis=1)
+    return Pose(T, rated, kc)
+
+
+def _hole_residuals(s: Setting, x: np.ndarray) -> np.ndarray:
+    _, T_fl = _moved(s, x * SCALE)
+    r = []
+    for T in T_fl:
+        n = T[:3, 1]   # the lug's hole axis in the fork frame
+        c = T[:3, 3]
+        for sgn in (-1.0, 1.0):
+            p = c + sgn * s.lug.thickness / 2.0 / n[1] * n
+            r += [p[0], p[2]]
+        r.append(c[1])  # centred in its gap
+    return np.array(r) / SCALE
+
+
+def hole_on_hole(s: Setting) -> tuple[np.ndarray, Pose]:
+    """ξ and the pose of the least-squares fit of the lug holes onto the fork holes."""
+    sol = least_squares(lambda x: _hole_residuals(s, x), np.zeros(6), method="lm", xtol=1e-14, ftol=1e-14)
+    xi = sol.x * SCALE
+    return xi, evaluate(s, xi)
+
+
+def best_kcs(s: Setting, start: np.ndarray) -> Pose | None:
+    """The pose nearest the KCs' design positions with every joint meeting its requirement,
+    from ξ = `start` (the hole-on-hole fit); None when the constrained fit finds none."""
+    req = s.requirement
+
+    def kc_sq(x):
+        T, _ = _moved(s, x * SCALE)
+        d = (transform_points(T, s.kc_part) - s.kc_world) / SCALE
+        return float(np.sum(d * d)) / len(d)
+
+    def slack(x):   # ≥ 0 where every joint meets its requirement (µm, µrad)
+        _, T_fl = _moved(s, x * SCALE)
+        out = []
+        for f in _figures(s, T_fl):
+            out += [req.coaxiality - c for c in f["coaxiality"]]
+            out += [req.tilt - f["tilt"]]
+            out += [g - req.gap for g in f["gaps"]]
+        return np.array(out) / SCALE
+
+    sol = minimize(kc_sq, start / SCALE, method="SLSQP", constraints=[{"type": "ineq", "fun": slack}],
+                   options={"maxiter": 500, "ftol": 1e-12})
+    if slack(sol.x).min() < -1e-3:   # a thousandth of a µm over: no pose meets every requirement
+        return None
+    return evaluate(s, sol.x * SCALE)
