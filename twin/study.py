@@ -225,8 +225,11 @@ def summarise(rows, points, job, meta) -> dict:
             v = np.array([r[key] for r in ok if r.get(key) is not None], float)
             if len(v):
                 entry[key] = _stats(v)
-        sign = {key: _stats(np.array([r[key] for r in ok if r.get(key) is not None], float))
-                for key in getattr(_job(job), "SIGN_OFF", ()) if any(r.get(key) is not None for r in ok)}
+        sign = {}
+        for key in getattr(_job(job), "SIGN_OFF", ()):   # over the trials that have the figure (a best
+            v = np.array([r[key] for r in ok if r.get(key) is not None], float)   # pose may not exist)
+            if len(v):
+                sign[key] = _stats(v) | {"trials": len(v)}
         for key in getattr(_job(job), "SHARES", ()):
             flags = [bool(r[key]) for r in ok if r.get(key) is not None]
             if flags:

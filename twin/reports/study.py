@@ -34,7 +34,8 @@ def sign_off_lines(e: dict) -> list[str]:
         else:
             ci = st["p95_ci95"]
             out.append(f"{label}: median {st['p50']:.3f} mm, p95 {st['p95']:.3f} mm"
-                       + (f" [{ci[0]:.3f}, {ci[1]:.3f}]" if ci else " (too few trials for an interval)"))
+                       + (f" [{ci[0]:.3f}, {ci[1]:.3f}]" if ci else " (too few trials for an interval)")
+                       + (f", over the {st['trials']} trials that have one" if st["trials"] < e["succeeded"] else ""))
     if out:
         after = [v for k in (1, 2, 3) for v in paper.CENTRES_MM[k]["after"]]
         out.append(f"the paper: Table 3 after compensation Δa, Δb, Δc {min(after):.3f}–{max(after):.3f} mm; Fig. 10 "
