@@ -148,8 +148,8 @@ class LocalBackend:
                     break
 
     def close(self):
-        if self.pool is not None:
-            self.pool.shutdown()
+        if self.pool is not None:   # after an interrupt: nothing queued starts, the running trial ends
+            self.pool.shutdown(wait=True, cancel_futures=True)
 
 
 class RayBackend:

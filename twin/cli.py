@@ -311,9 +311,15 @@ def _cmd_view(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from twin.signals import ends_like_ctrl_c
+
     args = build_parser().parse_args(argv)
     try:
-        return args.func(args)
+        with ends_like_ctrl_c():
+            return args.func(args)
     except TwinError as exc:
         print(f"twin: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as exc:   # Ctrl-C, SIGTERM, SIGHUP: every clean-up has run
+        print(f"twin: stopped ({getattr(exc, 'signal', 'SIGINT')}); what was measured is kept", file=sys.stderr)
+        return 130

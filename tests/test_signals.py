@@ -1,0 +1,130 @@
+"""Every process ends with its command (issue 26): `twin view --web` and a 2-worker study,
+told to end by SIGTERM or SIGHUP (a closing terminal) as well as Ctrl-C, leave no child behind
+— not rerun's viewer in its own session, not a study's worker processes — and say so in one
+line."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from conftest import IDEAL
+
+
+def _children() -> dict[int, int]:
+    """pid → parent pid of every process on the machine."""
+    out = {}
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                stat = (d / "stat").read_text()
+            except OSError:
+                continue
+            out[int(d.name)] = int(stat.rsplit(")", 1)[1].split()[1])
+    return out
+
+
+def _descendants(pid: int) -> set[int]:
+    parents = _children()
+    found, frontier = set(), {pid}
+    while frontier:
+        frontier = {p for p, pp in parents.items() if pp in frontier} - found
+        found |= frontier
+    return found
+
+
+def _alive(pids: set[int]) -> set[int]:
+    alive = set()
+    for p in pids:
+        try:
+            state = Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if state != "Z":
+            alive.add(p)
+    return alive
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _ends(proc: subprocess.Popen, sig: int, timeout: float) -> tuple[set[int], str]:
+    """Send `sig` to the command alone; (its descendants still alive after it ended, stderr)."""
+    family = _descendants(proc.pid)
+    assert family, "the command started no child to leave behind"
+    proc.send_signal(sig)
+    try:
+        _, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise AssertionError(f"the command did not end within {timeout} s of {signal.Signals(sig).name}")
+    t0 = time.time()
+    while _alive(family) and time.time() - t0 < 15:
+        time.sleep(0.2)
+    left = _alive(family)
+    for p in left:   # do not leave them to the next test either
+        os.kill(p, signal.SIGKILL)
+    return left, err
+
+
+@pytest.fixture(scope="module")
+def small_recording(tmp_path_factory) -> Path:
+    import rerun as rr
+
+    path = tmp_path_factory.mktemp("rec") / "small.rrd"
+    rec = rr.RecordingStream("twin_signals_test")
+    rec.save(str(path))
+    rec.log("points", rr.Points3D([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]))
+    rec.flush()
+    rec.disconnect()
+    return path
+
+
+@pytest.mark.parametrize("sig", [signal.SIGHUP, signal.SIGTERM])
+def test_twin_view_web_ends_its_viewer_on_a_signal(small_recording, sig):
+    web, grpc = _free_port(), _free_port()
+    proc = subprocess.Popen([sys.executable, "-m", "twin", "view", str(small_recording), "--web", "--web-port",
+                             str(web), "--grpc-port", str(grpc)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+    t0 = time.time()
+    while time.time() - t0 < 60:   # serving: the viewer answers on its web port
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", web)) == 0:
+                break
+        time.sleep(0.3)
+    else:
+        proc.kill()
+        pytest.fail("the web viewer never came up")
+    left, err = _ends(proc, sig, timeout=30)
+    assert not left, f"left behind after {signal.Signals(sig).name}: {left}"
+    assert proc.returncode == 0 and "Traceback" not in err   # the viewer ended as asked, as on Ctrl-C
+    with socket.socket() as s:   # and the next viewer can have the port
+        assert s.connect_ex(("127.0.0.1", web)) != 0
+
+
+def test_a_two_worker_study_ends_its_workers_on_sigterm(tmp_path):
+    out = tmp_path / "study"
+    proc = subprocess.Popen([sys.executable, "-m", "twin", "montecarlo", str(IDEAL), "--trials", "6", "--workers", "2",
+                             "--out", str(out), "--sweep", "camera.downscale=0.25"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, env=os.environ | {"MUJOCO_GL": "egl"},
+                            start_new_session=True)
+    journal = out / "trials.jsonl"
+    t0 = time.time()
+    while time.time() - t0 < 180 and not (journal.exists() and journal.read_text().count("\n") >= 1):
+        time.sleep(0.2)
+    assert proc.poll() is None, "the study ended before the signal"
+    left, err = _ends(proc, signal.SIGTERM, timeout=90)
+    assert not left, f"worker processes left behind: {left}"
+    assert proc.returncode == 130 and "SIGTERM" in err and "Traceback" not in err
+    kept = journal.read_text().splitlines()
+    assert 1 <= len(kept) < 6    # what was measured is kept; the study did not run on
