@@ -19,6 +19,7 @@ import time
 import numpy as np
 
 from twin.cell import build_cell
+from twin.jobs.dock.actual import actual
 from twin.hexapod.controller import LegController
 from twin.hexapod.drive import DriveLog, move_to, settle
 from twin.hexapod.geometry import check_workspace, forward_kinematics, leg_lengths
@@ -83,7 +84,7 @@ def run_hexapod_check(scenario, *, poses: int = 20, geometry: str | None = None,
     "nominal"; by default the scenario's `hexapod.controller_geometry`."""
     t_wall = time.perf_counter()
     geometry = geometry or scenario.hexapod.controller_geometry
-    cell = build_cell(scenario, seed=seed)
+    cell = build_cell(actual(scenario), seed=seed)   # the machine as it is, not as stated
     true, nominal = cell.layout.hexapod_true, cell.layout.hexapod_nominal
     given = true if geometry == "true" else nominal
     controller = LegController(cell.model, cell.data, given)

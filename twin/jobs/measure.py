@@ -17,6 +17,7 @@ import cv2
 import numpy as np
 
 from twin.cell import build_cell
+from twin.jobs.dock.actual import actual
 from twin.errors import TwinError
 from twin.instruments.reading import ReadingLog
 from twin.instruments.suite import build_instruments
@@ -37,7 +38,7 @@ class MeasureReport:
 
 
 def run_measure(scenario, *, seed: int | None = None, out: Path | None = None) -> MeasureReport:
-    cell = build_cell(scenario, seed=seed)
+    cell = build_cell(actual(scenario), seed=seed)   # the instruments read the world as it is
     ins = build_instruments(cell)
     try:
         log = ReadingLog(cell.seed)

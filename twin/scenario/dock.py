@@ -239,6 +239,28 @@ class JointsConfig(Section):
                                 doc="each key characteristic's distance from its design position, at most")
 
 
+@dataclasses.dataclass(frozen=True)
+class ActualConfig(Section):
+    """Stated against actual (issue 27): every magnitude elsewhere in the scenario is what the
+    datasheet, the drawing or the certificate states, and the only thing the estimators see.
+    The world draws each error source at its stated magnitude times its ratio here (a
+    stiffness divided by it: a softer support errs more). 1 is the default: actual = stated.
+    The sources are the docking's (`twin/jobs/dock/sources.py`); docs/error-sources.md."""
+
+    igps_noise: float = _f(lo=0.0, hi=100.0, default=1.0)
+    igps_field: float = _f(lo=0.0, hi=100.0, default=1.0)
+    igps_calibration: float = _f(lo=0.0, hi=100.0, default=1.0)
+    plungers: float = _f(lo=0.0, hi=100.0, default=1.0)
+    plunger_mounts: float = _f(lo=0.0, hi=100.0, default=1.0)
+    cameras: float = _f(lo=0.0, hi=100.0, default=1.0)
+    fixture_pose: float = _f(lo=0.0, hi=100.0, default=1.0)
+    features: float = _f(lo=0.0, hi=100.0, default=1.0)
+    receiver_nests: float = _f(lo=0.0, hi=100.0, default=1.0)
+    hexapod: float = _f(lo=0.0, hi=100.0, default=1.0)
+    agv: float = _f(lo=0.0, hi=100.0, default=1.0)
+    thermal: float = _f(lo=0.0, hi=100.0, default=1.0)
+
+
 @dataclasses.dataclass(frozen=True, kw_only=True)
 class DockScenario(ScenarioBase):
     """A docking scenario (job = "dock"), parsed."""
@@ -256,6 +278,7 @@ class DockScenario(ScenarioBase):
     plungers: PlungerConfig = _f()
     dock: DockConfig = _f()
     joints: JointsConfig = _f()
+    actual: ActualConfig = _f()
 
 
 def check(s: DockScenario) -> None:

@@ -57,6 +57,7 @@ class DockReport:
     floor: dict | None = None   # the best the as-built parts allow (truth), beside the achieved pose
     requirement: dict | None = None  # what each joint needs and the KCs' tolerance (the scenario's `[joints]`)
     shop: dict | None = None         # the run's shop temperature against 20 °C and its drift (truth)
+    actual: dict | None = None       # the sources whose world is not as stated: name → actual / stated
 
     def as_dict(self) -> dict:
         so = sign_off(self.forks_after, self.stages[-1] if self.stages else None, self.floor)
@@ -64,6 +65,7 @@ class DockReport:
             "scenario": self.scenario, "seed": self.seed, "status": self.status, "reason": self.reason,
             **({"sign_off": so} if so else {}), **({"requirement": self.requirement} if self.requirement else {}),
             **({"floor": self.floor} if self.floor else {}), **({"shop": self.shop} if self.shop else {}),
+            **({"actual_over_stated": self.actual} if self.actual else {}),
             "iterations": self.iterations, "wall_time_s": self.wall_time, "sim_time_s": self.sim_time,
             "stage_wall_times_s": self.stage_wall_times,
             "stages": [s.as_dict() for s in self.stages],

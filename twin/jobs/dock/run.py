@@ -22,6 +22,7 @@ from twin.hexapod.controller import LegController
 from twin.hexapod.drive import DriveLog, follow, settle
 from twin.hexapod.motion import quintic_path, ruckig_path
 from twin.instruments.suite import build_instruments
+from twin.jobs.dock.actual import actual, ratios
 from twin.jobs.dock.clearance import ClearanceWatch
 from twin.jobs.dock.design import dock_design
 from twin.jobs.dock.global_stage import global_stage
@@ -41,7 +42,8 @@ class DockingRun:
     """One docking run: the cell, its instruments, the leg controller and the estimates."""
 
     def __init__(self, scenario, *, seed: int | None = None, recorder=None, progress=None, redraw=None):
-        self.cell = build_cell(scenario, seed=seed, redraw=redraw)
+        # the world is built as it actually is; the estimation knows only what is stated
+        self.cell = build_cell(actual(scenario), seed=seed, redraw=redraw)
         self.ins = build_instruments(self.cell)
         self.design = dock_design(scenario, self.cell.layout)
         self.truth = Truth(self.cell)
@@ -244,7 +246,8 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
                         time.perf_counter() - t0, float(run.cell.data.time), walls, run.forks_before,
                         run.forks_after, run.gross_errors, str(record) if record else None, run.watch_summary(),
                         run.blunders, run.floor, requirement(run.design),
-                        {"offset_k": run.cell.layout.thermal.offset, "drift_k_per_h": run.cell.layout.thermal.drift * 3600.0})
+                        {"offset_k": run.cell.layout.thermal.offset, "drift_k_per_h": run.cell.layout.thermal.drift * 3600.0},
+                        ratios(scenario))
     if out is not None:
         report.write(out)
         write_document(report, run.frames, out)
