@@ -1,5 +1,7 @@
-"""Golden reports: what `twin dock`, `twin inspect` and `twin montecarlo` wrote before the
-layout change (issue 11), normalised so that a re-run can be compared bit for bit.
+"""Golden reports: what `twin dock`, `twin inspect` and `twin montecarlo` write on fixed
+seeds (test_golden.py gives their history), normalised, and the comparison that says whether
+a re-run behaves the same: counts, statuses and names exactly, floats within the tolerance
+of their unit (`TOLERANCE`, `QUANTISED`), on any processor.
 
 Normalising drops only what legitimately differs between two runs of the same code on
 the same seed: wall times, file paths and the software versions. Every number the

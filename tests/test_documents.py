@@ -55,3 +55,29 @@ def test_the_study_report(tmp_path):
     run_study(str(IDEAL), trials=2, seed=0, out=tmp_path, workers=1)
     text = check_document(tmp_path / "report.md", tables=1, images=1)
     assert "n too small" in text   # 2 trials: no interval for p95
+
+
+def test_a_sweeps_report_tables_and_plots_the_coverage_per_point(tmp_path):
+    """`--sweep actual.igps_field=1,2`: is the prediction still honest when the datasheet is
+    wrong? One row per point (its failures beside it) and a coverage plot."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from twin.reports.document import _coverage_table
+    from twin.study import _coverage_plot
+
+    def point(ratio, cov, failed):
+        return {"sweep": {"actual.igps_field": ratio}, "trials": 10, "succeeded": 10 - failed, "failed": failed,
+                "uncertainty": {"stages": {"global": {"coverage_95_position": cov, "coverage_95_rotation": cov,
+                                                      "nees_mean": 6.0, "trials": 10},
+                                           "final": {"coverage_95_position": cov, "coverage_95_rotation": 0.9,
+                                                     "nees_mean": 9.5, "trials": 10}}}}
+    summary = {"points": [point(1.0, 0.95, 0), point(2.0, 0.6, 3)]}
+    (tmp_path / "report.md").write_text("\n".join(["# study", ""] + _coverage_table(summary)))
+    text = check_document(tmp_path / "report.md", tables=1, images=0)
+    assert "| actual.igps_field = 2 | 10 | 3 (30 %) | 60.0 % |" in text
+    _coverage_plot(tmp_path, summary, "actual.igps_field", [1.0, 2.0], plt)
+    assert (tmp_path / "coverage.png").stat().st_size > 1000
+    assert _coverage_table({"points": [point(1.0, 0.95, 0)]}) == []   # no sweep, no table

@@ -319,3 +319,28 @@ def plots(out: Path, rows, summary, points, job) -> None:
         fig.tight_layout()
         fig.savefig(out / "sweep_p95.png", dpi=110)
         plt.close(fig)
+        _coverage_plot(out, summary, key0, xs, plt)
+
+
+def _coverage_plot(out: Path, summary, key0: str, xs, plt) -> None:
+    """Coverage of the predicted 95 % against the swept value, per stage and figure: where a
+    prediction stops being honest (a datasheet that is wrong: `actual.<source>`)."""
+    series = {}
+    for e in summary["points"]:
+        for stage, c in ((e.get("uncertainty") or {}).get("stages") or {}).items():
+            for what in ("position", "rotation"):
+                series.setdefault(f"{stage} {'ΔP' if what == 'position' else '|θ|'}", []).append(
+                    c.get(f"coverage_95_{what}", np.nan))
+    if not series or any(len(v) != len(xs) for v in series.values()):
+        return
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for label, v in series.items():
+        ax.plot(xs, np.array(v) * 100, "o-", label=label)
+    ax.axhline(95, color="k", ls="--", lw=1, label="95 % (honest)")
+    ax.set_xlabel(key0)
+    ax.set_ylabel("true error inside the predicted 95 % [%]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "coverage.png", dpi=110)
+    plt.close(fig)

@@ -193,6 +193,30 @@ def inspect(r: dict, out: Path) -> Path:
     return path
 
 
+def _coverage_table(summary: dict) -> list[str]:
+    """Across a sweep (of `actual.<source>`, say: a datasheet that is wrong), is the predicted
+    uncertainty still honest? Each point's coverage of its predicted 95 % beside its failures."""
+    points = summary["points"]
+    if len(points) < 2 or not any(e.get("uncertainty") for e in points):
+        return []
+    pct = lambda v: "—" if v is None else f"{v * 100:.1f} %"  # noqa: E731
+    rows = []
+    for e in points:
+        st = (e.get("uncertainty") or {}).get("stages", {})
+        g, f = st.get("global", {}), st.get("final", {})
+        pins = (e.get("sign_off") or {}).get("final.joints.true_all_in", {}).get("share")
+        rows.append([", ".join(f"{k} = {v:g}" for k, v in e["sweep"].items()), f"{e['trials']}",
+                     f"{e['failed']} ({e['failed'] / max(e['trials'], 1) * 100:.0f} %)",
+                     pct(g.get("coverage_95_position")), pct(g.get("coverage_95_rotation")),
+                     pct(f.get("coverage_95_position")), pct(f.get("coverage_95_rotation")),
+                     "—" if "nees_mean" not in f else f"{f['nees_mean']:.2f}", pct(pins)])
+    return ["## The predicted uncertainty across the sweep", "",
+            "The share of trials whose true error fell inside the predicted 95 % (an honest prediction: "
+            "95 %), per stage; failures with their share.", ""] + _table(
+        ["sweep point", "trials", "failed", "global ΔP", "global |θ|", "final ΔP", "final |θ|", "final mean NEES (6)",
+         "every pin in"], rows)
+
+
 def study(summary: dict, out: Path) -> Path:
     lines = [f"# Monte Carlo study: `{summary['scenario']}`", "", f"- study seed: {summary['seed']}",
              f"- job: {summary['job']}", ""]
@@ -219,7 +243,8 @@ def study(summary: dict, out: Path) -> Path:
                       f"mean NEES {c['nees_mean']:.2f} (expected 6).", ""]
         for reason in e.get("failures", [])[:5]:
             lines.append(f"- failure: {reason}")
-    for png in ("ecdf.png", "sweep_p95.png"):
+    lines += _coverage_table(summary)
+    for png in ("ecdf.png", "sweep_p95.png", "coverage.png"):
         if (out / png).exists():
             lines += ["", f"![{png}]({png})"]
     path = out / "report.md"
