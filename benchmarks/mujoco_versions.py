@@ -58,7 +58,7 @@ trial_s = time.perf_counter() - t
 stats = pstats.Stats(prof).stats
 calls, step_s = 0, 0.0
 for (file, _, name), (cc, nc, tt, ct, _) in stats.items():
-    if name.endswith("mj_step>") or name == "mj_step" or "mj_step" in name:
+    if "mj_step" in name:
         calls, step_s = calls + nc, step_s + tt
 sim_steps = round(row["sim_time_s"] / sc.sim.timestep_s)
 print(json.dumps({"mujoco": mujoco.__version__, "hold_us": hold_us, "trial_s": trial_s,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 from twin.jobs.common import add_run_arguments, outputs, progress_printer
-from twin.jobs.dock.report import DOCKED, sign_off
+from twin.jobs.dock.report import DOCKED
 from twin.jobs.dock.run import run_dock
 from twin.paper import LOCAL
 
@@ -73,7 +73,7 @@ def trial(scenario, seed: int, redraw: dict | None = None) -> dict:
     for st in (stages.get("global"),):
         if st is not None and st.kc:
             row["global.kc.true_worst_mm"] = st.kc["true"]["worst_mm"]
-    so = sign_off(r.forks_after, final, r.floor)
+    so = r.headline_figures()
     if so:
         b = so["believed"]
         row.update({"final.joints.true_in": so["joints_in"], "final.joints.true_all_in": so["joints_in"] == so["joints"],

@@ -45,11 +45,10 @@ def ratios(scenario) -> dict[str, float]:
 
 def actual(scenario):
     """The scenario the world is built from (the scenario itself where actual = stated)."""
-    out = scenario
-    for name, ratio in ratios(scenario).items():
-        src = next(s for s in SOURCES if s.name == name)
+    out, scaled = scenario, ratios(scenario)
+    for src in (s for s in SOURCES if s.name in scaled):
         for key, off in src.off.items():
             if isinstance(off, str):   # a switch (a model choice), not a magnitude
                 continue
-            out = _with(out, key, _scaled(key, _get(scenario, key), ratio))
+            out = _with(out, key, _scaled(key, _get(scenario, key), scaled[src.name]))
     return out

@@ -59,8 +59,12 @@ class DockReport:
     shop: dict | None = None         # the run's shop temperature against 20 °C and its drift (truth)
     actual: dict | None = None       # the sources whose world is not as stated: name → actual / stated
 
+    def headline_figures(self) -> dict | None:
+        """`sign_off` of this report: the joints, the KCs and the floor, for the headline."""
+        return sign_off(self.forks_after, self.stages[-1] if self.stages else None, self.floor)
+
     def as_dict(self) -> dict:
-        so = sign_off(self.forks_after, self.stages[-1] if self.stages else None, self.floor)
+        so = self.headline_figures()
         return {
             "scenario": self.scenario, "seed": self.seed, "status": self.status, "reason": self.reason,
             **({"sign_off": so} if so else {}), **({"requirement": self.requirement} if self.requirement else {}),

@@ -30,6 +30,10 @@ class Truth:
             return distmax
         return smallest_distance(m, d, self._pairs, distmax)[0]
 
+    def _pose(self, body: int) -> np.ndarray:
+        d = self.cell.data
+        return make_T(d.xmat[body].reshape(3, 3), d.xpos[body])
+
     def T_world_part(self) -> np.ndarray:
         return self.cell.T_world_part_true()
 
@@ -44,11 +48,9 @@ class Truth:
     def forks(self) -> list[dict]:
         """Per fork: the lug's α, γ and hole-centre offset in the fork frame, and coaxiality
         (radial offset of the lug hole axis and its tilt)."""
-        d = self.cell.data
         out = []
         for k in range(3):
-            T_wl = make_T(d.xmat[self._lug_bodies[k]].reshape(3, 3), d.xpos[self._lug_bodies[k]])
-            T_wf = make_T(d.xmat[self._fork_bodies[k]].reshape(3, 3), d.xpos[self._fork_bodies[k]])
+            T_wl, T_wf = self._pose(self._lug_bodies[k]), self._pose(self._fork_bodies[k])
             T_fl = inv_T(T_wf) @ T_wl
             a, g = plane_angles.normal_angles(T_fl[:3, :3])
             c = T_fl[:3, 3]
@@ -63,10 +65,8 @@ class Truth:
         """The best this as-built part and fixture allow, from their true lug and fork poses
         now (`solvers.floor`): the hole-on-hole fit and the best KCs with every joint in, each
         beside the pose achieved."""
-        d = self.cell.data
-        pose = lambda b: make_T(d.xmat[b].reshape(3, 3), d.xpos[b])  # noqa: E731
-        setting = floor.Setting(self.T_world_part(), np.array([pose(b) for b in self._lug_bodies]),
-                                np.array([pose(b) for b in self._fork_bodies]), design.features.evaluation,
+        setting = floor.Setting(self.T_world_part(), np.array([self._pose(b) for b in self._lug_bodies]),
+                                np.array([self._pose(b) for b in self._fork_bodies]), design.features.evaluation,
                                 transform_points(self.T_world_target, design.features.evaluation),
                                 design.lug, design.requirement)
         xi, hole = floor.hole_on_hole(setting)
