@@ -252,9 +252,22 @@ def summarise(rows, points, job, meta) -> dict:
             for k, v in r.items():
                 if ".within_95." in k and v is not None:
                     per_metric.setdefault(k.rsplit(".", 1)[1], []).append(bool(v))
-        if stages or per_metric:
+        by_est: dict[str, dict[str, list[bool]]] = {}
+        for r in ok:  # each estimator on the same readings (dock.compare_estimators)
+            for k, v in r.items():
+                if k.startswith("final.compare.") and v is not None:
+                    name, flag = k[len("final.compare."):].rsplit(".", 1)
+                    by_est.setdefault(name, {}).setdefault(flag, []).append(bool(v))
+        if stages or per_metric or by_est:
             entry["uncertainty"] = {"stages": stages,
                                     "coverage_95_by_metric": {k: float(np.mean(v)) for k, v in per_metric.items()}}
+            if by_est:
+                entry["uncertainty"]["by_estimator"] = {
+                    name: {"trials": len(next(iter(flags.values())))} | {
+                        f"coverage_95{k[len('within_95'):] or '_position'}": float(np.mean(v)) for k, v in flags.items()}
+                    | {f"coverage_95{k[len('within_95'):] or '_position'}_ci95": share_ci(sum(v), len(v))
+                       for k, v in flags.items()}
+                    for name, flags in by_est.items()}
         limits = _job(job).PAPER_LIMITS
         if limits and ok:
             within = [r for r in ok if all(r[k] <= v for k, v in limits.items())]
@@ -327,6 +340,9 @@ def _coverage_plot(out: Path, summary, key0: str, xs, plt) -> None:
     prediction stops being honest (a datasheet that is wrong: `actual.<source>`)."""
     series = {}
     for e in summary["points"]:
+        for name, c in ((e.get("uncertainty") or {}).get("by_estimator") or {}).items():
+            for what, label in (("position", "ΔP"), ("rotation", "|θ|"), ("kc", "worst KC"), ("joint", "worst joint")):
+                series.setdefault(f"final {label}, {name}", []).append(c.get(f"coverage_95_{what}", np.nan))
         for stage, c in ((e.get("uncertainty") or {}).get("stages") or {}).items():
             for what in ("position", "rotation"):
                 series.setdefault(f"{stage} {'ΔP' if what == 'position' else '|θ|'}", []).append(

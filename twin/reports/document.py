@@ -217,6 +217,26 @@ def _coverage_table(summary: dict) -> list[str]:
          "every pin in"], rows)
 
 
+#: The figures each estimator's coverage is given for, on the same readings (final stage).
+ESTIMATOR_FIGURES = (("position", "ΔP"), ("rotation", "|θ|"), ("kc", "worst KC"), ("joint", "worst joint"))
+
+
+def _estimator_table(by: dict | None) -> list[str]:
+    """Each estimator on the same readings: the share of trials whose true error fell inside
+    its own predicted 95 %, with the share's 95 % interval (Clopper–Pearson)."""
+    if not by:
+        return []
+
+    def cell(c, what):
+        v, ci = c.get(f"coverage_95_{what}"), c.get(f"coverage_95_{what}_ci95")
+        return "—" if v is None else f"{v * 100:.1f} % [{ci[0] * 100:.1f}, {ci[1] * 100:.1f}]"
+    rows = [[name, f"{c['trials']}"] + [cell(c, w) for w, _ in ESTIMATOR_FIGURES] for name, c in by.items()]
+    return (["Each estimator on the same readings (final local measurement): the true error inside its own "
+             "predicted 95 % (honest: 95 %), with the interval of that share. Worst KC and worst joint: the "
+             "evaluation point and the lug hole the estimate puts furthest from design, as its pose places them.", ""]
+            + _table(["estimator", "trials"] + [f for _, f in ESTIMATOR_FIGURES], rows))
+
+
 def study(summary: dict, out: Path) -> Path:
     lines = [f"# Monte Carlo study: `{summary['scenario']}`", "", f"- study seed: {summary['seed']}",
              f"- job: {summary['job']}", ""]
@@ -241,6 +261,7 @@ def study(summary: dict, out: Path) -> Path:
             lines += [f"Predicted uncertainty, {stage} stage: the true error inside its predicted 95 % in "
                       f"{c['coverage_95_position'] * 100:.1f} % (ΔP), {c['coverage_95_rotation'] * 100:.1f} % (|θ|); "
                       f"mean NEES {c['nees_mean']:.2f} (expected 6).", ""]
+        lines += _estimator_table(u.get("by_estimator"))
         for reason in e.get("failures", [])[:5]:
             lines.append(f"- failure: {reason}")
     lines += _coverage_table(summary)

@@ -72,6 +72,11 @@ def print_study(summary: dict, scenario: str, seed: int, out, paper_limits: dict
                       f"inside its predicted 95 % — ΔP {c['coverage_95_position'] * 100:.1f} %, |θ| "
                       f"{c['coverage_95_rotation'] * 100:.1f} %; mean NEES {c['nees_mean']:.2f} "
                       f"(expected {c['nees_expected']:g})")
+            for name, c in (u.get("by_estimator") or {}).items():
+                print(f"    {name} on the same readings ({c['trials']} trials), inside its own predicted 95 %: "
+                      + ", ".join(f"{label} {c[f'coverage_95_{what}'] * 100:.1f} %" for what, label in
+                                  (("position", "ΔP"), ("rotation", "|θ|"), ("kc", "worst KC"), ("joint", "worst joint"))
+                                  if f"coverage_95_{what}" in c))
             by = u.get("coverage_95_by_metric")
             if by:
                 print("    per fork, the estimate inside its predicted 95 %: "

@@ -175,6 +175,11 @@ class DockConfig(Section):
     estimator: str = _f(choices=("paper", "joint"),
                         doc="the local stage's estimate: the paper's sequential pipeline, or one weighted "
                             "adjustment over every instrument's readings (twin.solvers.joint)")
+    variance_components: bool = _f(doc="the joint estimate also estimates each observation group's variance factor "
+                                       "from its residuals (Helmert) and scales its weights and prediction by it")
+    compare_estimators: bool = _f(doc="each local measurement is also estimated by the other estimators (the paper's, "
+                                      "the joint, the joint with variance components): the report gives each one's "
+                                      "error against its predicted 95 % on the same readings (reports only)")
     temperature_band_k: float = _f(lo=0.0, hi=30.0,
                                    doc="the shop's stated band about 20 °C (±): the joint estimator's prior on "
                                        "the part's and the fixture's thermal scale (uniform: σ = band/√3)")
@@ -299,8 +304,11 @@ def check(s: DockScenario) -> None:
     if s.forks.plunger_radius_mm * 2 <= s.forks.hole_diameter_mm:
         raise ScenarioError(f"{src}: forks.plunger_radius_mm must put the tips outside the ear hole "
                             f"(> {s.forks.hole_diameter_mm / 2} mm)")
-    if s.dock.estimator == "joint" and s.dock.fixture_reference != "measured":
-        raise ScenarioError(f"{src}: dock.estimator = \"joint\" needs dock.fixture_reference = \"measured\": "
+    if s.dock.variance_components and s.dock.estimator != "joint":
+        raise ScenarioError(f"{src}: dock.variance_components needs dock.estimator = \"joint\"")
+    if (s.dock.estimator == "joint" or s.dock.compare_estimators) and s.dock.fixture_reference != "measured":
+        raise ScenarioError(f"{src}: the joint estimator (dock.estimator, dock.compare_estimators) needs "
+                            "dock.fixture_reference = \"measured\": "
                             "it adjusts the part against the fixture's own receivers")
     if s.hexapod.platform_radius_m >= s.hexapod.base_radius_m * 1.5:
         raise ScenarioError(f"{src}: hexapod.platform_radius_m must be < 1.5 × base_radius_m")

@@ -38,11 +38,12 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from twin.errors import SolverError
+from twin.solvers import variance_components
 from twin.solvers.joint_model import Design, Fork, Observations, Problem, Sigmas, column_groups, exp, jacobian
 from twin.solvers.uncertainty import pose_log
 from twin.transforms import inv_T
 
-__all__ = ["Design", "Fork", "Observations", "Result", "Sigmas", "propagated_covariance", "solve"]
+__all__ = ["Design", "Fork", "Observations", "Result", "Sigmas", "applied", "propagated_covariance", "solve"]
 
 #: An observation whose w-test exceeds this is a blunder (1-D: p = 6e-7; 2-D: χ²₂ > 25, p = 4e-6,
 #: so that over ~150 tests a run names a good observation about once in a thousand).
@@ -59,11 +60,15 @@ class Result:
     chi2_per_dof: float            # of the final pass (≈ 1 when the stated σ are right)
     iterations: int
     by_source: dict[str, np.ndarray]  # E's covariance split by source (they sum to `cov`)
+    global_test: variance_components.GlobalTest   # of the model under the stated σ
+    components: list[variance_components.Component] | None = None   # with `with_components`
 
 
-def solve(obs: Observations, design: Design, X0: np.ndarray, E0: np.ndarray) -> Result:
+def solve(obs: Observations, design: Design, X0: np.ndarray, E0: np.ndarray, with_components: bool = False) -> Result:
     """The adjustment from first guesses X0 (the fixture in the iGPS world) and E0 (the part in
-    the fixture), e.g. the paper pipeline's. `SolverError` when it cannot be solved."""
+    the fixture), e.g. the paper pipeline's. `with_components`: each group's variance factor
+    estimated from the residuals (`variance_components`) and the weights and the prediction
+    scaled by it. `SolverError` when it cannot be solved."""
     pb = Problem(obs, design, X0, E0)
     if len(pb.pairs) < 6:
         raise SolverError(f"too few iGPS observations for a joint solve: {len(pb.pairs)} receiver-transmitter pairs")
@@ -95,7 +100,26 @@ def solve(obs: Observations, design: Design, X0: np.ndarray, E0: np.ndarray) -> 
                 w[g] = np.sqrt(max(float(r[rr] @ np.linalg.solve(R, r[rr])), 0.0))
         return w
 
+    def components(z):
+        """Helmert's variance components at z, linearised under the stated σ (over the rows in
+        use), applied to the weights, the adjustment again: twice, so that the factors are
+        those of the re-weighted solution."""
+        comps = []
+        for _ in range(2):
+            pb.row_scale[:] = 1.0
+            keep = np.r_[pb.row_keep > 0, np.ones(len(pb.row_scale) - pb.n_obs_rows, bool)]
+            where = np.cumsum(keep) - 1
+            groups = {g: where[rr[keep[rr]]] for g, rr in pb.groups(per_transmitter=True).items()}
+            comps = variance_components.estimate(jac(z)[keep], fun(z)[keep], groups)
+            pb.row_scale[:] = variance_components.row_scale(len(pb.row_scale), pb.groups(per_transmitter=True),
+                                                            applied(comps))
+            z = adjust(z).x
+        return z, comps
+
     z = adjust(np.zeros(int(pb.free.sum()))).x
+    comps = None
+    if with_components:
+        z, comps = components(z)
     blunders = []
     while True:
         J = jac(z)
@@ -111,34 +135,37 @@ def solve(obs: Observations, design: Design, X0: np.ndarray, E0: np.ndarray) -> 
         weights[g] = 0.0
         pb.set_weights(weights)
         z = adjust(z).x
+    if with_components and blunders:   # the factors again without the blunders
+        z, comps = components(z)
+        J = jac(z)
     if not np.all(np.isfinite(z)):
         raise SolverError("the joint adjustment diverged")
     cov_all = np.linalg.inv(J.T @ J)
-    keep = pb.weights > 0
+    keep = np.r_[pb.row_keep > 0, np.ones(len(pb.row_scale) - pb.n_obs_rows, bool)]
+    scale = pb.row_scale.copy()
+    pb.row_scale[:] = 1.0   # the global test of the model as stated
+    test = variance_components.global_test(fun(z)[keep], J.shape[1])
+    pb.row_scale[:] = scale
     r = fun(z)
-    dof = max(int(np.sum([len(rr) for rr, k in zip(rows, keep) if k])) - 12, 1)  # each nuisance has its prior
+    dof = max(int(np.sum([len(rr) for rr, k in zip(rows, pb.weights > 0) if k])) - 12, 1)  # each nuisance has its prior
     X = X0 @ exp(z[0:6])
     E = E0 @ exp(z[6:12])
-    return Result(X, E, cov_all[6:12, 6:12], blunders, float(r @ r / dof), nfev, _by_source(pb, J, cov_all))
+    return Result(X, E, cov_all[6:12, 6:12], blunders, float(r @ r / dof), nfev, _by_source(pb, J, cov_all),
+                  test, comps)
+
+
+def applied(comps) -> dict[str, float]:
+    """The factors the prediction takes: a separable group's estimate where it is worse than
+    stated. A datasheet is a bound the cell's readings may raise but not lower: a factor below
+    1 from a few dozen redundancies is as often chance as a better instrument."""
+    return {c.name: max(c.factor, 1.0) for c in comps if c.separable}
 
 
 def _by_source(pb: Problem, J: np.ndarray, cov_all: np.ndarray) -> dict[str, np.ndarray]:
     """E's covariance as the sum over sources of K_g K_gᵀ, K = Σ Jᵀ the estimate's gain on
     each whitened residual row: each instrument's observations, each prior block."""
     K = (cov_all @ J.T)[6:12]
-    npairs, nf = len(pb.pairs), len(pb.d.forks)
-    body = np.repeat(pb.rec_body[pb.pairs[:, 0]], 2)
-    groups = {"iGPS angles, fixture": np.flatnonzero(body == 0), "iGPS angles, part": np.flatnonzero(body == 1),
-              "plungers": 2 * npairs + np.arange(4 * nf), "cameras": 2 * npairs + 4 * nf + np.arange(2 * nf)}
-    row = pb.n_obs_rows
-    names = {"tx": "transmitter calibration", "field": "iGPS systematic field", "mount": "receiver nests", "feature": "lug-in-fork machining",
-             "cam": "camera calibration", "scale": "thermal scale"}
-    for name, (start, size, items) in pb.slices.items():
-        if name in names:
-            n = int(pb.free_prior[start - 12:start - 12 + size * items].sum())
-            groups[names[name]] = row + np.arange(n)
-            row += n
-    return {g: K[:, r] @ K[:, r].T for g, r in groups.items()}
+    return {g: K[:, r] @ K[:, r].T for g, r in pb.groups().items()}
 
 
 #: Finite-difference steps of an estimator's inputs: an angle [rad], a travel [m], a pixel.

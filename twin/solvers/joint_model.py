@@ -154,6 +154,7 @@ class Problem:
         self.free = np.r_[np.ones(12, bool), self.free_prior]
         self.n_obs_rows = 2 * len(self.pairs) + 4 * nf + 2 * nf
         self.set_weights(np.ones(len(self.labels)))
+        self.row_scale = np.ones(self.n_obs_rows + int(self.free_prior.sum()))  # 1/√θ per row (variance components)
         self.T_tx = np.array([d.tx[t] for t in self.tx_names])
         self.origins = np.array([f.origin for f in d.forks])
         self.anchor = self.origins.mean(axis=0) if d.fixture_anchor is None else np.asarray(d.fixture_anchor, float)
@@ -252,7 +253,31 @@ class Problem:
         r_cam = (uvw[..., :2] / uvw[..., 2:3] - self.centre) / s.centre_px
         r = np.concatenate([r_ang.reshape(b, -1), r_pl.reshape(b, -1), r_cam.reshape(b, -1)], axis=1) * self.row_keep
         prior = x[:, self.prior_start:][:, self.free_prior] / self.prior_sigma[self.free_prior]
-        return np.concatenate([r, prior], axis=1)
+        return np.concatenate([r, prior], axis=1) * self.row_scale
+
+    #: Each prior block's name as a group of the adjustment (and of its covariance's split).
+    PRIOR_GROUPS = {"tx": "transmitter calibration", "field": "iGPS systematic field", "mount": "receiver nests",
+                    "feature": "lug-in-fork machining", "cam": "camera calibration", "scale": "thermal scale"}
+
+    def groups(self, per_transmitter: bool = False) -> dict[str, np.ndarray]:
+        """The residual rows of each observation group and each prior block: the iGPS angles per
+        body (or, `per_transmitter`, per transmitter), the plungers, the cameras."""
+        npairs, nf = len(self.pairs), len(self.d.forks)
+        if per_transmitter:
+            tx = np.repeat(self.pairs[:, 1], 2)
+            out = {f"iGPS angles, {t}": np.flatnonzero(tx == j) for j, t in enumerate(self.tx_names)}
+        else:
+            body = np.repeat(self.rec_body[self.pairs[:, 0]], 2)
+            out = {"iGPS angles, fixture": np.flatnonzero(body == 0), "iGPS angles, part": np.flatnonzero(body == 1)}
+        out["plungers"] = 2 * npairs + np.arange(4 * nf)
+        out["cameras"] = 2 * npairs + 4 * nf + np.arange(2 * nf)
+        row = self.n_obs_rows
+        for name, (start, size, items) in self.slices.items():
+            if name in self.PRIOR_GROUPS:
+                n = int(self.free_prior[start - 12:start - 12 + size * items].sum())
+                out[self.PRIOR_GROUPS[name]] = row + np.arange(n)
+                row += n
+        return out
 
     def full(self, z: np.ndarray) -> np.ndarray:
         """The whole parameter vector from the free ones (a component with a 0 prior is held)."""

@@ -70,6 +70,15 @@ def trial(scenario, seed: int, redraw: dict | None = None) -> dict:
                 row[f"forks_{label}.fork{entry['fork']}.predicted_1sigma.{k}"] = sd[k]
                 row[f"forks_{label}.fork{entry['fork']}.within_95.{k}"] = bool(
                     abs(entry["estimated"][k] - entry["true"][k]) <= 1.96 * sd[k])
+    for name, c in ((final.compare or {}) if final else {}).items():   # each estimator on the same readings
+        for k, v in c["estimate_error"].items():
+            if k.startswith("within_95"):
+                row[f"final.compare.{name}.{k}"] = v
+    adj = r.adjustment or {}
+    if adj:
+        row["final.adjustment.global_test_passed"] = adj["global_test"]["passed"]
+        for c in adj.get("variance_components") or ():
+            row[f"final.adjustment.{c['group']}.variance_factor"] = c["variance_factor"]
     for st in (stages.get("global"),):
         if st is not None and st.kc:
             row["global.kc.true_worst_mm"] = st.kc["true"]["worst_mm"]

@@ -93,7 +93,7 @@ def local_measure(run) -> dict:
     Ks = [f.K for f in frames]
     T_cams = [f.T_world_cam_calibrated for f in frames]
     part_angles = beta = None
-    if dock.pitch_source == "igps" or dock.estimator == "joint":
+    if dock.pitch_source == "igps" or dock.estimator == "joint" or dock.compare_estimators:
         T_est, info = igps_pose(run, sweeps=dock.local_igps_sweeps)
         part_angles = info["angles"]
         if dock.pitch_source == "igps":
@@ -117,29 +117,30 @@ def local_measure(run) -> dict:
     obs = None
     if run.fixture_angles is not None and part_angles is not None:
         obs = joint.Observations(run.fixture_angles, part_angles, travel, centres)
-    prediction, blunders, repeat = None, [], None
+    prediction, blunders, repeat, adjustment = None, [], None, None
     E, T_corr_world = local.E, local.T_corr_world
     alpha, gamma = local.alpha, local.gamma
+    estimates = {}
     if obs is not None:
         jd = design.joint_design(run.ins.igps.calibrated_poses(), Ks, T_cams)
-        if dock.estimator == "joint":
-            try:
-                res = joint.solve(obs, jd, run.target, local.E)
-            except SolverError as exc:
-                raise StopRun(f"joint estimate: {exc}") from None
-            E, blunders = res.E, res.blunders
+        drive, estimates = _estimates(run, obs, jd, local, design, dock)
+        E, cov, res = estimates.get(drive, (E, None, None))
+        prediction = None if cov is None else (E, cov)
+        if res is not None:
+            blunders = res.blunders
             # the part moves from X·E onto the fixture as measured, X
             T_corr_world = res.T_world_fixture @ inv_T(E) @ inv_T(res.T_world_fixture)
             alpha, gamma = plane_angles.normal_angles(E[:3, :3])
-            prediction = (E, res.cov)
             # the part of that covariance that a new measurement redraws (what the fixture's
             # readings, the priors and the field hold stays): what iterating can only chase
             repeat = sum(res.by_source[g] for g in REMEASURED if g in res.by_source)
-        else:
-            try:
-                prediction = (E, joint.propagated_covariance(paper_estimator(jd, design, dock), obs, jd, run.target, E))
-            except SolverError:   # instruments stated perfect (an error budget's "all off"): nothing to predict
-                prediction = None
+        # the adjustment's verdict on the datasheets: the one with variance components if it ran
+        name = next((n for n in ("joint+VCE", "joint") if estimates.get(n)), None)
+        if name is not None:
+            res = estimates[name][2]
+            adjustment = {"estimator": name, "global_test": res.global_test.as_dict()}
+            if res.components is not None:
+                adjustment["variance_components"] = [c.as_dict() for c in res.components]
     if run.rec is not None:
         run.rec.pose("cell/ghosts/estimated", run.target @ E)
     # how far the correction moves each lug hole: what compensation can still do
@@ -150,7 +151,37 @@ def local_measure(run) -> dict:
             "correction_mm": float(np.max(np.linalg.norm(moved, axis=1)) * 1e3),
             "estimated": design.quality(E, local.alpha, local.gamma) if dock.estimator == "paper"
             else design.quality(E), "beta": local.beta, "prediction": prediction, "blunders": blunders,
+            "adjustment": adjustment,
+            "compare": {n: (e[0], e[1]) for n, e in estimates.items() if e[1] is not None}
+            if dock.compare_estimators else None,
             "significance": None if repeat is None else float(pose_log(E) @ np.linalg.solve(repeat, pose_log(E)))}
+
+
+#: The estimators a run can compare on the same readings (`dock.compare_estimators`).
+ESTIMATORS = ("paper", "joint", "joint+VCE")
+
+
+def _estimates(run, obs, jd, local, design, dock) -> tuple[str, dict]:
+    """The estimator that drives the docking and each estimate the run asks for: name → (E, the
+    covariance of its error or None, the joint adjustment's result or None)."""
+    drive = "joint+VCE" if dock.variance_components else dock.estimator
+    out = {}
+    for name in ESTIMATORS if dock.compare_estimators else (drive,):
+        if name == "paper":
+            try:
+                cov = joint.propagated_covariance(paper_estimator(jd, design, dock), obs, jd, run.target, local.E)
+            except SolverError:   # instruments stated perfect (an error budget's "all off"): nothing to predict
+                cov = None
+            out[name] = (local.E, cov, None)
+            continue
+        try:
+            res = joint.solve(obs, jd, run.target, local.E, with_components=name == "joint+VCE")
+        except SolverError as exc:
+            if name == drive:
+                raise StopRun(f"joint estimate: {exc}") from None
+            continue   # a comparison only: the run goes on without it
+        out[name] = (res.E, res.cov, res)
+    return drive, out
 
 
 def paper_estimator(jd, design, dock):
@@ -210,8 +241,10 @@ def local_stage(run) -> tuple[str, str | None]:
         for b in meas["blunders"]:
             if b not in run.blunders:
                 run.blunders.append(b)
+        if meas["adjustment"] is not None:
+            run.adjustment = meas["adjustment"]
         run.add_stage(f"local {it}" if it else "local start", meas["estimated"], forks=table,
-                      prediction=meas["prediction"])
+                      prediction=meas["prediction"], compare=meas["compare"])
         # converged when the compensation left to do is inside tolerance: the angles and
         # the largest move of a lug hole (per-fork residuals that no rigid motion can
         # remove, e.g. from camera calibration, are reported, not chased)

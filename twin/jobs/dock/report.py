@@ -25,6 +25,7 @@ class Stage:
     predicted: dict | None = None       # the estimate's predicted uncertainty (1σ, 95 %)
     estimate_error: dict | None = None  # its actual error, from the truth: ΔP, |θ|, NEES, inside 95 %
     kc: dict | None = None              # the key characteristics: true, and estimated with their 95 %
+    compare: dict | None = None         # estimator → its error against its 95 % on the same readings
 
     def as_dict(self) -> dict:
         out = {"name": self.name, "sim_time_s": self.sim_time, "estimated": self.estimated, "true": self.true}
@@ -34,6 +35,8 @@ class Stage:
             out["forks"] = self.forks
         if self.predicted is not None:
             out["predicted"], out["estimate_error"] = self.predicted, self.estimate_error
+        if self.compare is not None:
+            out["compare"] = self.compare
         return out
 
 
@@ -58,6 +61,7 @@ class DockReport:
     requirement: dict | None = None  # what each joint needs and the KCs' tolerance (the scenario's `[joints]`)
     shop: dict | None = None         # the run's shop temperature against 20 °C and its drift (truth)
     actual: dict | None = None       # the sources whose world is not as stated: name → actual / stated
+    adjustment: dict | None = None   # the joint's last global test and variance components
 
     def headline_figures(self) -> dict | None:
         """`sign_off` of this report: the joints, the KCs and the floor, for the headline."""
@@ -70,6 +74,7 @@ class DockReport:
             **({"sign_off": so} if so else {}), **({"requirement": self.requirement} if self.requirement else {}),
             **({"floor": self.floor} if self.floor else {}), **({"shop": self.shop} if self.shop else {}),
             **({"actual_over_stated": self.actual} if self.actual else {}),
+            **({"adjustment": self.adjustment} if self.adjustment else {}),
             "iterations": self.iterations, "wall_time_s": self.wall_time, "sim_time_s": self.sim_time,
             "stage_wall_times_s": self.stage_wall_times,
             "stages": [s.as_dict() for s in self.stages],

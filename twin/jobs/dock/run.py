@@ -64,6 +64,7 @@ class DockingRun:
         self.iterations = 0
         self.gross_errors: list[str] = []
         self.blunders: list[str] = []   # observations the joint estimate named and left out
+        self.adjustment: dict | None = None   # the last joint adjustment's global test and variance components
         self.frames: dict[int, tuple] = {}  # each fork's last measurement frame and fitted circle
         self.forks_before: list[dict] | None = None   # the paper's Tables 2 and 3, before …
         self.forks_after: list[dict] | None = None    # … and after compensation
@@ -120,13 +121,14 @@ class DockingRun:
 
     # ------------------------------------------------------------------ report
     def add_stage(self, name: str, estimated: dict, forks=None, reference: np.ndarray | None = None,
-                  prediction: tuple[np.ndarray, np.ndarray] | None = None) -> Stage:
+                  prediction: tuple[np.ndarray, np.ndarray] | None = None, compare: dict | None = None) -> Stage:
         """Record a stage: the estimate as given (against what the estimator aims at), the truth
         from MuJoCo against `reference`, the true pose the stage aims at (the true target, the
         fixture as built, by default). `prediction` = (the estimated pose against its reference,
         the covariance of its error): the stage then carries the predicted 1σ and 95 % of ΔP and
         of the rotation, and — from the truth — the estimate's actual error, its NEES and
-        whether it fell inside the 95 %."""
+        whether it fell inside the 95 %. `compare`: estimator → (E, covariance) on the same
+        readings, each one's error against its own 95 % (reports only)."""
         ref = self.truth.T_world_target if reference is None else reference
         T_true = self.truth.T_ref_part(ref)
         true = self.design.quality(T_true)
@@ -136,6 +138,8 @@ class DockingRun:
         if prediction is not None and _full_rank(prediction[1]):
             st.predicted, st.estimate_error = self._uncertainty(*prediction, T_true)
             st.kc["estimated"] = self.design.kcs(*prediction)
+        if compare:
+            st.compare = {n: self._coverage(E, cov, T_true) for n, (E, cov) in compare.items() if _full_rank(cov)}
         self.stages.append(st)
         phase = "local" if name.startswith("local") else "global" if name in ("stand-off", "global") else None
         if self.rec is not None and phase:  # each phase at its own scale: µm and millidegrees
@@ -165,6 +169,20 @@ class DockingRun:
                  "nees": uncertainty.nees(eps, cov), "within_95": bool(dp <= p95),
                  "within_95_rotation": bool(np.linalg.norm(eps[:3]) <= r95)}
         return predicted, error
+
+    def _coverage(self, E: np.ndarray, cov: np.ndarray, T_true: np.ndarray) -> dict:
+        """An estimate's error against its own predicted 95 %: ΔP and |θ| (`_uncertainty`), the
+        worst KC and the worst joint — the evaluation point, and the lug hole, that the estimate
+        puts furthest from its design position: that point's error inside its 3-D 95 %."""
+        predicted, error = self._uncertainty(E, cov, T_true)
+        eps = uncertainty.pose_log(inv_T(E) @ T_true)
+        f = self.design.features
+        for label, pts in (("kc", f.evaluation), ("joint", f.lug_holes)):
+            p = pts[int(np.argmax(np.linalg.norm(transform_points(E, pts) - pts, axis=1)))]
+            Q = uncertainty.dp_form([p[None]], np.ones(1))
+            p95 = uncertainty.quadratic_form_quantiles(Q, cov, (0.95,))[0]
+            error[f"within_95_{label}"] = bool(np.sqrt(eps @ Q @ eps) <= p95)
+        return {"predicted": predicted, "estimate_error": error}
 
     def _record_motion(self) -> None:
         d = self.cell.data
@@ -247,7 +265,7 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
                         run.forks_after, run.gross_errors, str(record) if record else None, run.watch_summary(),
                         run.blunders, run.floor, requirement(run.design),
                         {"offset_k": run.cell.layout.thermal.offset, "drift_k_per_h": run.cell.layout.thermal.drift * 3600.0},
-                        ratios(scenario))
+                        ratios(scenario), run.adjustment)
     if out is not None:
         report.write(out)
         write_document(report, run.frames, out)
