@@ -5,6 +5,7 @@ resume loses and repeats nothing; bad input is one line; one real docking budget
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -93,6 +94,24 @@ def test_sobol_recovers_the_shares_of_a_linear_model(synthetic, tmp_path):
                 assert abs(r[key] - truth) <= (hi - lo), (r["source"], key, r[key], truth, lo, hi)
                 assert hi - lo < 0.15
     assert res["trials"] == 1024 and len((tmp_path / "trials.jsonl").read_text().splitlines()) == 1024 * 5
+    assert all(b["adequate"] for b in res["metrics"].values())
+
+
+def test_a_sobol_budget_too_small_to_mean_anything_says_so(synthetic, tmp_path, capsys):
+    """At 4 base samples the indices' intervals span more than the shares themselves: the budget
+    says so and names a base count (the rule's lower bound: 4 samples cannot say more); at 64
+    it extrapolates from its intervals to a count that 1024, above, shows is enough."""
+    assert main(["budget", DOCK, "--method", "sobol", "--trials", "4", "--sources", ",".join(STREAMS),
+                 "--out", str(tmp_path), "--seed", "5"]) == 0
+    res = json.loads((tmp_path / "budget.json").read_text())
+    for b in res["metrics"].values():
+        assert not b["adequate"] and b["widest_half_width"] > 0.1
+        assert b["base_needed"] == budget.SOBOL_RULE_BASE and b["base_needed_is"] == "at least"
+    assert "too few base samples for these intervals" in capsys.readouterr().out
+    # at 64 the intervals are narrower and the N needed follows from them (1024 was enough above)
+    res = budget.run_budget(DOCK, method="sobol", trials=64, seed=5, out=tmp_path / "b", sources=list(STREAMS))
+    for b in res["metrics"].values():
+        assert b["base_needed_is"] == "about" and 64 < b["base_needed"] <= 1024, b
 
 
 def test_a_killed_budget_resumes_without_loss_or_duplicates(synthetic, tmp_path):
@@ -149,6 +168,32 @@ def test_a_docking_budget_runs_on_the_twin(tmp_path, capsys):
         assert b["sources"][0]["source"] == "igps_field"   # the field outweighs the nests (0.13 vs 0.025 mm)
     out = capsys.readouterr().out
     assert "igps_field" in out and "receiver_nests" in out
+
+
+def test_a_budget_with_a_bad_instrument_reports_its_failures(tmp_path, capsys):
+    """The iGPS sweep noise at 40″: the collision watch stops every insertion where the noise is
+    on. The budget says so per setting, with the reason, ranks the noise first by the failures
+    it causes, and gives each metric over the trials that docked, labelled conditional — not a
+    silent null."""
+    bad = tmp_path / "noisy_igps.toml"
+    bad.write_text(f'base = "{Path(DOCK).resolve()}"\n[igps]\nangle_noise_arcsec = 40.0\n')
+    out = tmp_path / "b"
+    assert main(["budget", str(bad), "--trials", "2", "--workers", "2", "--sources", "igps_noise,receiver_nests",
+                 "--out", str(out), "--seed", "2"]) == 0
+    res = json.loads((out / "budget.json").read_text())
+    o = res["settings_outcome"]
+    noisy = ("all", "only igps_noise", "without receiver_nests")
+    for label in noisy:
+        assert o[label]["failure_rate"] == 1.0 and "collision watch" in next(iter(o[label]["reasons"]))
+    for label in ("none", "only receiver_nests", "without igps_noise"):
+        assert o[label]["failure_rate"] == 0.0
+        c = o[label]["conditional_on_docking"]["final.true.position_error_mm"]
+        assert c["trials"] == 2 and 0.0 < c["p95"] < 1.0
+    assert [r["source"] for r in res["failure_ranking"]] == ["igps_noise", "receiver_nests"]
+    assert res["failure_ranking"][0]["failure_share_alone"] == 1.0
+    assert res["paired_trials"] == 0 and all(v is None for v in res["metrics"].values())
+    text = capsys.readouterr().out
+    assert "failures per setting" in text and "conditional on docking" in text and "no shares" in text
 
 
 def test_with_every_source_off_the_docking_is_exact():

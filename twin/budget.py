@@ -29,12 +29,14 @@ import csv
 import dataclasses
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
 
 from twin.errors import TwinError
-from twin.study import LocalBackend, RayBackend, TrialSpec, check_counts, open_journal, run_specs, trial_seed
+from twin.study import (LocalBackend, RayBackend, TrialSpec, check_counts, open_journal, run_specs, share_ci,
+                        trial_seed)
 
 METHODS = ("oat", "sobol")
 #: Bootstrap resamples for the `oat` intervals (and SALib's for `sobol`).
@@ -206,18 +208,85 @@ def _oat(sources, settings, latest, trials, metrics, seed) -> dict:
     for m in metrics:
         values = {st.label: np.array([latest[(p, i)][m] for i in ok]) for p, st in enumerate(settings)}
         per_metric[m] = oat_budget(sources, values, seed) if len(ok) >= 2 else None
-    return {"dropped_trials": failed, "metrics": per_metric}
+    by_setting = {st.label: [latest[(p, i)] for i in range(trials) if (p, i) in latest] for p, st in enumerate(settings)}
+    return {"dropped_trials": failed, "paired_trials": len(ok), "metrics": per_metric,
+            "settings_outcome": {label: setting_outcome(rows, metrics) for label, rows in by_setting.items()},
+            "failure_ranking": failure_ranking(sources, by_setting)}
+
+
+def _reason(text: str | None) -> str:
+    """A failure's reason with its numbers out, so that the same fault counts as one."""
+    return re.sub(r"(?<![\w.])[-+]?\d+(\.\d+)?(e[-+]?\d+)?", "…", text or "unknown")
+
+
+def setting_outcome(rows: list[dict], metrics) -> dict:
+    """One setting on its own: how often it failed and why, and each metric over its trials
+    that docked — conditional on docking (a setting whose every trial fails has none)."""
+    fails = [r for r in rows if not r.get("ok")]
+    reasons: dict[str, int] = {}
+    for r in fails:
+        reasons[_reason(r.get("reason"))] = reasons.get(_reason(r.get("reason")), 0) + 1
+    cond = {}
+    for m in metrics:
+        v = np.array([r[m] for r in rows if r.get("ok") and r.get(m) is not None], float)
+        cond[m] = {"trials": len(v), "rms": float(np.sqrt(np.mean(v ** 2))),
+                   "p95": float(np.percentile(v, 95))} if len(v) else None
+    return {"trials": len(rows), "failed": len(fails),
+            "failure_rate": len(fails) / len(rows) if rows else None,
+            "failure_rate_ci95": share_ci(len(fails), len(rows)) if rows else None,
+            "reasons": dict(sorted(reasons.items(), key=lambda kv: -kv[1])),
+            "conditional_on_docking": cond}
+
+
+def failure_ranking(sources, by_setting: dict[str, list[dict]]) -> list[dict]:
+    """Each source by the failures it causes, as the mean square is shared: alone, the failure
+    rate with only it on less that with none; total, with all on less that without it."""
+    rate = {k: (sum(not r.get("ok") for r in v) / len(v) if v else np.nan) for k, v in by_setting.items()}
+    out = [{"source": s.name, "failure_rate_only": rate[f"only {s.name}"],
+            "failure_share_alone": rate[f"only {s.name}"] - rate["none"],
+            "failure_share_total": rate["all"] - rate[f"without {s.name}"]} for s in sources]
+    return sorted(out, key=lambda r: (-r["failure_share_alone"], -r["failure_share_total"]))
 
 
 def _sobol(streams, latest, n_rows, metrics, seed) -> dict:
     # a failed evaluation breaks its base sample's block: the block goes, the rest stays paired
     per = len(streams) + 2
-    blocks = [b for b in range(n_rows // per) if all(latest.get((0, b * per + k), {}).get("ok") for k in range(per))]
+    n_base = n_rows // per
+    blocks = [b for b in range(n_base) if all(latest.get((0, b * per + k), {}).get("ok") for k in range(per))]
     per_metric = {}
     for m in metrics:
         y = np.array([latest[(0, b * per + k)][m] for b in blocks for k in range(per)])
         per_metric[m] = sobol_budget(streams, y, seed) if len(blocks) >= 2 else None
-    return {"dropped_trials": n_rows // per - len(blocks), "metrics": per_metric}
+        if per_metric[m] is not None:
+            per_metric[m] |= adequacy(per_metric[m], n_base)
+    rows = [latest[(0, r)] for r in range(n_rows) if (0, r) in latest]
+    return {"dropped_trials": n_base - len(blocks), "metrics": per_metric,
+            "settings_outcome": {"design": setting_outcome(rows, metrics)}}
+
+
+#: A Sobol index's 95 % interval half-width that still ranks sources: ±10 points of share.
+SOBOL_HALF_WIDTH = 0.10
+#: Below this many base samples SALib's bootstrap intervals are too rough to extrapolate from
+#: (one index's can be ±10⁵ points at 4): the N needed is then the rule below, a lower bound.
+SOBOL_EXTRAPOLATE_FROM = 64
+#: An index whose estimator spreads by about its whole range (1) per base sample reaches
+#: ±SOBOL_HALF_WIDTH at (1.96 / 0.1)² ≈ 384 samples: 512, the low end of the 500–1000s that
+#: Saltelli et al. (2010, Comput. Phys. Commun. 181, 259) use.
+SOBOL_RULE_BASE = 512
+
+
+def adequacy(b: dict, n_base: int) -> dict:
+    """Whether the indices' intervals mean anything: the widest half-width against
+    SOBOL_HALF_WIDTH, and the base sample count that would bring the typical one there (the
+    intervals narrow as 1/√N), as a power of 2 — at a tiny N, the rule's lower bound."""
+    halves = [h for r in b["sources"] for h in (r["share_ci"][1] - r["share"], r["total_share_ci"][1] - r["total_share"])]
+    half = max(halves)
+    if n_base < SOBOL_EXTRAPOLATE_FROM:
+        need, how = float(SOBOL_RULE_BASE), "at least"
+    else:
+        need, how = n_base * (float(np.median(halves)) / SOBOL_HALF_WIDTH) ** 2, "about"
+    return {"widest_half_width": float(half), "adequate": bool(half <= SOBOL_HALF_WIDTH),
+            "base_needed": int(2 ** math.ceil(math.log2(max(need, 2.0)))), "base_needed_is": how}
 
 
 def write_outputs(out: Path, result: dict) -> None:

@@ -1,4 +1,6 @@
-"""The terminal table of `twin budget` (twin.budget): per metric, the sources ranked by share."""
+"""The terminal table of `twin budget` (twin.budget): per metric, the sources ranked by share;
+where trials failed, each setting's failure rate and reasons, the sources ranked by the
+failures they cause, and the metrics over the trials that docked (conditional on docking)."""
 
 from __future__ import annotations
 
@@ -9,18 +11,49 @@ def budget_table(result: dict) -> str:
             f"{result['trials']} base samples × {len(result['streams']) + 2} runs")
     lines = [f"twin budget {result['scenario']} — {result['method']}, seed {result['seed']}, {size}"
              + (f", {result['dropped_trials']} dropped (a failed run)" if result["dropped_trials"] else "")]
+    outcome = result.get("settings_outcome") or {}
+    failing = any(o["failed"] for o in outcome.values())
+    if failing:
+        lines += _failures(result, outcome)
     for m, b in result["metrics"].items():
         if not b:
-            lines.append(f"{m}: too few complete trials")
+            lines += ["", f"{m}: no shares — no trial index docked in every setting (they need pairs)"]
+            if failing:
+                lines += [f"  conditional on docking, {label}: "
+                          + (f"RMS {c['rms']:.4g}, p95 {c['p95']:.4g} over {c['trials']} docked" if c else "none docked")
+                          for label, o in outcome.items() for c in [o["conditional_on_docking"].get(m)]]
             continue
         head = (f"{m}: RMS all on {b['rms_all']:.4g}, all off {b['rms_none']:.4g}; p95 all on {b['p95_all']:.4g}"
                 if oat else f"{m}: mean {b['mean']:.4g}, std {b['std']:.4g}")
-        lines += ["", head,
-                  f"  {'source':<18} {'share %':>8} {'95 % interval':>17} {'total %':>8} {'95 % interval':>17}"
-                  + (f" {'p95 alone':>10}" if oat else "")]
+        if failing:
+            head += f" — over the {b['trials']} {'trial indices' if oat else 'base samples'} that docked " \
+                    "in every setting (conditional on docking)"
+        lines += ["", head]
+        if b.get("adequate") is False:
+            lines.append(f"  too few base samples for these intervals to rank anything (widest ±"
+                         f"{b['widest_half_width'] * 100:.0f} points of share): {b['base_needed_is']} --trials {b['base_needed']} "
+                         f"reach ±10")
+        lines.append(f"  {'source':<18} {'share %':>8} {'95 % interval':>17} {'total %':>8} {'95 % interval':>17}"
+                     + (f" {'p95 alone':>10}" if oat else ""))
         for r in b["sources"]:
             lines.append(f"  {r['source']:<18} {r['share'] * 100:8.1f} "
                          f"[{r['share_ci'][0] * 100:6.1f}, {r['share_ci'][1] * 100:6.1f}] "
                          f"{r['total_share'] * 100:8.1f} [{r['total_share_ci'][0] * 100:6.1f}, "
                          f"{r['total_share_ci'][1] * 100:6.1f}]" + (f" {r['p95_only']:10.4g}" if oat else ""))
     return "\n".join(lines)
+
+
+def _failures(result: dict, outcome: dict) -> list[str]:
+    lines = ["", "failures per setting (a figure of its own: the metrics below are over the trials that docked)"]
+    for label, o in outcome.items():
+        ci = o["failure_rate_ci95"]
+        reason = next(iter(o["reasons"]), "")
+        lines.append(f"  {label:<28} {o['failed']:>4} of {o['trials']:<4} {o['failure_rate'] * 100:5.1f} % "
+                     f"[{ci[0] * 100:5.1f}, {ci[1] * 100:5.1f}]" + (f"  {reason}" if reason else ""))
+    ranking = result.get("failure_ranking")
+    if ranking:
+        lines += ["sources by the failures they cause (failure rate with only it on, less with none; total: all "
+                  "on less without it)"]
+        lines += [f"  {r['source']:<18} alone {r['failure_share_alone'] * 100:+6.1f} %  total "
+                  f"{r['failure_share_total'] * 100:+6.1f} %" for r in ranking]
+    return lines
