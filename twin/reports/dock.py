@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from twin import paper
-from twin.reports import sign_off
+from twin.reports import adjustment, sign_off
 
 
 def print_dock(r: dict, scenario: str, out, record) -> None:
@@ -50,6 +50,8 @@ def print_dock(r: dict, scenario: str, out, record) -> None:
         print(f"collision watch (estimated pose): closest {fmt(w['closest_estimated_clearance_mm'])} mm; "
               f"truth: closest {fmt(w['closest_true_clearance_mm'])} mm, at the end "
               f"{fmt(w['true_clearance_at_end_mm'])} mm, deepest contact {w['deepest_true_contact_um']:.1f} µm")
+    for line in adjustment.lines(r):
+        print(line)
     for key, what in (("igps_gross_errors", "iGPS gross errors (left out of the registration)"),
                       ("blunders", "blunders named by the joint estimate (left out)")):
         if r.get(key):

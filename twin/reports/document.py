@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from twin import paper
+from twin.reports import adjustment
 
 
 def _table(header: list[str], rows: list[list]) -> list[str]:
@@ -119,6 +120,9 @@ def dock(r: dict, out: Path, frames: list[str] = ()) -> Path:
         lines += _table(["", "twin before (true)", "twin after (true)", "twin after (estimated)", "paper before",
                          "paper after"], rows)
     figures = _dock_figures(r, out)
+    adj = adjustment.lines(r)
+    if adj:
+        lines += ["## What the readings say of the datasheets", ""] + [f"- {a.strip()}" for a in adj] + [""]
     lines += ["## Figures", ""] + [f"![{f}]({f})" for f in figures] + [""]
     if frames:
         lines += ["## The measurement cameras' last frames, fitted circles drawn", ""]
