@@ -38,6 +38,8 @@ class Streams:
     inspection_as_built: np.random.Generator  # the inspection cell's: product pose, tooling, gantry
     igps_field: np.random.Generator        # each iGPS transmitter's systematic angle error field
     thermal: np.random.Generator           # the shop's temperature and drift within their band
+    in_position: np.random.Generator       # the noise of the readings a hold watches (its own: the
+                                           # measurements draw what they drew with fixed holds)
 
 
 def streams(seed: int, redraw: dict[str, int] | None = None) -> Streams:

@@ -89,8 +89,9 @@ class IgpsNetwork:
         """What the estimation code may know about the network."""
         return {t.name: t.T_world_calibrated.copy() for t in self.transmitters}
 
-    def measure(self, receivers: list[str] | None = None) -> list[Reading]:
-        """One sweep: a reading per transmitter and receiver (valid or a fault)."""
+    def measure(self, receivers: list[str] | None = None, noise_rng: np.random.Generator | None = None) -> list[Reading]:
+        """One sweep: a reading per transmitter and receiver (valid or a fault). `noise_rng`:
+        the white noise from it instead (a watch's sweeps)."""
         m, d = self.model, self.data
         names = list(self.receivers) if receivers is None else receivers
         sites = np.array([self.receivers[n] for n in names])
@@ -106,7 +107,7 @@ class IgpsNetwork:
             el = np.arctan2(local[:, 2], np.hypot(local[:, 0], local[:, 1]))
             seen = sight.clear(m, d, origin, P, exclude_body=tx.body)
             systematic = tx.systematic(az, el, el_max) if self.config.field_arcsec else 0.0
-            noise = systematic + self._noise.normal(0.0, self.sigma, (len(names), 2))  # drawn for every
+            noise = systematic + (noise_rng or self._noise).normal(0.0, self.sigma, (len(names), 2))  # drawn for every
             for i, name in enumerate(names):                               # pair: streams stay aligned
                 true = np.array([az[i], el[i]])
                 fault = None

@@ -94,11 +94,13 @@ class PlungerSet:
                 out.append(None)
         return out
 
-    def measure(self) -> list[Reading]:
+    def measure(self, noise_rng: np.random.Generator | None = None) -> list[Reading]:
+        """Every plunger's reading; `noise_rng`: draw the noise from it instead (a watch's reads,
+        so that the measurements' draws do not depend on how long a hold lasted)."""
         d = self.data
         travel = d.sensordata[self.sensor_adr].copy()
         status = self.faults()
-        noise = self._noise.normal(0.0, self.config.noise_um * 1e-6, len(self.names))
+        noise = (noise_rng or self._noise).normal(0.0, self.config.noise_um * 1e-6, len(self.names))
         h = self._half_band
         if self._lagged is None:
             self._lagged = travel - h

@@ -266,6 +266,28 @@ class ActualConfig(Section):
     thermal: float = _f(lo=0.0, hi=100.0, default=1.0)
 
 
+@dataclasses.dataclass(frozen=True)
+class InPositionConfig(Section):
+    """When a hold ends (issue 26): after a fixed time, as the procedure used to wait, or when the
+    cell's own signals say it is in position, as a motion controller reports it."""
+
+    mode: str = _f(choices=("fixed", "signals"),
+                   doc="fixed: sim.settle_s after a move, agv.settle_s after parking; signals: in position")
+    legs_window_um: float = _f(lo=0.0, hi=1000.0, lo_open=True,
+                               doc="every leg's encoder within this of its set-point …")
+    legs_dwell_s: float = _f(lo=0.0, hi=10.0, doc="… for this long")
+    plungers_window_um: float = _f(lo=0.0, hi=1000.0, lo_open=True,
+                                   doc="the lug at rest on its plungers: each one's 10 ms mean within this of its "
+                                       "mean 50 ms before …")
+    plungers_dwell_s: float = _f(lo=0.0, hi=10.0, doc="… for this long")
+    igps_window_sigma: float = _f(lo=1.0, hi=10.0,
+                                  doc="the parked AGV at rest as the iGPS sees the part: each angle's mean over "
+                                      "10 sweeps within this many σ of its difference from the last 10 …")
+    igps_dwell_s: float = _f(lo=0.0, hi=10.0, doc="… for this long")
+    timeout_s: float = _f(lo=0.0, hi=600.0, lo_open=True,
+                          doc="a hold that is not in position by then is a fault: the run stops")
+
+
 @dataclasses.dataclass(frozen=True, kw_only=True)
 class DockScenario(ScenarioBase):
     """A docking scenario (job = "dock"), parsed."""
@@ -284,6 +306,7 @@ class DockScenario(ScenarioBase):
     dock: DockConfig = _f()
     joints: JointsConfig = _f()
     actual: ActualConfig = _f()
+    in_position: InPositionConfig = _f()
 
 
 def check(s: DockScenario) -> None:

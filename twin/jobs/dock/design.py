@@ -40,6 +40,7 @@ class DockDesign:
     requirement: joints.Requirement  # what each joint needs for its pin to go in (`[joints]`)
     lug: joints.LugGeometry          # the lug and the fork's gap, as drawn
     kc_tolerance: float              # each key characteristic's tolerance [m]
+    in_position: object = None       # when a hold ends (the scenario's `[in_position]`)
 
     @property
     def R_world_fork(self) -> np.ndarray:
@@ -175,4 +176,4 @@ def dock_design(scenario, layout) -> DockDesign:
         stand_off=s.forks.stand_off,
         requirement=joints.Requirement(s.joints.coaxiality, s.joints.tilt_rad, s.joints.gap),
         lug=joints.LugGeometry(s.part.lug_thickness, s.forks.clearance, s.part.lug_width / 2.0),
-        kc_tolerance=s.joints.kc_tolerance)
+        kc_tolerance=s.joints.kc_tolerance, in_position=s.in_position)

@@ -13,6 +13,7 @@ import numpy as np
 from twin.errors import SolverError
 from twin.hexapod.geometry import forward_kinematics
 from twin.instruments.suite import FIXTURE_RECEIVERS, RECEIVERS
+from twin.jobs.dock import in_position
 from twin.jobs.dock.safety import StopRun
 from twin.solvers import registration, uncertainty
 from twin.solvers.rays import averaged_angles, locate_averaged
@@ -117,7 +118,7 @@ def platform_goal(run, T_world_base_est: np.ndarray, T_world_part_goal: np.ndarr
 def global_stage(run) -> None:
     design = run.design
     if design.agv_settle:  # the procedure: wait after parking until the AGV rests on its wheels
-        run.hold(design.agv_settle)
+        run.wait(design.agv_settle, "after parking", in_position.Legs(run), in_position.Igps(run), watched=False)
     run.ins.plungers.retract(True)
     run.settle(0.3)
     T_target = run.target = fixture_pose(run)
@@ -134,14 +135,14 @@ def global_stage(run) -> None:
         run.move(platform_goal(run, T_wb, T_att), f"global attitude move {it + 1}")
         # phase 2: position, attitude held
         run.move(platform_goal(run, T_wb, T_standoff), f"global position move {it + 1}")
-        run.settle()
+        run.wait(None, "after a global move", in_position.Legs(run))
         T_est, info = igps_pose(run)
     run.add_stage("stand-off", design.quality(inv_T(T_standoff) @ T_est),
                   reference=design.standoff(run.truth.T_world_target)[1], prediction=predicted(run, info, T_standoff))
     # insertion along the forks' axis, from the base as measured at the stand-off
     T_wb = run.T_wb_est = base_estimate(run, T_est)
     run.move(platform_goal(run, T_wb, T_target_aim), "insertion into the forks")
-    run.settle()
+    run.wait(None, "after a global move", in_position.Legs(run))
     T_est, info = igps_pose(run)
     forks = run.truth.forks()
     for f in forks:   # where the global stage left each joint (the truth: nothing local is measured yet)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from twin.errors import SolverError
+from twin.jobs.dock import in_position
 from twin.jobs.dock.design import PLUNGER_READS  # 1 ms apart: read at 1 kHz
 from twin.jobs.dock.global_stage import base_estimate, igps_pose
 from twin.jobs.dock.report import DOCKED, NOT_CONVERGED, record_forks
@@ -223,7 +224,7 @@ def paper_estimator(jd, design, dock):
 def local_stage(run) -> tuple[str, str | None]:
     dock = run.design.dock
     run.ins.plungers.retract(False)
-    run.settle(0.5)
+    run.wait(0.5, "after the plungers' release", in_position.Legs(run), in_position.Plungers(run))
     T_wb = None
     for it in range(dock.max_iterations + 1):
         meas = local_measure(run)
@@ -270,5 +271,5 @@ def local_stage(run) -> tuple[str, str | None]:
         steps = legs.compensation_poses(run.T_bp_cmd, T_goal, dock.compensation_steps)
         for b, T_b in enumerate(steps, start=1):
             run.move(T_b, f"local compensation {it + 1}, step {b}")
-        run.settle()
+        run.wait(None, "after a compensation", in_position.Legs(run), in_position.Plungers(run))
     return NOT_CONVERGED, "unreachable"

@@ -62,6 +62,7 @@ class DockReport:
     shop: dict | None = None         # the run's shop temperature against 20 °C and its drift (truth)
     actual: dict | None = None       # the sources whose world is not as stated: name → actual / stated
     adjustment: dict | None = None   # the joint's last global test and variance components
+    holds: list | None = None        # each in-position hold (what, how long [s]), with `[in_position] mode = "signals"`
 
     def headline_figures(self) -> dict | None:
         """`sign_off` of this report: the joints, the KCs and the floor, for the headline."""
@@ -75,6 +76,7 @@ class DockReport:
             **({"floor": self.floor} if self.floor else {}), **({"shop": self.shop} if self.shop else {}),
             **({"actual_over_stated": self.actual} if self.actual else {}),
             **({"adjustment": self.adjustment} if self.adjustment else {}),
+            **({"in_position_holds": [{"after": w, "held_s": t} for w, t in self.holds]} if self.holds else {}),
             "iterations": self.iterations, "wall_time_s": self.wall_time, "sim_time_s": self.sim_time,
             "stage_wall_times_s": self.stage_wall_times,
             "stages": [s.as_dict() for s in self.stages],

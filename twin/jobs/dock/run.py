@@ -25,6 +25,7 @@ from twin.instruments.suite import build_instruments
 from twin.jobs.dock.actual import actual, ratios
 from twin.jobs.dock.clearance import ClearanceWatch
 from twin.jobs.dock.design import dock_design
+from twin.jobs.dock import in_position
 from twin.jobs.dock.global_stage import global_stage
 from twin.jobs.dock.local_stage import local_stage
 from twin.jobs.dock.report import (DOCKED, STOPPED, DockReport, Stage, record_forks, record_static, requirement,
@@ -65,6 +66,8 @@ class DockingRun:
         self.gross_errors: list[str] = []
         self.blunders: list[str] = []   # observations the joint estimate named and left out
         self.adjustment: dict | None = None   # the last joint adjustment's global test and variance components
+        self.holds: list[tuple[str, float]] = []   # each in-position hold and how long it took [s]
+        self.watch_rng = self.cell.streams.in_position   # the noise of a watch's readings
         self.frames: dict[int, tuple] = {}  # each fork's last measurement frame and fitted circle
         self.forks_before: list[dict] | None = None   # the paper's Tables 2 and 3, before …
         self.forks_after: list[dict] | None = None    # … and after compensation
@@ -118,6 +121,42 @@ class DockingRun:
             fault = self._monitor()
             if fault:
                 raise StopRun(f"while settling: {fault}")
+
+    def wait(self, seconds: float | None, what: str, *watches, watched: bool = True) -> None:
+        """A hold of the procedure: the fixed time (`seconds`, None: `sim.settle_s`; `watched`
+        False: not contact-watched, as an iGPS sweep period) with `[in_position] mode = "fixed"`;
+        with "signals", until every watch (`in_position`) has stayed inside its window for its
+        dwell — past the timeout, a named fault stops the run."""
+        ip = self.design.in_position
+        if ip.mode == "fixed":
+            if watched:
+                self.settle(seconds)
+            else:
+                self.hold(self.cell.scenario.sim.settle_s if seconds is None else seconds)
+            return
+        dt = self.cell.model.opt.timestep
+        cycle = int(round(in_position.CYCLE / dt))
+        inner = max((getattr(w, "steps_inside", 0) for w in watches), default=0)
+        held = np.zeros(len(watches))
+        dwell = np.array([w.dwell for w in watches])
+        t0, cycles = self.cell.data.time, 0
+        while True:
+            settle(self.cell, (cycle - inner) * dt, log=self.log)
+            inside = np.array([w.inside() for w in watches])
+            self.log.sim_time += inner * dt
+            cycles += 1
+            held = np.where(inside, held + in_position.CYCLE, 0.0)
+            if cycles % int(round(RECORD_PERIOD / in_position.CYCLE)) == 0 or np.all(held >= dwell - 1e-9):
+                fault = self._monitor()
+                if fault:
+                    raise StopRun(f"while settling ({what}): {fault}")
+            if np.all(held >= dwell - 1e-9):
+                self.holds.append((what, float(self.cell.data.time - t0)))
+                return
+            if self.cell.data.time - t0 >= ip.timeout_s:
+                late = ", ".join(type(w).__name__.lower() for w, ok in zip(watches, inside) if not ok) or "dwell"
+                raise StopRun(f"not in position {what}: {late} still outside the window after "
+                              f"{ip.timeout_s:g} s (in_position.timeout_s)")
 
     # ------------------------------------------------------------------ report
     def add_stage(self, name: str, estimated: dict, forks=None, reference: np.ndarray | None = None,
@@ -265,7 +304,7 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
                         run.forks_after, run.gross_errors, str(record) if record else None, run.watch_summary(),
                         run.blunders, run.floor, requirement(run.design),
                         {"offset_k": run.cell.layout.thermal.offset, "drift_k_per_h": run.cell.layout.thermal.drift * 3600.0},
-                        ratios(scenario), run.adjustment)
+                        ratios(scenario), run.adjustment, run.holds)
     if out is not None:
         report.write(out)
         write_document(report, run.frames, out)
