@@ -76,7 +76,7 @@ class DockReport:
             **({"floor": self.floor} if self.floor else {}), **({"shop": self.shop} if self.shop else {}),
             **({"actual_over_stated": self.actual} if self.actual else {}),
             **({"adjustment": self.adjustment} if self.adjustment else {}),
-            **({"in_position_holds": [{"after": w, "held_s": t} for w, t in self.holds]} if self.holds else {}),
+            **({"in_position_holds": [{"hold": w, "held_s": t} for w, t in self.holds]} if self.holds else {}),
             "iterations": self.iterations, "wall_time_s": self.wall_time, "sim_time_s": self.sim_time,
             "stage_wall_times_s": self.stage_wall_times,
             "stages": [s.as_dict() for s in self.stages],
