@@ -22,6 +22,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 import rerun as rr
+from scipy.spatial.transform import Rotation
 
 from twin.errors import TwinError
 from twin.record.scene import Scene
@@ -62,6 +63,7 @@ class Recorder:
             raise TwinError(f"cannot open the recording sink: {exc}") from None
         self.path = path
         self._series: dict[str, tuple[list, list]] = defaultdict(lambda: ([], []))
+        self._poses: dict[str, tuple[list, list]] = defaultdict(lambda: ([], []))
         self.rec.log("run", rr.TextDocument(f"seed {seed}"), static=True)
 
     # --- time series, buffered ---------------------------------------------------------
@@ -70,12 +72,25 @@ class Recorder:
         ts.append(t)
         vs.append(float(value))
 
+    def pose_at(self, entity: str, t: float, T: np.ndarray) -> None:
+        """A pose of a time series (a ghost at 20 Hz): buffered, sent as columns."""
+        ts, Ts = self._poses[entity]
+        ts.append(t)
+        Ts.append(np.array(T, float))
+
     def flush_series(self) -> None:
         for entity, (ts, vs) in self._series.items():
             if ts:
                 self.rec.send_columns(entity, indexes=[rr.TimeColumn("sim_time", duration=ts)],
                                       columns=rr.Scalars.columns(scalars=vs))
         self._series.clear()
+        for entity, (ts, Ts) in self._poses.items():
+            if ts:
+                T = np.array(Ts)
+                self.rec.send_columns(entity, indexes=[rr.TimeColumn("sim_time", duration=ts)],
+                                      columns=rr.Transform3D.columns(translation=T[:, :3, 3],
+                                                                     quaternion=Rotation.from_matrix(T[:, :3, :3]).as_quat()))
+        self._poses.clear()
 
     # --- the MuJoCo model --------------------------------------------------------------
     def cell(self, xpos: np.ndarray, xmat: np.ndarray) -> None:

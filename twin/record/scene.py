@@ -12,6 +12,7 @@ import re
 
 import numpy as np
 import rerun as rr
+from scipy.spatial.transform import Rotation
 
 from twin.transforms import inv_T, make_T, quat_xyzw_from_matrix
 
@@ -63,21 +64,26 @@ class Scene:
         return inv_T(make_T(xmat[p].reshape(3, 3), xpos[p])) @ make_T(xmat[b].reshape(3, 3), xpos[b])
 
     def record(self, t: float, xpos: np.ndarray, xmat: np.ndarray) -> None:
-        """Buffer the moving bodies' poses (relative to their parents) at simulated time t."""
-        poses = np.empty((len(self.g.moving), 7))
-        for i, b in enumerate(self.g.moving):
-            T = self._relative(xpos, xmat, b)
-            poses[i, :3], poses[i, 3:] = T[:3, 3], quat_xyzw_from_matrix(T[:3, :3])
+        """Buffer the bodies' world poses at simulated time t (turned into poses relative to
+        their parents, all frames at once, when flushed)."""
         self._times.append(t)
-        self._poses.append(poses)
+        self._poses.append((xpos.copy(), xmat.copy()))
 
     def flush(self, rec: rr.RecordingStream) -> None:
         if not self._times:
             return
-        P = np.array(self._poses)
+        moving = np.asarray(self.g.moving, int)
+        parents = np.asarray([self.g.parents[b] for b in self.g.moving], int)
+        X = np.array([p for p, _ in self._poses])                        # (frames, bodies, 3)
+        M = np.array([m for _, m in self._poses]).reshape(len(X), -1, 3, 3)
+        Rp, Rb = M[:, parents], M[:, moving]
+        # T_parent⁻¹ T_body: Rpᵀ Rb, Rpᵀ (xb − xp); every frame's quaternions in one call
+        R = np.einsum("fnji,fnjk->fnik", Rp, Rb)
+        t_rel = np.einsum("fnji,fnj->fni", Rp, X[:, moving] - X[:, parents])
+        q = Rotation.from_matrix(R.reshape(-1, 3, 3)).as_quat().reshape(len(X), len(moving), 4)
         for i, b in enumerate(self.g.moving):
             rec.send_columns(self.paths[b], indexes=[rr.TimeColumn("sim_time", duration=self._times)],
-                             columns=rr.Transform3D.columns(translation=P[:, i, :3], quaternion=P[:, i, 3:]))
+                             columns=rr.Transform3D.columns(translation=t_rel[:, i], quaternion=q[:, i]))
         self._times.clear()
         self._poses.clear()
 

@@ -229,7 +229,7 @@ class DockingRun:
         self._last_record = t
         self.rec.at(t)
         self.rec.cell_poses(t, d.xpos, d.xmat)
-        self.rec.pose("cell/ghosts/true", self.truth.T_world_part())
+        self.rec.pose_at("cell/ghosts/true", t, self.truth.T_world_part())
         travel = d.sensordata[self._leg_sensor]
         cmd = self.ctl.setpoints()
         for k in range(6):
