@@ -81,3 +81,16 @@ def test_a_sweeps_report_tables_and_plots_the_coverage_per_point(tmp_path):
     _coverage_plot(tmp_path, summary, "actual.igps_field", [1.0, 2.0], plt)
     assert (tmp_path / "coverage.png").stat().st_size > 1000
     assert _coverage_table({"points": [point(1.0, 0.95, 0)]}) == []   # no sweep, no table
+    # estimators compared on the same readings: their table per point, a panel per figure
+    from twin.reports.document import _estimator_table
+
+    for e, cov in zip(summary["points"], (0.95, 0.8)):
+        e["uncertainty"]["by_estimator"] = {
+            name: {"trials": 10} | {f"coverage_95_{w}": c for w in ("position", "rotation", "kc", "joint")}
+            | {f"coverage_95_{w}_ci95": [c - 0.1, min(c + 0.05, 1.0)] for w in ("position", "rotation", "kc", "joint")}
+            for name, c in (("paper", cov), ("joint+VCE", 0.95))}
+    rows = _estimator_table(summary["points"][1]["uncertainty"]["by_estimator"])
+    assert "| paper | 10 | 80.0 % [70.0, 85.0] | 80.0 % [70.0, 85.0] | 80.0 % [70.0, 85.0] | 80.0 % [70.0, 85.0] |" in rows
+    (tmp_path / "coverage.png").unlink()
+    _coverage_plot(tmp_path, summary, "actual.igps_field", [1.0, 2.0], plt)
+    assert (tmp_path / "coverage.png").stat().st_size > 1000

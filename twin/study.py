@@ -336,13 +336,29 @@ def plots(out: Path, rows, summary, points, job) -> None:
 
 
 def _coverage_plot(out: Path, summary, key0: str, xs, plt) -> None:
-    """Coverage of the predicted 95 % against the swept value, per stage and figure: where a
-    prediction stops being honest (a datasheet that is wrong: `actual.<source>`)."""
+    """Coverage of the predicted 95 % against the swept value: where a prediction stops being
+    honest (a datasheet that is wrong: `actual.<source>`). With estimators compared on the same
+    readings, one panel per figure and one line per estimator; else per stage and figure."""
+    points = summary["points"]
+    by = [(e.get("uncertainty") or {}).get("by_estimator") or {} for e in points]
+    if all(by):
+        figures = (("position", "ΔP"), ("rotation", "|θ|"), ("kc", "worst KC"), ("joint", "worst joint"))
+        fig, axes = plt.subplots(1, len(figures), figsize=(4 * len(figures), 3.8), sharey=True)
+        for ax, (what, label) in zip(axes, figures):
+            for name in by[0]:
+                ax.plot(xs, [b.get(name, {}).get(f"coverage_95_{what}", np.nan) * 100 for b in by], "o-", label=name)
+            ax.axhline(95, color="k", ls="--", lw=1)
+            ax.set_title(f"final {label}", fontsize=9)
+            ax.set_xlabel(key0)
+            ax.grid(alpha=0.3)
+        axes[0].set_ylabel("true error inside its own predicted 95 % [%]")
+        axes[0].legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(out / "coverage.png", dpi=110)
+        plt.close(fig)
+        return
     series = {}
-    for e in summary["points"]:
-        for name, c in ((e.get("uncertainty") or {}).get("by_estimator") or {}).items():
-            for what, label in (("position", "ΔP"), ("rotation", "|θ|"), ("kc", "worst KC"), ("joint", "worst joint")):
-                series.setdefault(f"final {label}, {name}", []).append(c.get(f"coverage_95_{what}", np.nan))
+    for e in points:
         for stage, c in ((e.get("uncertainty") or {}).get("stages") or {}).items():
             for what in ("position", "rotation"):
                 series.setdefault(f"{stage} {'ΔP' if what == 'position' else '|θ|'}", []).append(
