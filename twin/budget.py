@@ -25,6 +25,7 @@ runs only what is missing.
 
 from __future__ import annotations
 
+import collections
 import csv
 import dataclasses
 import json
@@ -223,9 +224,7 @@ def setting_outcome(rows: list[dict], metrics) -> dict:
     """One setting on its own: how often it failed and why, and each metric over its trials
     that docked — conditional on docking (a setting whose every trial fails has none)."""
     fails = [r for r in rows if not r.get("ok")]
-    reasons: dict[str, int] = {}
-    for r in fails:
-        reasons[_reason(r.get("reason"))] = reasons.get(_reason(r.get("reason")), 0) + 1
+    reasons = collections.Counter(_reason(r.get("reason")) for r in fails)
     cond = {}
     for m in metrics:
         v = np.array([r[m] for r in rows if r.get("ok") and r.get(m) is not None], float)
@@ -234,7 +233,7 @@ def setting_outcome(rows: list[dict], metrics) -> dict:
     return {"trials": len(rows), "failed": len(fails),
             "failure_rate": len(fails) / len(rows) if rows else None,
             "failure_rate_ci95": share_ci(len(fails), len(rows)) if rows else None,
-            "reasons": dict(sorted(reasons.items(), key=lambda kv: -kv[1])),
+            "reasons": dict(reasons.most_common()),
             "conditional_on_docking": cond}
 
 

@@ -342,7 +342,8 @@ def _coverage_plot(out: Path, summary, key0: str, xs, plt) -> None:
     points = summary["points"]
     by = [(e.get("uncertainty") or {}).get("by_estimator") or {} for e in points]
     if all(by):
-        figures = (("position", "ΔP"), ("rotation", "|θ|"), ("kc", "worst KC"), ("joint", "worst joint"))
+        from twin.reports.study import ESTIMATOR_FIGURES as figures
+
         fig, axes = plt.subplots(1, len(figures), figsize=(4 * len(figures), 3.8), sharey=True)
         for ax, (what, label) in zip(axes, figures):
             for name in by[0]:

@@ -33,6 +33,8 @@ from twin.instruments.reading import Reading, invalid
 from twin.transforms import ARCSEC, T_from_mujoco, inv_T, transform_points
 
 QUANTITIES = ("azimuth_rad", "elevation_rad")
+#: The transmitters sweep at 40 Hz: consecutive sweeps are this far apart [s].
+SWEEP_PERIOD = 0.025
 
 
 

@@ -10,6 +10,7 @@ import numpy as np
 
 from twin import paper
 from twin.reports import adjustment
+from twin.reports.study import ESTIMATOR_FIGURES
 
 
 def _table(header: list[str], rows: list[list]) -> list[str]:
@@ -219,10 +220,6 @@ def _coverage_table(summary: dict) -> list[str]:
             "95 %), per stage; failures with their share.", ""] + _table(
         ["sweep point", "trials", "failed", "global ΔP", "global |θ|", "final ΔP", "final |θ|", "final mean NEES (6)",
          "every pin in"], rows)
-
-
-#: The figures each estimator's coverage is given for, on the same readings (final stage).
-ESTIMATOR_FIGURES = (("position", "ΔP"), ("rotation", "|θ|"), ("kc", "worst KC"), ("joint", "worst joint"))
 
 
 def _estimator_table(by: dict | None) -> list[str]:

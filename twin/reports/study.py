@@ -4,6 +4,10 @@ from __future__ import annotations
 
 from twin import paper
 
+#: The figures each estimator's coverage is given for on the same readings (final stage):
+#: the key's tail (`coverage_95_<what>`) and its label.
+ESTIMATOR_FIGURES = (("position", "ΔP"), ("rotation", "|θ|"), ("kc", "worst KC"), ("joint", "worst joint"))
+
 #: How the sign-off figures read (issue 23), in the order a person asks them.
 SIGN_OFF_LABELS = {
     "final.joints.true_all_in": "every pin goes in (all 3 joints meet their requirement)",
@@ -75,7 +79,7 @@ def print_study(summary: dict, scenario: str, seed: int, out, paper_limits: dict
             for name, c in (u.get("by_estimator") or {}).items():
                 print(f"    {name} on the same readings ({c['trials']} trials), inside its own predicted 95 %: "
                       + ", ".join(f"{label} {c[f'coverage_95_{what}'] * 100:.1f} %" for what, label in
-                                  (("position", "ΔP"), ("rotation", "|θ|"), ("kc", "worst KC"), ("joint", "worst joint"))
+                                  ESTIMATOR_FIGURES
                                   if f"coverage_95_{what}" in c))
             by = u.get("coverage_95_by_metric")
             if by:

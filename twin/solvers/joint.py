@@ -105,14 +105,14 @@ def solve(obs: Observations, design: Design, X0: np.ndarray, E0: np.ndarray, wit
         use), applied to the weights, the adjustment again: twice, so that the factors are
         those of the re-weighted solution."""
         comps = []
+        all_groups = pb.groups(per_transmitter=True)
         for _ in range(2):
             pb.row_scale[:] = 1.0
-            keep = np.r_[pb.row_keep > 0, np.ones(len(pb.row_scale) - pb.n_obs_rows, bool)]
+            keep = pb.rows_in_use()
             where = np.cumsum(keep) - 1
-            groups = {g: where[rr[keep[rr]]] for g, rr in pb.groups(per_transmitter=True).items()}
+            groups = {g: where[rr[keep[rr]]] for g, rr in all_groups.items()}
             comps = variance_components.estimate(jac(z)[keep], fun(z)[keep], groups)
-            pb.row_scale[:] = variance_components.row_scale(len(pb.row_scale), pb.groups(per_transmitter=True),
-                                                            applied(comps))
+            pb.row_scale[:] = variance_components.row_scale(len(pb.row_scale), all_groups, applied(comps))
             z = adjust(z).x
         return z, comps
 
@@ -141,10 +141,9 @@ def solve(obs: Observations, design: Design, X0: np.ndarray, E0: np.ndarray, wit
     if not np.all(np.isfinite(z)):
         raise SolverError("the joint adjustment diverged")
     cov_all = np.linalg.inv(J.T @ J)
-    keep = np.r_[pb.row_keep > 0, np.ones(len(pb.row_scale) - pb.n_obs_rows, bool)]
     scale = pb.row_scale.copy()
     pb.row_scale[:] = 1.0   # the global test of the model as stated
-    test = variance_components.global_test(fun(z)[keep], J.shape[1])
+    test = variance_components.global_test(fun(z)[pb.rows_in_use()], J.shape[1])
     pb.row_scale[:] = scale
     r = fun(z)
     dof = max(int(np.sum([len(rr) for rr, k in zip(rows, pb.weights > 0) if k])) - 12, 1)  # each nuisance has its prior

@@ -171,6 +171,10 @@ class Problem:
                                         self.weights[len(self.pairs):len(self.pairs) + 4 * len(self.d.forks)],
                                         np.repeat(self.weights[len(self.pairs) + 4 * len(self.d.forks):], 2)])
 
+    def rows_in_use(self) -> np.ndarray:
+        """(rows,) bool: every residual row not left out (observations in use, and every prior)."""
+        return np.r_[self.row_keep > 0, np.ones(len(self.row_scale) - self.n_obs_rows, bool)]
+
     def block(self, x: np.ndarray, name: str) -> np.ndarray | None:
         """A parameter block of a batch x (b, n): (b, items, size)."""
         if name not in self.slices:

@@ -120,9 +120,7 @@ class DockDesign:
         out = {"points_mm": [float(v) for v in d], "worst_mm": float(d.max()), "worst": f"P_E{int(d.argmax()) + 1}",
                "tolerance_mm": self.kc_tolerance * 1e3, "in_tolerance": bool(d.max() <= self.kc_tolerance * 1e3)}
         if cov is not None:
-            p95 = [uncertainty.quadratic_form_quantiles(uncertainty.dp_form([p[None]], np.ones(1)), cov, (0.95,))[0]
-                   for p in pts]
-            out["predicted_95_mm"] = [v * 1e3 for v in p95]
+            out["predicted_95_mm"] = [point_95(p, cov)[1] * 1e3 for p in pts]
         return out
 
     def quality(self, T_target_part: np.ndarray, d_alpha=None, d_gamma=None) -> dict:
@@ -132,6 +130,13 @@ class DockDesign:
         f = self.features
         q = docking_metrics.docking_quality(T_target_part, f.attitude, f.evaluation, f.lug_holes, d_alpha, d_gamma)
         return q.as_dict_mm_deg()
+
+
+def point_95(p: np.ndarray, cov: np.ndarray) -> tuple[np.ndarray, float]:
+    """A part point's error under a pose error ε (covariance `cov`): the quadratic form Q with
+    |Δp|² = εᵀQε, and the predicted 95 % of |Δp| [m]."""
+    Q = uncertainty.dp_form([p[None]], np.ones(1))
+    return Q, uncertainty.quadratic_form_quantiles(Q, cov, (0.95,))[0]
 
 
 #: The circle-centre accuracy of the measurement camera at its working distance [m]: the

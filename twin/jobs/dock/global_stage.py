@@ -14,13 +14,12 @@ from twin.errors import SolverError
 from twin.hexapod.geometry import forward_kinematics
 from twin.instruments.suite import FIXTURE_RECEIVERS, RECEIVERS
 from twin.jobs.dock import in_position
+from twin.instruments.igps import SWEEP_PERIOD
 from twin.jobs.dock.safety import StopRun
 from twin.solvers import registration, uncertainty
 from twin.solvers.rays import averaged_angles, locate_averaged
 from twin.transforms import inv_T, make_T, transform_points
 
-#: Time between iGPS sweeps [s] (40 Hz).
-IGPS_PERIOD = 0.025
 
 
 def encoder_pose(run) -> np.ndarray:
@@ -37,7 +36,7 @@ def locate(run, names, design_by_name: dict, sweeps: int, what: str, entity: str
     taken = []
     for i in range(sweeps):
         if i:
-            run.hold(IGPS_PERIOD)
+            run.hold(SWEEP_PERIOD)
         taken.append(igps.measure(list(names)))
     angles = averaged_angles(taken)
     fixes = locate_averaged(angles, igps.calibrated_poses())

@@ -24,6 +24,7 @@ import collections
 
 import numpy as np
 
+from twin.instruments.igps import SWEEP_PERIOD
 from twin.instruments.suite import RECEIVERS
 
 #: The control cycle a watch is polled at [s].
@@ -79,31 +80,29 @@ class Igps:
         self.run, self.k, self.dwell = run, c.igps_window_sigma, c.igps_dwell_s
         self.sigma = run.design.igps.angle_noise_rad
         self.sweeps: collections.deque = collections.deque(maxlen=2 * IGPS_SWEEPS)
-        self.period = 0.0
+        self.period, self.verdict = 0.0, False
 
     def inside(self) -> bool:
         # one sweep per 25 ms: the watch is polled every 10 ms and sweeps when one is due
         self.period += CYCLE
-        if self.period + 1e-9 < 0.025:
-            return self._verdict
+        if self.period + 1e-9 < SWEEP_PERIOD:
+            return self.verdict
         self.period = 0.0
         run = self.run
         sweep = {(r.instrument, r.target): r.measured for r in run.ins.igps.measure(
             list(RECEIVERS), noise_rng=run.watch_rng) if r.valid}
         self.sweeps.append(sweep)
-        self._verdict = self._at_rest()
-        return self._verdict
-
-    _verdict = False
+        self.verdict = self._at_rest()
+        return self.verdict
 
     def _at_rest(self) -> bool:
         if len(self.sweeps) < 2 * IGPS_SWEEPS:
             return False
         old, new = list(self.sweeps)[:IGPS_SWEEPS], list(self.sweeps)[IGPS_SWEEPS:]
-        keys = set.intersection(*(set(s) for s in self.sweeps))
+        keys = sorted(set.intersection(*(set(s) for s in self.sweeps)))
         if len(keys) < 3:
             return False
-        a = np.array([[s[k] for k in sorted(keys)] for s in old]).mean(axis=0)
-        b = np.array([[s[k] for k in sorted(keys)] for s in new]).mean(axis=0)
+        a = np.array([[s[k] for k in keys] for s in old]).mean(axis=0)
+        b = np.array([[s[k] for k in keys] for s in new]).mean(axis=0)
         d = (b - a + np.pi) % (2.0 * np.pi) - np.pi
         return bool(np.all(np.abs(d) <= self.k * self.sigma * np.sqrt(2.0 / IGPS_SWEEPS)))

@@ -24,7 +24,7 @@ from twin.hexapod.motion import quintic_path, ruckig_path
 from twin.instruments.suite import build_instruments
 from twin.jobs.dock.actual import actual, ratios
 from twin.jobs.dock.clearance import ClearanceWatch
-from twin.jobs.dock.design import dock_design
+from twin.jobs.dock.design import dock_design, point_95
 from twin.jobs.dock import in_position
 from twin.jobs.dock.global_stage import global_stage
 from twin.jobs.dock.local_stage import local_stage
@@ -146,11 +146,12 @@ class DockingRun:
             self.log.sim_time += inner * dt
             cycles += 1
             held = np.where(inside, held + in_position.CYCLE, 0.0)
-            if cycles % int(round(RECORD_PERIOD / in_position.CYCLE)) == 0 or np.all(held >= dwell - 1e-9):
+            done = bool(np.all(held >= dwell - 1e-9))
+            if done or cycles % int(round(RECORD_PERIOD / in_position.CYCLE)) == 0:
                 fault = self._monitor()
                 if fault:
                     raise StopRun(f"while settling ({what}): {fault}")
-            if np.all(held >= dwell - 1e-9):
+            if done:
                 self.holds.append((what, float(self.cell.data.time - t0)))
                 return
             if self.cell.data.time - t0 >= ip.timeout_s:
@@ -217,9 +218,7 @@ class DockingRun:
         eps = uncertainty.pose_log(inv_T(E) @ T_true)
         f = self.design.features
         for label, pts in (("kc", f.evaluation), ("joint", f.lug_holes)):
-            p = pts[int(np.argmax(np.linalg.norm(transform_points(E, pts) - pts, axis=1)))]
-            Q = uncertainty.dp_form([p[None]], np.ones(1))
-            p95 = uncertainty.quadratic_form_quantiles(Q, cov, (0.95,))[0]
+            Q, p95 = point_95(pts[int(np.argmax(np.linalg.norm(transform_points(E, pts) - pts, axis=1)))], cov)
             error[f"within_95_{label}"] = bool(np.sqrt(eps @ Q @ eps) <= p95)
         return {"predicted": predicted, "estimate_error": error}
 
