@@ -26,6 +26,22 @@ LOCAL = (0.058, 0.009)
 #: Fig. 10: the 3-D deviation analysis's range [mm] (theoretical against actual model, fitted
 #: through common points), after the global and after the local stage.
 DEVIATION_RANGE_MM = {"global": 0.175, "local": 0.075}
+#: Table 1: the six attitude reference points P1..P6 [mm], as printed: measured in the assembly
+#: frame (the iGPS's) before the global move, and designed in the moving part's frame.
+TABLE1_ASSEMBLY_MM = np.array([[2574.619, 845.850, 162.656], [2272.205, 827.698, 32.148],
+                               [2390.252, 454.690, 62.055], [2106.246, 15.124, -31.793],
+                               [2521.592, 161.841, -306.642], [2627.613, 649.994, -303.400]])
+TABLE1_MOVING_MM = np.array([[-139.258, 782.754, -150.531], [-337.265, 554.236, -195.716],
+                             [11.407, 377.364, -100.384], [148.475, -154.245, -194.172],
+                             [313.827, 266.476, -468.073], [39.408, 683.888, -465.489]])
+#: The two columns are one rigid motion apart only after three OCR slips (SPEC §9), found from
+#: the points' pairwise distances (scenarios/paper_cell/README.md): P2's assembly z and P4's
+#: assembly y lost their minus sign; P1's moving z is not its rigid image (the other five put it
+#: at 0.000 mm). Corrected, the five agree to 1.4 µm, the print's rounding.
+TABLE1_ASSEMBLY_CORRECTED_MM = TABLE1_ASSEMBLY_MM * np.array([[1, 1, 1], [1, 1, -1], [1, 1, 1], [1, -1, 1],
+                                                              [1, 1, 1], [1, 1, 1]])
+#: The points (1-based) whose two columns agree, once corrected: the starting pose is fitted to these.
+TABLE1_CONSISTENT = (2, 3, 4, 5, 6)
 
 # --------------------------------------------------------------------------- inspection (Han et al. 2016)
 

@@ -19,7 +19,27 @@ COLUMNS = ("name", "x", "y", "z")
 
 def read_points(path: str | Path) -> tuple[list[str], np.ndarray]:
     """(names, points (n, 3) [m]) from a `name,x,y,z` CSV in mm (extra columns ignored)."""
+    names, pts, _ = _read(Path(path))
+    return names, pts
+
+
+def read_named(path: str | Path, expected: tuple[str, ...], what: str) -> np.ndarray:
+    """Points (len(expected), 3) [m] in the order of `expected`, from a `name,x,y,z` CSV that
+    holds exactly those names: an unknown name is an error on its row, a missing one on the
+    file; `what` says whose points they are (for the message)."""
     path = Path(path)
+    names, pts, lines = _read(path)
+    for name, line in zip(names, lines):
+        if name not in expected:
+            raise DataError(f"{path}:{line}: point {name!r} is not one of {what} "
+                            f"({', '.join(expected)})")
+    missing = [n for n in expected if n not in names]
+    if missing:
+        raise DataError(f"{path}: lacks {what} {', '.join(missing)}")
+    return pts[[names.index(n) for n in expected]]
+
+
+def _read(path: Path) -> tuple[list[str], np.ndarray, list[int]]:
     try:
         text = path.read_text(encoding="utf-8-sig")
     except OSError as exc:
@@ -38,7 +58,7 @@ def read_points(path: str | Path) -> tuple[list[str], np.ndarray]:
         raise DataError(f"{path}:{header_line}: header lacks column(s) {', '.join(missing)}; "
                         f"expected {','.join(COLUMNS)}")
     col = {c: header.index(c) for c in COLUMNS}
-    names, pts, seen = [], [], {}
+    names, pts, lines, seen = [], [], [], {}
     for line, row in rows[1:]:
         if len(row) < len(header):
             raise DataError(f"{path}:{line}: {len(row)} fields, the header has {len(header)}")
@@ -60,9 +80,10 @@ def read_points(path: str | Path) -> tuple[list[str], np.ndarray]:
             xyz.append(v * 1e-3)
         names.append(name)
         pts.append(xyz)
+        lines.append(line)
     if not pts:
         raise DataError(f"{path}: no points after the header")
-    return names, np.array(pts)
+    return names, np.array(pts), lines
 
 
 def match(names_a: list[str], pts_a: np.ndarray, names_b: list[str], pts_b: np.ndarray

@@ -191,9 +191,12 @@ def wing_part_spec(s, as_built, scale: float = 1.0) -> mujoco.MjSpec:
     _replace_mesh(spec, "lug", *meshes.lug_plate(p))
     hw, reach, t = p.lug_width_mm / 2e3, p.lug_reach_mm * 1e-3, p.lug_thickness_mm * 1e-3
     steel = 7850.0  # kg/m³
-    features = feature_points(p)
+    features = feature_points(s)
     for k, centre in enumerate(features.lug_holes, start=1):
-        local = scale * centre - origins[_carrier(centre)]
+        if _carrier(centre) != "root_half":
+            raise ModelError(f"part.*: lug {k} at x = {centre[0]:.3f} m is not on the wing's root half "
+                             f"(x < {-FIXTURE_HALF_WIDTH} m), where wing_part.xml carries the lugs")
+        local = scale * centre - origins["root_half"]
         _place_as_built(spec.body(f"lug{k}"), local, as_built.T_lug_dev[k - 1])
         box = spec.geom(f"lug{k}_collision")
         box.size = [(reach + hw) / 2.0, t / 2.0, hw]
@@ -202,12 +205,33 @@ def wing_part_spec(s, as_built, scale: float = 1.0) -> mujoco.MjSpec:
     mounts = {f"P_A{i}": d for i, d in enumerate(as_built.receivers, start=1)}
     for name, point in features.named().items():
         if not name.startswith("P_R"):  # P_R sites sit at their lug body's origin
-            site = spec.site(name)
-            if site.parent.name != _carrier(point):
-                raise ModelError(f"part.*: feature {name} at x = {point[0]:.3f} m is not on the body "
-                                 f"that carries it in wing_part.xml ({site.parent.name})")
-            site.pos = scale * point + mounts.get(name, 0.0) - origins[_carrier(point)]
+            site, body = spec.site(name), _carrier(point)
+            if site.parent.name != body:   # a point from a file: onto the body that carries it
+                size, rgba, group = site.size.copy(), site.rgba.copy(), site.group
+                spec.delete(site)
+                site = spec.body(body).add_site(name=name, size=size, rgba=rgba, group=group)
+            site.pos = scale * point + mounts.get(name, 0.0) - origins[body]
+    if p.shape_file:
+        _shape_from_mesh(spec, p)
     return spec
+
+
+#: The parametric part's visual boxes, which a shape from CAD replaces.
+PARAMETRIC_SHAPE = ("fixture", "wing_centre", "wing_root", "wing_tip")
+
+
+def _shape_from_mesh(spec: mujoco.MjSpec, p) -> None:
+    """The part's shape from its CAD mesh (mm, CAD frame): a visual geom that the iGPS beams,
+    the tracker and the cameras see. The parametric boxes keep the part's mass and inertia
+    (and the beam's halves) but leave the view: they move to a group nothing renders or
+    ray-casts."""
+    spec.add_mesh(name="part_shape", file=str(Path(p.shape_file).resolve()), scale=[1e-3] * 3,
+                  inertia=mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL)
+    spec.body("part").add_geom(name="part_shape", type=mujoco.mjtGeom.mjGEOM_MESH, meshname="part_shape",
+                               pos=-np.asarray(p.mount_mm, float) * 1e-3, contype=0, conaffinity=0, group=2,
+                               density=0.0, material="skin")
+    for name in PARAMETRIC_SHAPE:
+        spec.geom(name).group = 5
 
 
 #: Plunger tip sphere radius [m] (a ruby ball tip of Ø3 mm) and where its centre sits on the

@@ -24,6 +24,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from twin.errors import ScenarioError, WorkspaceError
+from twin.pointsio import read_named
+from twin.scenario.dock import FIXTURE_POINTS, PART_POINTS
 from twin.hexapod.geometry import (HexapodGeometry, check_workspace, forward_kinematics,
                                    nominal_geometry)
 from twin.transforms import T_from_pose_vector, inv_T, make_T
@@ -62,8 +64,24 @@ class FeaturePoints:
         return out
 
 
-def feature_points(part) -> FeaturePoints:
-    """The paper's feature points on the wing part (layout in models/mjcf/wing_part/README.md).
+def feature_points(s) -> FeaturePoints:
+    """The cell's feature points in the part frame (and the fixed side's in the fixture frame):
+    from the scenario's CAD files where it names them (`part.points_file`, `forks.receivers_file`,
+    shifted from the CAD frame by `part.mount_mm`), otherwise derived from the part's dimensions."""
+    part = s.part
+    pts = parametric_points(part)
+    mount = np.asarray(part.mount_mm, float) * 1e-3
+    if part.points_file:
+        named = read_named(part.points_file, PART_POINTS, "the part's points") - mount
+        pts = FeaturePoints(named[:6], named[6:14], named[14:17])
+    if s.forks.receivers_file:
+        fixture = read_named(s.forks.receivers_file, FIXTURE_POINTS, "the fixed side's receivers") - mount
+        pts = dataclasses.replace(pts, fixture_receivers=fixture)
+    return pts
+
+
+def parametric_points(part) -> FeaturePoints:
+    """The paper's feature points on the parametric wing part (layout in models/mjcf/wing_part/README.md).
 
     P_E pairs are chosen for the angle metrics of SPEC §4.7: P_E1/P_E3 span the chord at
     mid-span (installation angle λ), P_E2–P_E5 and P_E4–P_E7 run along the span (dihedral
@@ -288,7 +306,7 @@ def build_layout(s, rng: np.random.Generator, parking_rng: np.random.Generator |
         zero = true.encoder_zero
         true = true.with_errors(np.zeros((6, 3)), np.zeros((6, 3)), thermal.leg_growth(zero))
     return CellLayout(
-        features=feature_points(s.part),
+        features=feature_points(s),
         hexapod_nominal=nominal,
         hexapod_true=true,
         **dataclasses.asdict(_frames(s, nominal, parking_rng)),

@@ -5,7 +5,10 @@ from __future__ import annotations
 
 import dataclasses
 
+from pathlib import Path
+
 from twin.errors import ScenarioError
+from twin.pointsio import read_named
 from twin.scenario.common import ScenarioBase
 from twin.scenario.schema import Section
 from twin.scenario.schema import field as _f
@@ -31,6 +34,14 @@ class PartConfig(Section):
     in_plane_stiffness_n_m2: float = _f(lo=1e3, hi=1e12, doc="EI about the vertical axis (chordwise bending)")
     torsional_stiffness_n_m2: float = _f(lo=1e3, hi=1e12, doc="GJ about the span axis")
     damping_ratio: float = _f(lo=0.0, hi=10.0, doc="of each hinge's mode")
+    # A cell from CAD data (issue 24): points and shape from files instead of the parametric box.
+    points_file: str = _f(default="", doc="CSV `name,x,y,z` [mm] of P_A1..6, P_E1..8, P_R1..3 in the part's CAD "
+                                          "frame (replaces the derived points and lug_yz_m); relative to the file")
+    shape_file: str = _f(default="", doc="STL or OBJ mesh [mm] of the part's shape in its CAD frame: what the "
+                                         "beams and cameras see and the viewer draws (mass and stiffness stay the keys')")
+    mount_mm: tuple[float, ...] = _f(length=3, lo=-1e5, hi=1e5, default=(0.0, 0.0, 0.0),
+                                     doc="the mounting face's centre (the part frame's origin) in the CAD frame; "
+                                         "axes parallel")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -41,6 +52,8 @@ class ForkConfig(Section):
     stand_off_mm: float = _f(lo=0.0, hi=1000.0, doc="pre-insertion distance along the fork axis")
     plunger_radius_mm: float = _f(lo=1.0, hi=500.0, doc="radius of the 4 plunger tips about the hole")
     camera_distance_mm: float = _f(lo=20.0, hi=2000.0, doc="measurement camera to fork hole")
+    receivers_file: str = _f(default="", doc="CSV `name,x,y,z` [mm] of the fixed side's receivers P_F1..4 in "
+                                             "the fixed part's frame (the moving part's CAD frame, docked)")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -309,9 +322,46 @@ class DockScenario(ScenarioBase):
     in_position: InPositionConfig = _f()
 
 
+#: The named points a docking cell's files hold (SPEC §2): the part's, and the fixed side's.
+PART_POINTS = tuple(f"P_A{i}" for i in range(1, 7)) + tuple(f"P_E{i}" for i in range(1, 9)) + \
+    tuple(f"P_R{i}" for i in range(1, 4))
+FIXTURE_POINTS = tuple(f"P_F{i}" for i in range(1, 5))
+#: The mesh formats MuJoCo loads that CAD exports.
+SHAPE_FORMATS = (".stl", ".obj")
+
+
+def _check_files(s: DockScenario) -> None:
+    """The cell's data files are read now, so that a bad row is named before anything runs."""
+    if s.part.points_file:
+        read_named(s.part.points_file, PART_POINTS, "the part's points")
+    if s.forks.receivers_file:
+        read_named(s.forks.receivers_file, FIXTURE_POINTS, "the fixed side's receivers")
+    if s.part.shape_file:
+        shape = Path(s.part.shape_file)
+        if shape.suffix.lower() not in SHAPE_FORMATS:
+            raise ScenarioError(f"{s.path}: part.shape_file {shape.name!r} is not an STL or OBJ mesh")
+        if not shape.is_file():
+            raise ScenarioError(f"{s.path}: part.shape_file: no such file {shape}")
+        if shape.suffix.lower() == ".stl" and _ascii_stl(shape):
+            raise ScenarioError(f"{s.path}: part.shape_file {shape}: an ASCII STL; MuJoCo reads binary STL "
+                                "(export it binary, or as OBJ)")
+
+
+def _ascii_stl(path: Path) -> bool:
+    """A binary STL is an 80-byte header, a face count and 50 bytes a face; anything else that
+    starts with "solid" is the ASCII form."""
+    with path.open("rb") as fh:
+        head = fh.read(84)
+    if len(head) < 84:
+        return head.lstrip().startswith(b"solid")
+    faces = int.from_bytes(head[80:84], "little")
+    return head.lstrip().startswith(b"solid") and path.stat().st_size != 84 + 50 * faces
+
+
 def check(s: DockScenario) -> None:
     """Cross-field checks that no single key's range can express."""
     src = s.path
+    _check_files(s)
     if len(s.igps.transmitters) < 2:
         raise ScenarioError(f"{src}: igps.transmitters needs at least 2 entries, got "
                             f"{len(s.igps.transmitters)}")

@@ -155,6 +155,7 @@ def read_table(text: str, source: str, depth: int = 0) -> dict:
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{source}: not valid TOML: {exc}") from None
+    _resolve_files(table, source)
     base = table.pop("base", None)
     if base is None:
         return table
@@ -168,6 +169,18 @@ def read_table(text: str, source: str, depth: int = 0) -> dict:
     except OSError:
         raise ScenarioError(f"{source}: base scenario {base!r} not found (looked at {path})") from None
     return _merge(read_table(base_text, str(path), depth + 1), table)
+
+
+def _resolve_files(table: dict, source: str) -> None:
+    """Keys named `*_file` hold paths relative to the file that sets them (so that an overlay
+    with `base =` elsewhere still finds its base's data): made absolute here."""
+    if source == "<memory>":
+        return
+    for key, value in table.items():
+        if isinstance(value, dict):
+            _resolve_files(value, source)
+        elif key.endswith("_file") and isinstance(value, str) and value and not Path(value).is_absolute():
+            table[key] = str((Path(source).parent / value).resolve())
 
 
 def apply_overrides(table: dict, overrides: dict, source: str) -> dict:
