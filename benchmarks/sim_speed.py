@@ -20,7 +20,7 @@ from pathlib import Path
 import mujoco
 
 from twin.cell import build_cell
-from twin.cell.compose import models_dir
+from twin.cell.mjcf import models_dir
 from twin.hexapod.controller import LegController
 from twin.hexapod.drive import DriveLog, move_to
 from twin.scenario import load_scenario

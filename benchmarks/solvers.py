@@ -63,7 +63,7 @@ def bench_calls() -> None:
     K = monocular.intrinsics(2588, 1940, 2.2e-6, 8e-3)
     theory = np.array([[-2.1, -0.7, 1.2], [-2.1, 0.0, 1.4], [-2.1, 0.7, 1.2]])
     s = load_scenario(ROOT / "scenarios" / "fork_lug_docking.toml")
-    f = feature_points(s.part)
+    f = feature_points(s)
     geo = build_layout(s, np.random.default_rng(0)).hexapod_nominal
     T1 = geo.T_base_home @ make_T(Rotation.from_rotvec([1e-3, 0, 0]).as_matrix(), [1e-3, 0, 0])
     x, y = np.meshgrid(np.linspace(0, 1.5, 150), np.linspace(0, 0.5, 50))

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from twin.cell import build_cell
-from twin.cell.compose import models_dir
+from twin.cell.mjcf import models_dir
 from twin.hexapod.controller import LegController
 from twin.hexapod.drive import DriveLog, move_to, settle
 from twin.instruments.cameras import Camera

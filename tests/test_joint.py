@@ -30,7 +30,7 @@ class Cell:
 
     def __init__(self, sigmas: joint.Sigmas | None = None):
         s = load_scenario(SCENARIO)
-        f = feature_points(s.part)
+        f = feature_points(s)
         self.t_half = s.part.lug_thickness / 2.0
         self.zero_reach = 0.01
         self.mounts = plunger_mounts(s)

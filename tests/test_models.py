@@ -115,7 +115,7 @@ def test_scenario_numbers_reach_the_model():
 
 def test_feature_sites_match_layout(ideal_scenario):
     cell = build_cell(ideal_scenario)
-    f = feature_points(ideal_scenario.part)
+    f = feature_points(ideal_scenario)
     T = cell.T_world_part_true()
     for name, p in f.named().items():
         x = cell.data.site_xpos[cell.model.site(f"part/{name}").id]

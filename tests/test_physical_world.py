@@ -138,7 +138,7 @@ def test_the_wing_sags_under_1_g_as_a_cantilever_of_its_stated_stiffness():
     """Carried level by the hexapod, each half of the wing box sags at its end by the
     cantilever's wL⁴/8EI + (lug load) — about 9 µm with the default box (EI = 5.7e7 N m²).
     Two-sided: the sag is there (a rigid part would give 0) and no larger than the beam says."""
-    from twin.cell.compose import FIXTURE_HALF_WIDTH
+    from twin.cell.wing_part import FIXTURE_HALF_WIDTH
     from twin.jobs.dock.run import DockingRun
     from twin.transforms import inv_T, make_T
 

@@ -260,7 +260,7 @@ def test_compensation_paper_form_without_beta_leaves_only_pitch():
 def features(default_scenario):
     from twin.cell.layout import feature_points
 
-    return feature_points(default_scenario.part)
+    return feature_points(default_scenario)
 
 
 def test_docking_metrics_of_known_errors(features):
@@ -349,7 +349,7 @@ def test_the_papers_angle_error_understates_a_rigid_rotation(axis, ratio):
     from twin.scenario import load_scenario
     from twin.transforms import rotvec_to_matrix
 
-    f = feature_points(load_scenario(ROOT / "scenarios" / "fork_lug_docking.toml").part)
+    f = feature_points(load_scenario(ROOT / "scenarios" / "fork_lug_docking.toml"))
     w = np.zeros(3)
     w[axis] = np.radians(0.01)
     R = rotvec_to_matrix(w)

@@ -12,53 +12,19 @@ model whose initial state (qpos0) is the hexapod at home with the part at its pa
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from twin.cell import meshes
-from twin.cell.layout import CellLayout, feature_points
-from twin.errors import ModelError
+from twin.cell.layout import CellLayout
+from twin.cell.mjcf import MODE_LIMIT, load, place_as_built, replace_mesh, set_pose
+from twin.cell.wing_part import wing_part_spec
 from twin.hexapod.geometry import leg_vectors
 from twin.transforms import make_T, quat_wxyz_from_matrix, rotation_aligning_z, rotvec_to_matrix
 
 
-def models_dir() -> Path:
-    """models/mjcf: `TWIN_MODELS` if set, else beside the package in the source tree."""
-    env = os.environ.get("TWIN_MODELS")
-    path = Path(env) if env else Path(__file__).resolve().parents[2] / "models" / "mjcf"
-    if not (path / "cell" / "cell.xml").is_file():
-        raise ModelError(f"MJCF models not found at {path} (install with `pip install -e .` "
-                         "from the repository, or set TWIN_MODELS)")
-    return path
-
-
-def _load(relative: str) -> mujoco.MjSpec:
-    return mujoco.MjSpec.from_file(str(models_dir() / relative))
-
-
-def _set_pose(element, T: np.ndarray) -> None:
-    element.pos = T[:3, 3]
-    element.quat = quat_wxyz_from_matrix(T[:3, :3])
-
-
-def _replace_mesh(spec: mujoco.MjSpec, name: str, vertices: np.ndarray, faces: np.ndarray) -> None:
-    mesh = spec.mesh(name)
-    mesh.file = ""
-    mesh.uservert = vertices.ravel().tolist()
-    mesh.userface = faces.ravel().tolist()
-
-
 # --------------------------------------------------------------------------- parts
-
-
-#: Compliant joints (the wing's hinges, the legs' series springs) ring at this angular frequency
-#: [rad/s] (50 Hz) or below: an armature slows their real 200–600 Hz modes until the 1 ms step
-#: integrates them (the leg slides need the same, FINDINGS). Statics — a sag, a leg's
-#: deflection under load — do not depend on it; only the ringing does.
-MODE_LIMIT = 2.0 * np.pi * 50.0
 
 
 #: Damping ratio of a leg's series spring: a bolted steel strut with preloaded bearings rings
@@ -69,7 +35,7 @@ LEG_DAMPING_RATIO = 0.2
 def hexapod_spec(s, layout: CellLayout) -> mujoco.MjSpec:
     """The as-built hexapod: legs placed on the *true* anchors (geometric errors included)."""
     hx = s.hexapod
-    spec = _load("hexapod/hexapod.xml")
+    spec = load("hexapod/hexapod.xml")
     true = layout.hexapod_true
     # Built in the state where every encoder reads 0 (`T_base_platform_initial`).
     T0 = layout.T_base_platform_initial
@@ -103,7 +69,7 @@ def hexapod_spec(s, layout: CellLayout) -> mujoco.MjSpec:
                                                         axis=[0, 0, 1], armature=arm)
             spring.stiffness = [k, 0.0, 0.0]  # MuJoCo 4: polynomial coefficients
             spring.damping = [2.0 * LEG_DAMPING_RATIO * np.sqrt(k * arm), 0.0, 0.0]
-    _set_pose(spec.body("platform"), T0)
+    set_pose(spec.body("platform"), T0)
     spec.geom("platform_plate").mass = hx.platform_mass_kg
     spec.site("part_mount").pos = layout.T_platform_part[:3, 3]
     # The carrier AGV fills the space from the floor to the base plane.
@@ -112,126 +78,6 @@ def hexapod_spec(s, layout: CellLayout) -> mujoco.MjSpec:
     carrier.size = [carrier.size[0], carrier.size[1], deck / 2.0]
     carrier.pos = [0.0, 0.0, -deck / 2.0]
     return spec
-
-
-def _place_as_built(body, design_pos: np.ndarray, T_dev: np.ndarray) -> None:
-    """A body at its design position moved by its as-built deviation (in its own frame)."""
-    body.pos = design_pos + T_dev[:3, 3]
-    if not np.array_equal(T_dev[:3, :3], np.eye(3)):
-        body.quat = quat_wxyz_from_matrix(T_dev[:3, :3])
-
-
-#: Half-width of the part's fixture [m]: the wing's root and tip halves hinge at its edges.
-FIXTURE_HALF_WIDTH = 0.45
-
-
-def _wing_halves(p) -> dict[str, tuple[np.ndarray, float]]:
-    """Each hinged half of the wing box: its hinge (body origin) in the part frame and its
-    length [m]."""
-    z_mid = p.height_m - p.wing_thickness_m / 2.0
-    length = p.span_m / 2.0 - FIXTURE_HALF_WIDTH
-    return {"root_half": (np.array([-FIXTURE_HALF_WIDTH, 0.0, z_mid]), length),
-            "tip_half": (np.array([FIXTURE_HALF_WIDTH, 0.0, z_mid]), length)}
-
-
-def _carrier(point: np.ndarray) -> str:
-    """Which body of the part carries a feature at `point` (part frame)."""
-    if point[0] < -FIXTURE_HALF_WIDTH:
-        return "root_half"
-    return "tip_half" if point[0] > FIXTURE_HALF_WIDTH else "part"
-
-
-def _add_beam_hinges(spec: mujoco.MjSpec, p) -> None:
-    """Root and tip halves hinged to the centre: bending about the chord (y), in-plane about z,
-    torsion about the span (x). A half of length L on a hinge of stiffness k = 4 EI / L sags at
-    its end as a uniformly loaded cantilever, wL⁴ / 8EI; torsion k = GJ / L."""
-    wing_mass = p.wing_mass_fraction * p.mass_kg
-    for name, (_, L) in _wing_halves(p).items():
-        body = spec.body(name)
-        m = wing_mass * L / p.span_m
-        inertia = {"y": m * L**2 / 3.0, "z": m * L**2 / 3.0, "x": m * (p.chord_m**2 + p.wing_thickness_m**2) / 12.0}
-        k = {"y": 4.0 * p.bending_stiffness_n_m2 / L, "z": 4.0 * p.in_plane_stiffness_n_m2 / L,
-             "x": p.torsional_stiffness_n_m2 / L}
-        for axis, vec in (("y", [0, 1, 0]), ("z", [0, 0, 1]), ("x", [1, 0, 0])):
-            j = body.add_joint(name=f"{name}_{axis}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=vec)
-            armature = max(0.0, k[axis] / MODE_LIMIT**2 - inertia[axis])
-            j.armature = armature
-            j.stiffness = [k[axis], 0.0, 0.0]  # MuJoCo 4: polynomial coefficients
-            j.damping = [2.0 * p.damping_ratio * np.sqrt(k[axis] * (inertia[axis] + armature)), 0.0, 0.0]
-
-
-def wing_part_spec(s, as_built, scale: float = 1.0) -> mujoco.MjSpec:
-    """The wing part with the scenario's sizes, masses, lugs and feature points, the lugs and
-    receivers as built, every feature's place scaled about the mounting face by the part's
-    thermal growth `scale` (the plates' own µm-scale growth is left out); its halves hinged
-    when `part.structure` is "beam"."""
-    p = s.part
-    spec = _load("wing_part/wing_part.xml")
-    fixture_h = p.height_m - p.wing_thickness_m
-    fixture = spec.geom("fixture")
-    fixture.size = [FIXTURE_HALF_WIDTH, FIXTURE_HALF_WIDTH, fixture_h / 2.0]
-    fixture.pos = [0.0, 0.0, fixture_h / 2.0]
-    fixture.mass = (1.0 - p.wing_mass_fraction) * p.mass_kg
-    wing_mass = p.wing_mass_fraction * p.mass_kg
-    half_t, half_c = p.wing_thickness_m / 2.0, p.chord_m / 2.0
-    centre = spec.geom("wing_centre")
-    centre.size = [FIXTURE_HALF_WIDTH, half_c, half_t]
-    centre.pos = [0.0, 0.0, p.height_m - half_t]
-    centre.mass = wing_mass * 2.0 * FIXTURE_HALF_WIDTH / p.span_m
-    origins = {"part": np.zeros(3)}
-    for name, (hinge, L) in _wing_halves(p).items():
-        origins[name] = hinge
-        spec.body(name).pos = hinge
-        geom = spec.geom("wing_root" if name == "root_half" else "wing_tip")
-        geom.size = [L / 2.0, half_c, half_t]
-        geom.pos = [np.sign(hinge[0]) * L / 2.0, 0.0, 0.0]
-        geom.mass = wing_mass * L / p.span_m
-    if p.structure == "beam":
-        _add_beam_hinges(spec, p)
-    _replace_mesh(spec, "lug", *meshes.lug_plate(p))
-    hw, reach, t = p.lug_width_mm / 2e3, p.lug_reach_mm * 1e-3, p.lug_thickness_mm * 1e-3
-    steel = 7850.0  # kg/m³
-    features = feature_points(s)
-    for k, centre in enumerate(features.lug_holes, start=1):
-        if _carrier(centre) != "root_half":
-            raise ModelError(f"part.*: lug {k} at x = {centre[0]:.3f} m is not on the wing's root half "
-                             f"(x < {-FIXTURE_HALF_WIDTH} m), where wing_part.xml carries the lugs")
-        local = scale * centre - origins["root_half"]
-        _place_as_built(spec.body(f"lug{k}"), local, as_built.T_lug_dev[k - 1])
-        box = spec.geom(f"lug{k}_collision")
-        box.size = [(reach + hw) / 2.0, t / 2.0, hw]
-        box.pos = [(reach - hw) / 2.0, 0.0, 0.0]
-        box.mass = steel * (reach + hw) * t * 2.0 * hw
-    mounts = {f"P_A{i}": d for i, d in enumerate(as_built.receivers, start=1)}
-    for name, point in features.named().items():
-        if not name.startswith("P_R"):  # P_R sites sit at their lug body's origin
-            site, body = spec.site(name), _carrier(point)
-            if site.parent.name != body:   # a point from a file: onto the body that carries it
-                size, rgba, group = site.size.copy(), site.rgba.copy(), site.group
-                spec.delete(site)
-                site = spec.body(body).add_site(name=name, size=size, rgba=rgba, group=group)
-            site.pos = scale * point + mounts.get(name, 0.0) - origins[body]
-    if p.shape_file:
-        _shape_from_mesh(spec, p)
-    return spec
-
-
-#: The parametric part's visual boxes, which a shape from CAD replaces.
-PARAMETRIC_SHAPE = ("fixture", "wing_centre", "wing_root", "wing_tip")
-
-
-def _shape_from_mesh(spec: mujoco.MjSpec, p) -> None:
-    """The part's shape from its CAD mesh (mm, CAD frame): a visual geom that the iGPS beams,
-    the tracker and the cameras see. The parametric boxes keep the part's mass and inertia
-    (and the beam's halves) but leave the view: they move to a group nothing renders or
-    ray-casts."""
-    spec.add_mesh(name="part_shape", file=str(Path(p.shape_file).resolve()), scale=[1e-3] * 3,
-                  inertia=mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL)
-    spec.body("part").add_geom(name="part_shape", type=mujoco.mjtGeom.mjGEOM_MESH, meshname="part_shape",
-                               pos=-np.asarray(p.mount_mm, float) * 1e-3, contype=0, conaffinity=0, group=2,
-                               density=0.0, material="skin")
-    for name in PARAMETRIC_SHAPE:
-        spec.geom(name).group = 5
 
 
 #: Plunger tip sphere radius [m] (a ruby ball tip of Ø3 mm) and where its centre sits on the
@@ -271,8 +117,8 @@ def fork_fixture_spec(s, layout: CellLayout) -> mujoco.MjSpec:
     side's iGPS receivers placed — the forks, plungers and receivers as built."""
     p, f, cam = s.part, s.forks, s.camera
     pg = plunger_geometry(s)
-    spec = _load("fork_fixture/fork_fixture.xml")
-    _replace_mesh(spec, "ear", *meshes.ear_plate(p, f))
+    spec = load("fork_fixture/fork_fixture.xml")
+    replace_mesh(spec, "ear", *meshes.ear_plate(p, f))
     gap = (p.lug_thickness_mm + f.clearance_mm) * 1e-3
     t = f.ear_thickness_mm * 1e-3
     hw = p.lug_width_mm / 2e3
@@ -289,7 +135,7 @@ def fork_fixture_spec(s, layout: CellLayout) -> mujoco.MjSpec:
     for i, (point, dev) in enumerate(zip(layout.features.fixture_receivers, as_built.fixture_receivers), start=1):
         fixture.add_site(name=f"P_F{i}", pos=grown(point) + dev, group=4, size=[0.012, 0, 0], rgba=[0.1, 0.8, 0.2, 1])
     for k, centre in enumerate(layout.features.lug_holes, start=1):
-        _place_as_built(spec.body(f"fork{k}"), grown(centre), as_built.T_fork_dev[k - 1])
+        place_as_built(spec.body(f"fork{k}"), grown(centre), as_built.T_fork_dev[k - 1])
         for side, sign in (("near", 1.0), ("far", -1.0)):
             spec.geom(f"fork{k}_ear_{side}_visual").pos = [0.0, sign * y_ear, 0.0]
             ear = spec.geom(f"fork{k}_ear_{side}")
@@ -352,7 +198,7 @@ def _add_wheel_suspension(base, agv) -> None:
 
 def transmitter_spec(height: float) -> mujoco.MjSpec:
     """One iGPS transmitter whose mast reaches the floor from `height` [m]."""
-    spec = _load("cell/transmitter.xml")
+    spec = load("cell/transmitter.xml")
     mast = spec.geom("mast")
     length = max(height - 0.12, 0.05)
     mast.size = [mast.size[0], length / 2.0, 0.0]
@@ -366,7 +212,7 @@ def transmitter_spec(height: float) -> mujoco.MjSpec:
 def shop_floor(s) -> mujoco.MjSpec:
     """`cell/cell.xml` sized for scenario `s`: timestep, floor, the tracker on its tripod.
     Both cells (docking and inspection) start from it."""
-    spec = _load("cell/cell.xml")
+    spec = load("cell/cell.xml")
     spec.option.timestep = s.sim.timestep_s
     floor = spec.geom("floor")
     floor.size = [s.site.size_m[0] / 2.0, s.site.size_m[1] / 2.0, 0.05]
@@ -398,18 +244,18 @@ def compose_cell(s, layout: CellLayout) -> mujoco.MjSpec:
         c, sn = np.cos(np.radians(tx.yaw_deg)), np.sin(np.radians(tx.yaw_deg))
         T[:3, :3] = [[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]]
         frame = spec.worldbody.add_frame()
-        _set_pose(frame, T)
+        set_pose(frame, T)
         spec.attach(transmitter_spec(tx.position_m[2]), frame=frame, prefix=f"igps{k}/")
 
     base_frame = spec.worldbody.add_frame()
-    _set_pose(base_frame, layout.T_world_base_true)
+    set_pose(base_frame, layout.T_world_base_true)
     spec.attach(hexapod_spec(s, layout), frame=base_frame, prefix="hexapod/")
     if s.agv.wheel_stiffness:
         _add_wheel_suspension(spec.body("hexapod/base"), s.agv)
     spec.attach(wing_part_spec(s, layout.as_built, layout.thermal.part_scale), site=spec.site("hexapod/part_mount"), prefix="part/")
 
     fixture_frame = spec.worldbody.add_frame()
-    _set_pose(fixture_frame, layout.T_world_fixture_true)
+    set_pose(fixture_frame, layout.T_world_fixture_true)
     spec.attach(fork_fixture_spec(s, layout), frame=fixture_frame, prefix="fixture/")
     add_obstacles(spec, s.obstacles)
     return spec

@@ -15,7 +15,8 @@ import numpy as np
 
 from twin.cell.aileron import Aileron, build_aileron
 from twin.cell.base import CellBase, compiled
-from twin.cell.compose import _load, _set_pose, add_obstacles, shop_floor
+from twin.cell.compose import add_obstacles, shop_floor
+from twin.cell.mjcf import load, set_pose
 from twin.cell.layout import deviation
 from twin.seeding import resolve_seed, streams
 from twin.transforms import T_from_mujoco, make_T
@@ -79,7 +80,7 @@ def compose_inspection(s, aileron: Aileron, as_built: InspectionAsBuilt | None =
     spec.visual.global_.offwidth, spec.visual.global_.offheight = 1280, 960
 
     # the product: true surface as a height field
-    prod = _load("aileron/aileron.xml")
+    prod = load("aileron/aileron.xml")
     p = s.part
     xs, ys, Z = true_surface_grid(aileron, p.surface_grid_mm * 1e-3)
     # MuJoCo normalises height-field data to [0, 1]: give it exactly that range, so the
@@ -97,15 +98,15 @@ def compose_inspection(s, aileron: Aileron, as_built: InspectionAsBuilt | None =
     for i, (c, d) in enumerate(zip(tooling_points(s), as_built.tooling), start=1):
         prod.worldbody.add_site(name=f"tooling{i}", pos=c + d, group=4, size=[0.008, 0, 0], rgba=[0.9, 0.6, 0.1, 1])
     frame = spec.worldbody.add_frame()
-    _set_pose(frame, T_world_product(s) @ as_built.T_design_product)
+    set_pose(frame, T_world_product(s) @ as_built.T_design_product)
     spec.attach(prod, frame=frame, prefix="product/")
 
     # the AGV at its start pose
     x0, y0, yaw0 = s.agv.start_m
     frame = spec.worldbody.add_frame()
     c, sn = np.cos(np.radians(yaw0)), np.sin(np.radians(yaw0))
-    _set_pose(frame, make_T(np.array([[c, -sn, 0], [sn, c, 0], [0, 0, 1.0]]), [x0, y0, 0.0]))
-    gantry = _load("agv_gantry/agv_gantry.xml")
+    set_pose(frame, make_T(np.array([[c, -sn, 0], [sn, c, 0], [0, 0, 1.0]]), [x0, y0, 0.0]))
+    gantry = load("agv_gantry/agv_gantry.xml")
     _square_axes(gantry, as_built.squareness)
     spec.attach(gantry, frame=frame, prefix="agv/")
     add_obstacles(spec, s.obstacles)

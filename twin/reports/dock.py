@@ -29,8 +29,8 @@ def print_dock(r: dict, scenario: str, out, record) -> None:
             print(f"  {st['name']:12s} ΔP {e['position_error_mm']:.4f} mm (predicted {p['position_error_1sigma_mm']:.4f}"
                   f" / {p['position_error_95_mm']:.4f}), |θ| {e['rotation_deg']:.5f}° ({p['rotation_1sigma_deg']:.5f}"
                   f" / {p['rotation_95_deg']:.5f}), NEES {e['nees']:.1f}")
-    print(f"paper: after global {paper.GLOBAL[0]} mm / {paper.GLOBAL[1]}°, after local "
-          f"{paper.LOCAL[0]} mm / {paper.LOCAL[1]}°")
+    for line in as_the_paper_measured(r):
+        print(line)
     if r["forks_before"] and r["forks_after"]:
         print("per fork, |estimated| (true) against the paper's Tables 2 and 3, before → after (± its "
               "predicted 1σ):")
@@ -58,3 +58,27 @@ def print_dock(r: dict, scenario: str, out, record) -> None:
             print(f"{what}: {', '.join(r[key])}")
     print(f"{r['iterations']} local iteration(s); {r['sim_time_s']:.1f} s simulated in "
           f"{r['wall_time_s']:.1f} s; report {out / 'report.json'}" + (f", recording {record}" if record else ""))
+
+
+def as_the_paper_measured(r: dict) -> list[str]:
+    """The paper's own evaluation beside the truth and the floor: after the global stage, the
+    iGPS re-measurement through eq. 20–22 (the stage's estimate); after the local stage, the
+    same re-measurement and the deviation range of the fitted model (Fig. 10)."""
+    st = {s["name"]: s for s in r["stages"]}
+    rows = [("global", (st.get("global") or {}).get("estimated"), (st.get("global") or {}).get("true"),
+             paper.GLOBAL, paper.DEVIATION_RANGE_MM["global"])]
+    if r["stages"] and r["stages"][-1].get("remeasured"):
+        rows.append(("final", r["stages"][-1]["remeasured"], r["stages"][-1]["true"], paper.LOCAL,
+                     paper.DEVIATION_RANGE_MM["local"]))
+    hole = ((r.get("floor") or {}).get("hole_on_hole") or {}).get("quality")
+    out = ["as the paper measured (the iGPS again, eq. 20–22 and Fig. 10's range) | the truth | the paper"
+           + (" | a perfect hole-on-hole fit:" if hole else ":")]
+    for label, m, t, (dp, dth), rng in rows:
+        if not m:
+            continue
+        fl = (f" | {hole['position_error_mm']:.3f} mm, {hole['angle_error_deg']:.4f}°, ±{hole['deviation_range_mm']:.3f}"
+              if hole and label == "final" else "")
+        out.append(f"  {label:6s} ΔP {m['position_error_mm']:.3f} mm, Δθ {m['angle_error_deg']:.4f}°, "
+                   f"±{m['deviation_range_mm']:.3f} mm | {t['position_error_mm']:.3f} mm, {t['angle_error_deg']:.4f}°, "
+                   f"±{t['deviation_range_mm']:.3f} | {dp} mm, {dth}°, ±{rng}{fl}")
+    return out

@@ -13,6 +13,10 @@ Each group error of eq. 22 is the RMS over its points (|ΔP_A|, |ΔP_E|, |ΔP_R|
 (signed) angle error; ΔP and Δθ are the weighted quadratic sums with the default weights
 1/√3 and 1/√5, which make them quadratic means.
 
+The 3-D deviation analysis of the paper's Fig. 10 (the design model fitted to the measured
+points, then its deviation from the theoretical model) is read here as the largest |Δp| over
+the part's named points: the ± range of its colour scale, at the points the twin knows.
+
 Beside the paper's Δθ stands the rigid rotation itself, |θ| of R_targetᵀ·R_part (the angle of
 the rotation vector): Δθ mixes five angles of which λ, η, χ each see only the component about
 one axis, so for a rigid pose it understates the rotation: by √5/√2 ≈ 1.6 about the span (x:
@@ -44,6 +48,7 @@ class DockingQuality:
     dP: float        # composite position error [m]
     dtheta: float    # composite angle error [rad]
     rotation: float = 0.0  # the rigid rotation's magnitude [rad]
+    deviation: float = 0.0  # the largest |Δp| over P_A, P_E and P_R [m]: Fig. 10's range
 
     def as_dict_mm_deg(self) -> dict:
         """Report form: mm and degrees, unit in every key."""
@@ -53,6 +58,7 @@ class DockingQuality:
         out["position_error_mm"] = self.dP * 1e3
         out["angle_error_deg"] = float(np.degrees(self.dtheta))
         out["rotation_deg"] = float(np.degrees(self.rotation))
+        out["deviation_range_mm"] = self.deviation * 1e3
         return out
 
 
@@ -75,14 +81,15 @@ def docking_quality(T_target_part: np.ndarray, attitude: np.ndarray, evaluation:
     """Metrics of a part pose given relative to its target pose (T_target_part = identity when
     docked), from the design coordinates of the feature points in `part`, and the flip and
     roll errors (estimated by the plungers, or true from the pose)."""
-    groups = []
+    groups, largest = [], 0.0
     for pts in (attitude, evaluation, lug_holes):
         d = transform_points(T_target_part, pts) - pts
         groups.append(float(np.sqrt(np.mean(np.sum(d * d, axis=1)))))
+        largest = max(largest, float(np.sqrt(np.sum(d * d, axis=1)).max()))
     angles = _wrap(evaluation_angles(transform_points(T_target_part, evaluation))
                    - evaluation_angles(np.asarray(evaluation, float)))
     dA = np.array([d_alpha, d_gamma, *angles])
     dP = float(np.sqrt(np.sum((np.asarray(w_position) * groups) ** 2)))
     dtheta = float(np.sqrt(np.sum((np.asarray(w_angle) * dA) ** 2)))
     rotation = rotation_angle(np.asarray(T_target_part)[:3, :3])
-    return DockingQuality(*groups, float(d_alpha), float(d_gamma), *map(float, angles), dP, dtheta, rotation)
+    return DockingQuality(*groups, float(d_alpha), float(d_gamma), *map(float, angles), dP, dtheta, rotation, largest)

@@ -56,7 +56,7 @@ def trial(scenario, seed: int, redraw: dict | None = None) -> dict:
     for label, st in (("global", stages.get("global")), ("final", final)):
         if st is None:
             continue
-        for kind in ("true", "estimated", "predicted", "estimate_error"):
+        for kind in ("true", "estimated", "predicted", "estimate_error", "remeasured"):
             for k, v in (getattr(st, kind) or {}).items():
                 row[f"{label}.{kind}.{k}"] = v
     # the paper's Tables 2 and 3: each fork before and after the compensation
@@ -95,6 +95,8 @@ def trial(scenario, seed: int, redraw: dict | None = None) -> dict:
                     "final.kc.believed_worst_mm": b.get("kc_worst_mm")})
         f = so.get("floor")
         if f:
+            for k, v in r.floor["hole_on_hole"]["quality"].items():   # the paper's figures of a perfect fit
+                row[f"floor.hole_on_hole.{k}"] = v
             row.update({"floor.hole_on_hole.kc_worst_mm": f["hole_on_hole_kc_worst_mm"],
                         "floor.hole_on_hole.worst_coaxiality_mm": r.floor["hole_on_hole"]["worst_coaxiality_mm"],
                         "floor.best_kcs.kc_worst_mm": f["best_kcs_kc_worst_mm"],

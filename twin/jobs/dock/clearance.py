@@ -18,7 +18,8 @@ import dataclasses
 import mujoco
 import numpy as np
 
-from twin.cell.compose import fork_fixture_spec, wing_part_spec
+from twin.cell.compose import fork_fixture_spec
+from twin.cell.wing_part import wing_part_spec
 from twin.cell.layout import AsBuilt, Thermal
 from twin.transforms import inv_T, quat_wxyz_from_matrix
 

@@ -26,6 +26,7 @@ class Stage:
     estimate_error: dict | None = None  # its actual error, from the truth: ΔP, |θ|, NEES, inside 95 %
     kc: dict | None = None              # the key characteristics: true, and estimated with their 95 %
     compare: dict | None = None         # estimator → its error against its 95 % on the same readings
+    remeasured: dict | None = None      # the paper's evaluation after the stage: the iGPS measures again
 
     def as_dict(self) -> dict:
         out = {"name": self.name, "sim_time_s": self.sim_time, "estimated": self.estimated, "true": self.true}
@@ -37,6 +38,8 @@ class Stage:
             out["predicted"], out["estimate_error"] = self.predicted, self.estimate_error
         if self.compare is not None:
             out["compare"] = self.compare
+        if self.remeasured is not None:
+            out["remeasured"] = self.remeasured
         return out
 
 

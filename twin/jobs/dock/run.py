@@ -26,7 +26,7 @@ from twin.jobs.dock.actual import actual, ratios
 from twin.jobs.dock.clearance import ClearanceWatch
 from twin.jobs.dock.design import dock_design, point_95
 from twin.jobs.dock import in_position
-from twin.jobs.dock.global_stage import global_stage
+from twin.jobs.dock.global_stage import global_stage, remeasure
 from twin.jobs.dock.local_stage import local_stage
 from twin.jobs.dock.report import (DOCKED, STOPPED, DockReport, Stage, record_forks, record_static, requirement,
                                    sign_off)
@@ -278,6 +278,7 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
         walls["global"] = time.perf_counter() - t
         t = time.perf_counter()
         status, reason = local_stage(run)
+        remeasure(run)
         walls["local"] = time.perf_counter() - t
         run.floor = run.truth.floor(run.design)
     except StopRun as exc:

@@ -71,15 +71,17 @@ class Truth:
                                 design.lug, design.requirement)
         xi, hole = floor.hole_on_hole(setting)
         best = floor.best_kcs(setting, xi)
-        return {"achieved": _floor_pose(floor.evaluate(setting)), "hole_on_hole": _floor_pose(hole),
-                "best_kcs": _floor_pose(best), "no_pose_meets_every_requirement": best is None}
+        pose = lambda p: _floor_pose(p, design, self.T_world_target)  # noqa: E731
+        return {"achieved": pose(floor.evaluate(setting)), "hole_on_hole": pose(hole),
+                "best_kcs": pose(best), "no_pose_meets_every_requirement": best is None}
 
 
-def _floor_pose(p) -> dict | None:
+def _floor_pose(p, design, T_world_target: np.ndarray) -> dict | None:
+    """A floor pose's joints and KCs, and the paper's figures (eq. 20–22) it would score."""
     if p is None:
         return None
     js = [{"coaxiality_faces_mm": [c * 1e3 for c in j["coaxiality"]], "axis_tilt_deg": float(np.degrees(j["tilt"])),
            "gaps_mm": [g * 1e3 for g in j["gaps"]], "meets": j["meets"], "requirement_used": j["used"]} for j in p.joints]
     return {"kc_points_mm": [float(v) * 1e3 for v in p.kc], "kc_worst_mm": float(p.kc.max()) * 1e3,
             "joints_in": sum(j["meets"] for j in js), "worst_coaxiality_mm": max(max(j["coaxiality_faces_mm"]) for j in js),
-            "joints": js}
+            "joints": js, "quality": design.quality(inv_T(T_world_target) @ p.T_world_part)}
