@@ -52,8 +52,10 @@ STREAMS = {
     "thermal": "the shop's temperature and drift within their band",
 }
 
-#: What a budget decomposes: the true error after each stage.
+#: What a budget decomposes: the true error after each stage; the global stage's figures as the
+#: paper measured them (the iGPS re-measurement, eq. 20–22), for the validation (issue 24).
 METRICS = ("global.true.position_error_mm", "global.true.rotation_deg",
+           "global.estimated.position_error_mm", "global.estimated.angle_error_deg",
            "final.true.position_error_mm", "final.true.rotation_deg",
            # what the engineer signs off (issue 23): will the pins go in, are the KCs in tolerance
            "final.joints.true_worst_coaxiality_mm", "final.kc.true_worst_mm")
