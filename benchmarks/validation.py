@@ -1,15 +1,21 @@
-"""The docking twin beside the paper it twins (issue 13), untuned: a Monte Carlo study of the
-as-built default with every error source on, summarised as the paper reports it.
+"""The docking twin beside the paper it twins, as the paper measured (issues 13 and 24): Monte
+Carlo studies of the default cell and of the paper's own cell (scenarios/paper_cell.toml),
+untuned, with common seeds, written to docs/validation.md.
 
     python benchmarks/validation.py [--trials 200] [--workers 2] [--seed 13] [--out DIR]
-    python benchmarks/validation.py --from DIR      # summarise a study already run
+                                    [--budget BUDGET_DIR]
+    python benchmarks/validation.py --from DIR [--budget BUDGET_DIR]   # studies already run
 
-Prints, per quantity, the median and p95 over the docked trials beside the paper's figure:
-the global stage as the paper reports it (the re-measured, i.e. estimated, ΔP and Δθ) and
-the truth; per fork |α|, |γ|, |Δa|, |Δb|, |Δc| before and after compensation (Tables 2 and 3,
-estimated as the paper measured them, and true); the final true ΔP, Δθ and the rigid rotation
-|θ|. The share docked and every failure, named. Magnitudes are the scenario's, chosen from
-their sources (docs/error-sources.md) before this was run.
+Each figure stands four ways: the paper's; the twin's as the paper measured it — after the
+global stage the iGPS re-measurement through eq. 20–22 (the stage's own estimate), after the
+local stage the iGPS measuring again and the design model fitted to it (the deviation range of
+Fig. 10), per fork the plungers' and cameras' estimates (Tables 2 and 3) — as the median and
+p5–p95 over the docked trials; the truth beside it; and the floor, what a perfect hole-on-hole
+fit of the same as-built parts would score. A figure whose paper value lies outside the twin's
+re-measured p5–p95 is listed with the error sources that an oat budget of the paper's cell
+(`twin budget scenarios/paper_cell.toml --method oat`, given with --budget) finds largest in it.
+Magnitudes are the scenarios', chosen from their sources (docs/error-sources.md) before this was
+run.
 """
 
 from __future__ import annotations
@@ -24,54 +30,131 @@ import numpy as np
 from twin import paper
 
 ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = {"default": "fork_lug_docking", "paper's cell": "paper_cell"}
+DOC = ROOT / "docs" / "validation.md"
 
 
 def rows(study: Path) -> list[dict]:
     return [json.loads(line) for line in (study / "trials.jsonl").read_text().splitlines() if line.strip()]
 
 
-def stat(values) -> str:
-    v = np.abs(np.asarray([x for x in values if x is not None and np.isfinite(x)], float))
+def spread(trials: list[dict], key: str | None) -> np.ndarray:
+    if key is None:
+        return np.zeros(0)
+    v = [abs(r[key]) for r in trials if r.get("ok") and isinstance(r.get(key), (int, float))]
+    return np.asarray([x for x in v if np.isfinite(x)], float)
+
+
+def cell(v: np.ndarray, digits: int) -> str:
     if not len(v):
-        return f"{'—':>21s}"
-    return f"{np.median(v):10.4f} {np.percentile(v, 95):10.4f}"
+        return "—"
+    lo, med, hi = np.percentile(v, [5, 50, 95])
+    return f"{med:.{digits}f} ({lo:.{digits}f}–{hi:.{digits}f})"
 
 
-def summarise(trials: list[dict]) -> None:
-    ok = [r for r in trials if r.get("ok")]
-    print(f"{len(ok)} of {len(trials)} trials docked ({100 * len(ok) / len(trials):.1f} %)")
-    for reason, n in collections.Counter(r.get("reason") or r.get("status") for r in trials
-                                         if not r.get("ok")).most_common():
-        print(f"  {n} × {reason}")
-    col = lambda key: [r.get(key) for r in ok]  # noqa: E731
-    print(f"\n{'quantity':46s}{'median':>10s} {'p95':>10s}   paper")
-    lines = [
-        ("global, estimated ΔP mm (as the paper reports)", "global.estimated.position_error_mm", paper.GLOBAL[0]),
-        ("global, estimated Δθ °", "global.estimated.angle_error_deg", paper.GLOBAL[1]),
-        ("global, true ΔP mm", "global.true.position_error_mm", paper.GLOBAL[0]),
-        ("global, true Δθ °", "global.true.angle_error_deg", paper.GLOBAL[1]),
-        ("global, true |θ| ° (rigid rotation)", "global.true.rotation_deg", None),
-        ("final, estimated ΔP mm", "final.estimated.position_error_mm", None),
-        ("final, true ΔP mm", "final.true.position_error_mm", paper.LOCAL[0]),
-        ("final, true Δθ °", "final.true.angle_error_deg", paper.LOCAL[1]),
-        ("final, true |θ| ° (rigid rotation)", "final.true.rotation_deg", None),
+#: (figure, paper, re-measured key, true key, floor key, digits, budget metric of the re-measured key)
+def figures() -> list[tuple]:
+    g, f = "global", "final"
+    out = [
+        ("global ΔP mm (eq. 22)", paper.GLOBAL[0], f"{g}.estimated.position_error_mm", f"{g}.true.position_error_mm",
+         None, 3, "global.estimated.position_error_mm"),
+        ("global Δθ ° (eq. 22)", paper.GLOBAL[1], f"{g}.estimated.angle_error_deg", f"{g}.true.angle_error_deg",
+         None, 4, "global.estimated.angle_error_deg"),
+        ("global \\|θ\\| ° (the rigid rotation)", None, f"{g}.estimated.rotation_deg", f"{g}.true.rotation_deg",
+         None, 4, None),
+        ("global deviation range ± mm (Fig. 10a)", paper.DEVIATION_RANGE_MM["global"],
+         f"{g}.estimated.deviation_range_mm", f"{g}.true.deviation_range_mm", None, 3, None),
+        # the budget decomposes the final truth, not its re-measurement: named as such
+        ("final ΔP mm (eq. 22)", paper.LOCAL[0], f"{f}.remeasured.position_error_mm", f"{f}.true.position_error_mm",
+         "floor.hole_on_hole.position_error_mm", 3, "final.true.position_error_mm"),
+        ("final Δθ ° (eq. 22)", paper.LOCAL[1], f"{f}.remeasured.angle_error_deg", f"{f}.true.angle_error_deg",
+         "floor.hole_on_hole.angle_error_deg", 4, "final.true.rotation_deg"),
+        ("final \\|θ\\| ° (the rigid rotation)", None, f"{f}.remeasured.rotation_deg", f"{f}.true.rotation_deg",
+         "floor.hole_on_hole.rotation_deg", 4, None),
+        ("final deviation range ± mm (Fig. 10b)", paper.DEVIATION_RANGE_MM["local"],
+         f"{f}.remeasured.deviation_range_mm", f"{f}.true.deviation_range_mm",
+         "floor.hole_on_hole.deviation_range_mm", 3, None),
+        ("final worst joint's coaxiality mm (issue 23)", None, "final.joints.believed_worst_coaxiality_mm",
+         "final.joints.true_worst_coaxiality_mm", "floor.hole_on_hole.worst_coaxiality_mm", 3, None),
+        # the cell's own KC figure after the local stage is the loop's residual, not a re-measurement
+        ("final worst KC mm (issue 23)", None, None, "final.kc.true_worst_mm", "floor.hole_on_hole.kc_worst_mm", 3, None),
     ]
-    for label, key, ref in lines:
-        print(f"{label:46s}{stat(col(key))}   {'' if ref is None else ref}")
-    print("\nper fork (Tables 2 and 3): |estimated| and (true), median over the docked trials")
-    keys = (("alpha_deg", "α °", paper.ANGLES_DEG, 0), ("gamma_deg", "γ °", paper.ANGLES_DEG, 1),
-            ("da_mm", "Δa mm", paper.CENTRES_MM, 0), ("db_mm", "Δb mm", paper.CENTRES_MM, 1),
-            ("dc_mm", "Δc mm", paper.CENTRES_MM, 2))
-    for k in (1, 2, 3):
-        for key, label, table, i in keys:
-            cells = []
-            for phase in ("before", "after"):
-                e = np.median(np.abs([x for x in col(f"forks_{phase}.fork{k}.estimated.{key}") if x is not None]))
-                t = np.median(np.abs([x for x in col(f"forks_{phase}.fork{k}.true.{key}") if x is not None]))
-                cells.append(f"{e:.4f} ({t:.4f})")
-            ref = table[k]
-            print(f"  fork {k} {label:6s} twin {cells[0]} → {cells[1]}    paper "
-                  f"{ref['before'][i]:.4f} → {ref['after'][i]:.4f}")
+    keys = (("alpha_deg", "α °", paper.ANGLES_DEG, 0, 4), ("gamma_deg", "γ °", paper.ANGLES_DEG, 1, 4),
+            ("da_mm", "Δa mm", paper.CENTRES_MM, 0, 3), ("db_mm", "Δb mm", paper.CENTRES_MM, 1, 3),
+            ("dc_mm", "Δc mm", paper.CENTRES_MM, 2, 3))
+    for phase, table in (("before", "Tables 2, 3 before"), ("after", "Tables 2, 3 after")):
+        for k in (1, 2, 3):
+            for key, label, ref, i, digits in keys:
+                out.append((f"{table}: fork {k} {label}", ref[k][phase][i], f"forks_{phase}.fork{k}.estimated.{key}",
+                            f"forks_{phase}.fork{k}.true.{key}", None, digits, None))
+    return out
+
+
+def outcome(trials: list[dict]) -> str:
+    ok = sum(1 for r in trials if r.get("ok"))
+    reasons = collections.Counter(r.get("reason") or r.get("status") for r in trials if not r.get("ok"))
+    text = f"{ok} of {len(trials)} docked"
+    if reasons:
+        text += " (" + "; ".join(f"{n} × {why}" for why, n in reasons.most_common()) + ")"
+    return text
+
+
+def budget_lines(budget: dict | None, metric: str | None) -> str:
+    """The oat budget's largest shares of a metric, with their 95 % intervals."""
+    b = ((budget or {}).get("metrics") or {}).get(metric) if metric else None
+    if not b:
+        return "not decomposed by the budget"
+    top = b["sources"][:3]
+    return "; ".join(f"{r['source']} {100 * r['share']:.0f} % [{100 * r['share_ci'][0]:.0f}, "
+                     f"{100 * r['share_ci'][1]:.0f}]" for r in top)
+
+
+def document(studies: dict[str, list[dict]], budget: dict | None, seed: int | None, budget_path: str | None) -> str:
+    names = list(studies)
+    head = ["figure", "paper"]
+    for n in names:
+        head += [f"{n}: as re-measured", f"{n}: truth", f"{n}: floor (hole on hole)"]
+    lines = ["# The docking twin against the paper, as the paper measured",
+             "",
+             "Written by `python benchmarks/validation.py` (do not edit by hand). Each cell is the median "
+             "and, in brackets, p5–p95 over the docked trials of a Monte Carlo study with every error source "
+             "on, at the magnitudes of docs/error-sources.md, untuned; both studies use the same trial seeds "
+             f"(study seed {seed}).",
+             "",
+             "- *as re-measured*: what the cell's own instruments report, as the paper measured it. After the "
+             "global stage, the iGPS re-measurement of the part against the measured fixture through eq. 20–22; "
+             "after the local stage, the iGPS measuring the part again, the design model fitted to its receivers "
+             "(Fig. 10's deviation range is the largest |Δp| of the fitted model's named points P_A, P_E, P_R); "
+             "per fork, the plungers' and cameras' estimate (Tables 2 and 3, magnitudes).",
+             "- *truth*: the simulation's, against the fixture as built.",
+             "- *floor*: a perfect hole-on-hole fit of the same as-built lugs and forks (issue 23), what no "
+             "docking can beat at these parts.",
+             ""]
+    for n in names:
+        lines.append(f"- {n} ({SCENARIOS[n]}.toml): {outcome(studies[n])}.")
+    lines += ["", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    outside = []
+    for label, ref, est, true, floor, digits, metric in figures():
+        row = [label, "—" if ref is None else f"{ref:g}"]
+        for n in names:
+            e = spread(studies[n], est)
+            row += [cell(e, digits), cell(spread(studies[n], true), digits), cell(spread(studies[n], floor), digits)]
+            if ref is not None and len(e):
+                lo, hi = np.percentile(e, [5, 95])
+                if not lo <= ref <= hi:
+                    outside.append((n, label, ref, lo, hi, metric))
+        lines.append("| " + " | ".join(row) + " |")
+    lines += ["", "## Where the twin and the paper differ by more than the twin's p5–p95", ""]
+    if budget_path:
+        lines += [f"The sources named are the largest shares of the re-measured figure's mean square in an oat "
+                  f"budget of the paper's cell ({budget.get('trials')} trials a setting, seed {budget.get('seed')}, "
+                  f"`{budget_path}`), with their 95 % bootstrap intervals.", ""]
+    for n, label, ref, lo, hi, metric in outside:
+        side = "below" if ref < lo else "above"
+        lines.append(f"- {n}, {label}: the paper's {ref:g} lies {side} the twin's p5–p95 ({lo:.4g}–{hi:.4g}). "
+                     + (f"Budget of `{metric}`: {budget_lines(budget, metric)}." if n == "paper's cell" and metric
+                        and budget else ""))
+    return "\n".join(lines) + "\n"
 
 
 def main() -> None:
@@ -80,16 +163,25 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=13)
     ap.add_argument("--out", type=Path, default=ROOT / "runs" / "validation")
-    ap.add_argument("--from", dest="source", type=Path, help="summarise this study directory")
+    ap.add_argument("--from", dest="source", type=Path, help="the studies already run: DIR/<scenario name>")
+    ap.add_argument("--budget", type=Path, help="an oat budget of the paper's cell (its directory)")
+    ap.add_argument("--doc", type=Path, default=DOC)
     args = ap.parse_args()
-    study = args.source
-    if study is None:
+    where = args.source or args.out
+    if args.source is None:
         from twin.study import run_study
 
-        run_study(str(ROOT / "scenarios" / "fork_lug_docking.toml"), trials=args.trials, seed=args.seed,
-                  out=args.out, workers=args.workers)
-        study = args.out
-    summarise(rows(study))
+        for name in SCENARIOS.values():
+            run_study(str(ROOT / "scenarios" / f"{name}.toml"), trials=args.trials, seed=args.seed,
+                      out=where / name, workers=args.workers)
+    studies = {label: rows(where / name) for label, name in SCENARIOS.items()}
+    seed = json.loads((where / SCENARIOS["default"] / "study.json").read_text()).get("seed") \
+        if (where / SCENARIOS["default"] / "study.json").is_file() else args.seed
+    budget = json.loads((args.budget / "budget.json").read_text()) if args.budget else None
+    text = document(studies, budget, seed, str(args.budget) if args.budget else None)
+    args.doc.parent.mkdir(parents=True, exist_ok=True)
+    args.doc.write_text(text)
+    print(text)
 
 
 if __name__ == "__main__":

@@ -271,6 +271,7 @@ def test_docking_metrics_of_known_errors(features):
     q = docking_metrics.docking_quality(make_T(p=d), f.attitude, f.evaluation, f.lug_holes, 0.0, 0.0)
     assert q.dP_A == pytest.approx(np.linalg.norm(d), rel=1e-12)
     assert q.dP == pytest.approx(np.linalg.norm(d), rel=1e-12)
+    assert q.deviation == pytest.approx(np.linalg.norm(d), rel=1e-12)   # a translation moves every point alike
     a = 1e-4
     for axis, name, sign in (("x", "d_lambda", 1), ("y", "d_eta", -1), ("z", "d_chi", -1)):
         T = make_T(Rotation.from_euler(axis, a).as_matrix())
@@ -279,6 +280,11 @@ def test_docking_metrics_of_known_errors(features):
         others = {"d_lambda", "d_eta", "d_chi"} - {name}
         assert all(abs(getattr(q, o)) < 1e-12 for o in others)
         assert q.dtheta == pytest.approx(np.sqrt((a ** 2 + 2e-5 ** 2 + 1e-5 ** 2) / 5), rel=1e-9)
+        # Fig. 10's range: the point furthest from the rotation axis moves furthest
+        pts = np.vstack([f.attitude, f.evaluation, f.lug_holes])
+        k = "xyz".index(axis)
+        lever = np.max(np.linalg.norm(np.delete(pts, k, axis=1), axis=1))
+        assert q.deviation == pytest.approx(2 * lever * np.sin(a / 2), rel=1e-9)
 
 
 # --- leg increments -------------------------------------------------------------------
