@@ -157,6 +157,34 @@ def document(studies: dict[str, list[dict]], budget: dict | None, seed: int | No
     return "\n".join(lines) + "\n"
 
 
+#: What the pitch comparison shows per cell: the engineer's figures after the local stage.
+PITCH_FIGURES = (("final true ΔP mm", "final.true.position_error_mm", 3),
+                 ("final true \\|θ\\| °", "final.true.rotation_deg", 4),
+                 ("worst joint's coaxiality mm", "final.joints.true_worst_coaxiality_mm", 3),
+                 ("worst KC mm", "final.kc.true_worst_mm", 3))
+
+
+def pitch_section(studies: dict[str, list[dict]], variants: dict[str, list[dict]]) -> list[str]:
+    """β, the pitch about the hole axes, from the iGPS (the default) against the hole centres
+    (the paper's `pitch_source = "centres"`), trial by trial on the same seeds: the median of
+    each figure and the paired median difference with its sign test's count."""
+    lines = ["", "## `dock.pitch_source`: where β is better taken from", "",
+             "β, the part's pitch about the line through its hole centres, is invisible to the plungers. The "
+             "default takes it from the iGPS (the part's receivers against the fixture's, 20 sweeps averaged); the "
+             "paper from the three hole centres the cameras see. Both on the same trial seeds:", "",
+             "| cell | figure | `igps` | `centres` | paired median (centres − igps) | trials where centres is better |",
+             "|---|---|---|---|---|---|"]
+    for label, centres in variants.items():
+        base = {r["index"]: r for r in studies[label] if r.get("ok")}
+        pairs = [(base[r["index"]], r) for r in centres if r.get("ok") and r["index"] in base]
+        for name, key, digits in PITCH_FIGURES:
+            a = np.array([abs(x[key]) for x, _ in pairs])
+            b = np.array([abs(y[key]) for _, y in pairs])
+            lines.append(f"| {label} | {name} | {np.median(a):.{digits}f} | {np.median(b):.{digits}f} | "
+                         f"{np.median(b - a):+.{digits}f} | {int((b < a).sum())} of {len(pairs)} |")
+    return lines
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--trials", type=int, default=200)
@@ -165,6 +193,8 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=ROOT / "runs" / "validation")
     ap.add_argument("--from", dest="source", type=Path, help="the studies already run: DIR/<scenario name>")
     ap.add_argument("--budget", type=Path, help="an oat budget of the paper's cell (its directory)")
+    ap.add_argument("--pitch", type=Path, help="studies of each cell with dock.pitch_source = \"centres\" "
+                                                "(DIR/<scenario name>_centres), on the same seed")
     ap.add_argument("--doc", type=Path, default=DOC)
     args = ap.parse_args()
     where = args.source or args.out
@@ -179,6 +209,9 @@ def main() -> None:
         if (where / SCENARIOS["default"] / "study.json").is_file() else args.seed
     budget = json.loads((args.budget / "budget.json").read_text()) if args.budget else None
     text = document(studies, budget, seed, str(args.budget) if args.budget else None)
+    if args.pitch:
+        variants = {label: rows(args.pitch / f"{name}_centres") for label, name in SCENARIOS.items()}
+        text += "\n".join(pitch_section(studies, variants)) + "\n"
     args.doc.parent.mkdir(parents=True, exist_ok=True)
     args.doc.write_text(text)
     print(text)

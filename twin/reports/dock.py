@@ -60,25 +60,31 @@ def print_dock(r: dict, scenario: str, out, record) -> None:
           f"{r['wall_time_s']:.1f} s; report {out / 'report.json'}" + (f", recording {record}" if record else ""))
 
 
-def as_the_paper_measured(r: dict) -> list[str]:
-    """The paper's own evaluation beside the truth and the floor: after the global stage, the
-    iGPS re-measurement through eq. 20–22 (the stage's estimate); after the local stage, the
-    same re-measurement and the deviation range of the fitted model (Fig. 10)."""
+def paper_rows(r: dict) -> list[tuple]:
+    """The paper's own evaluation of a run, per stage: (label, as the paper measured it, the
+    truth, the paper's (ΔP, Δθ), its Fig. 10 range). After the global stage the iGPS
+    re-measurement through eq. 20–22 is the stage's estimate; after the local stage it is the
+    re-measurement the run makes when it ends (the stage's own estimate is the loop's residual)."""
     st = {s["name"]: s for s in r["stages"]}
-    rows = [("global", (st.get("global") or {}).get("estimated"), (st.get("global") or {}).get("true"),
-             paper.GLOBAL, paper.DEVIATION_RANGE_MM["global"])]
+    out = []
+    if (st.get("global") or {}).get("estimated"):
+        out.append(("after the global stage", st["global"]["estimated"], st["global"]["true"], paper.GLOBAL,
+                    paper.DEVIATION_RANGE_MM["global"]))
     if r["stages"] and r["stages"][-1].get("remeasured"):
-        rows.append(("final", r["stages"][-1]["remeasured"], r["stages"][-1]["true"], paper.LOCAL,
-                     paper.DEVIATION_RANGE_MM["local"]))
+        out.append(("after the local stage", r["stages"][-1]["remeasured"], r["stages"][-1]["true"], paper.LOCAL,
+                    paper.DEVIATION_RANGE_MM["local"]))
+    return out
+
+
+def as_the_paper_measured(r: dict) -> list[str]:
+    """`paper_rows` for the terminal, with a perfect hole-on-hole fit's figures beside the last."""
     hole = ((r.get("floor") or {}).get("hole_on_hole") or {}).get("quality")
     out = ["as the paper measured (the iGPS again, eq. 20–22 and Fig. 10's range) | the truth | the paper"
            + (" | a perfect hole-on-hole fit:" if hole else ":")]
-    for label, m, t, (dp, dth), rng in rows:
-        if not m:
-            continue
+    for label, m, t, (dp, dth), rng in paper_rows(r):
         fl = (f" | {hole['position_error_mm']:.3f} mm, {hole['angle_error_deg']:.4f}°, ±{hole['deviation_range_mm']:.3f}"
-              if hole and label == "final" else "")
-        out.append(f"  {label:6s} ΔP {m['position_error_mm']:.3f} mm, Δθ {m['angle_error_deg']:.4f}°, "
+              if hole and label == "after the local stage" else "")
+        out.append(f"  {label:23s} ΔP {m['position_error_mm']:.3f} mm, Δθ {m['angle_error_deg']:.4f}°, "
                    f"±{m['deviation_range_mm']:.3f} mm | {t['position_error_mm']:.3f} mm, {t['angle_error_deg']:.4f}°, "
                    f"±{t['deviation_range_mm']:.3f} | {dp} mm, {dth}°, ±{rng}{fl}")
     return out

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from twin import paper
+from twin.reports.dock import paper_rows
 from twin.reports import adjustment
 from twin.reports.study import ESTIMATOR_FIGURES
 
@@ -93,21 +94,15 @@ def dock(r: dict, out: Path, frames: list[str] = ()) -> Path:
                      p.get("position_error_95_mm"), p.get("rotation_95_deg")])
     lines += _table(["stage", "true ΔP mm", "true Δθ °", "true |θ| °", "est. ΔP mm", "est. Δθ °",
                      "predicted 95 % ΔP mm", "predicted 95 % |θ| °"], rows)
-    final = r["stages"][-1]["true"] if r["stages"] else {}
-    glob = next((s["true"] for s in r["stages"] if s["name"] == "global"), {})
-    lines += ["## Beside the paper (Huang et al. 2020)", ""]
-    lines += _table(["", "paper ΔP mm", "twin ΔP mm (true)", "paper Δθ °", "twin Δθ ° (true)"],
-                    [["after the global stage", paper.GLOBAL[0], glob.get("position_error_mm"), paper.GLOBAL[1],
-                      glob.get("angle_error_deg")],
-                     ["after the local stage", paper.LOCAL[0], final.get("position_error_mm"), paper.LOCAL[1],
-                      final.get("angle_error_deg")]])
-    kcs = {s["name"]: s["kc"]["true"]["worst_mm"] for s in r["stages"] if s.get("kc")}
-    if "global" in kcs and r["stages"][-1].get("kc"):
-        lines += ["The paper's Fig. 10 deviation analysis against the twin's worst key characteristic (true):", ""]
-        lines += _table(["", "paper, deviation range mm", "twin, worst KC mm (true)"],
-                        [["after the global stage", f"±{paper.DEVIATION_RANGE_MM['global']}", f"{kcs['global']:.3f}"],
-                         ["after the local stage", f"±{paper.DEVIATION_RANGE_MM['local']}",
-                          f"{r['stages'][-1]['kc']['true']['worst_mm']:.3f}"]])
+    lines += ["## Beside the paper (Huang et al. 2020), as the paper measured", "",
+              "The iGPS re-measures the part after each stage and the design model is fitted to its receivers: "
+              "eq. 20–22's ΔP and Δθ, and Fig. 10's deviation range (the largest |Δp| of the fitted model's "
+              "points), beside the truth.", ""]
+    lines += _table(["", "paper ΔP mm", "re-measured ΔP mm", "true ΔP mm", "paper Δθ °", "re-measured Δθ °",
+                     "true Δθ °", "paper range ± mm", "re-measured ± mm", "true ± mm"],
+                    [[label, dp, m["position_error_mm"], t["position_error_mm"], dth, m["angle_error_deg"],
+                      t["angle_error_deg"], rng, m["deviation_range_mm"], t["deviation_range_mm"]]
+                     for label, m, t, (dp, dth), rng in paper_rows(r)])
     if r.get("forks_before") and r.get("forks_after"):
         lines += ["## Per fork, before → after compensation (paper's Tables 2 and 3)", ""]
         rows = []
