@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import collections
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -92,7 +93,9 @@ def figures() -> list[tuple]:
 
 def outcome(trials: list[dict]) -> str:
     ok = sum(1 for r in trials if r.get("ok"))
-    reasons = collections.Counter(r.get("reason") or r.get("status") for r in trials if not r.get("ok"))
+    # the same fault counts once: its numbers out
+    reasons = collections.Counter(re.sub(r"(?<![\w.])[-+]?\d+(\.\d+)?", "…", r.get("reason") or r.get("status"))
+                                  for r in trials if not r.get("ok"))
     text = f"{ok} of {len(trials)} docked"
     if reasons:
         text += " (" + "; ".join(f"{n} × {why}" for why, n in reasons.most_common()) + ")"
@@ -146,42 +149,119 @@ def document(studies: dict[str, list[dict]], budget: dict | None, seed: int | No
         lines.append("| " + " | ".join(row) + " |")
     lines += ["", "## Where the twin and the paper differ by more than the twin's p5–p95", ""]
     if budget_path:
-        lines += [f"The sources named are the largest shares of the re-measured figure's mean square in an oat "
-                  f"budget of the paper's cell ({budget.get('trials')} trials a setting, seed {budget.get('seed')}, "
-                  f"`{budget_path}`), with their 95 % bootstrap intervals.", ""]
+        lines += [f"The sources named are the largest shares (alone) of the figure's mean square in an oat "
+                  f"budget of the paper's cell (`{budget_path}`: seed {budget.get('seed')}, "
+                  f"{budget.get('trials')} trial indices a setting, of which {budget.get('paired_trials')} docked in "
+                  "every setting: conditional on docking), with their 95 % bootstrap intervals.", ""]
     for n, label, ref, lo, hi, metric in outside:
         side = "below" if ref < lo else "above"
         lines.append(f"- {n}, {label}: the paper's {ref:g} lies {side} the twin's p5–p95 ({lo:.4g}–{hi:.4g}). "
                      + (f"Budget of `{metric}`: {budget_lines(budget, metric)}." if n == "paper's cell" and metric
                         and budget else ""))
+    if budget:
+        lines += reading(studies, budget)
     return "\n".join(lines) + "\n"
 
 
-#: What the pitch comparison shows per cell: the engineer's figures after the local stage.
-PITCH_FIGURES = (("final true ΔP mm", "final.true.position_error_mm", 3),
-                 ("final true \\|θ\\| °", "final.true.rotation_deg", 4),
-                 ("worst joint's coaxiality mm", "final.joints.true_worst_coaxiality_mm", 3),
-                 ("worst KC mm", "final.kc.true_worst_mm", 3))
+def _share(budget: dict, metric: str, source: str) -> str:
+    for r in budget["metrics"][metric]["sources"]:
+        if r["source"] == source:
+            return f"{100 * r['share']:.0f} % [{100 * r['share_ci'][0]:.0f}, {100 * r['share_ci'][1]:.0f}]"
+    return "—"
 
 
-def pitch_section(studies: dict[str, list[dict]], variants: dict[str, list[dict]]) -> list[str]:
-    """β, the pitch about the hole axes, from the iGPS (the default) against the hole centres
-    (the paper's `pitch_source = "centres"`), trial by trial on the same seeds: the median of
-    each figure and the paired median difference with its sign test's count."""
-    lines = ["", "## `dock.pitch_source`: where β is better taken from", "",
-             "β, the part's pitch about the line through its hole centres, is invisible to the plungers. The "
-             "default takes it from the iGPS (the part's receivers against the fixture's, 20 sweeps averaged); the "
-             "paper from the three hole centres the cameras see. Both on the same trial seeds:", "",
-             "| cell | figure | `igps` | `centres` | paired median (centres − igps) | trials where centres is better |",
-             "|---|---|---|---|---|---|"]
-    for label, centres in variants.items():
-        base = {r["index"]: r for r in studies[label] if r.get("ok")}
-        pairs = [(base[r["index"]], r) for r in centres if r.get("ok") and r["index"] in base]
-        for name, key, digits in PITCH_FIGURES:
-            a = np.array([abs(x[key]) for x, _ in pairs])
-            b = np.array([abs(y[key]) for _, y in pairs])
-            lines.append(f"| {label} | {name} | {np.median(a):.{digits}f} | {np.median(b):.{digits}f} | "
-                         f"{np.median(b - a):+.{digits}f} | {int((b < a).sum())} of {len(pairs)} |")
+def _alone(budget: dict, metric: str, source: str) -> float:
+    return next(r["p95_only"] for r in budget["metrics"][metric]["sources"] if r["source"] == source)
+
+
+def _median(trials: list[dict], key: str) -> float:
+    v = spread(trials, key)
+    return float(np.median(v)) if len(v) else float("nan")
+
+
+def reading(studies: dict[str, list[dict]], budget: dict) -> list[str]:
+    """What the table says, with its numbers from the studies and the budget: the analysis of
+    issue 24 (each sentence names the effect and the figure that shows it)."""
+    p = studies["paper's cell"]
+    g_est, g_true = "global.estimated.position_error_mm", "global.true.position_error_mm"
+    lam = [abs(r[f"forks_before.fork{k}.estimated.{a}"]) for r in p if r.get("ok") for k in (1, 2, 3)
+           for a in ("alpha_deg", "gamma_deg")]
+    return [
+        "", "## Reading", "",
+        f"- **The paper's re-measurement cannot see the iGPS's systematic field.** In the paper's cell the field "
+        f"is {_share(budget, g_est, 'igps_field')} of the re-measured global ΔP and {_share(budget, g_true, 'igps_field')} "
+        f"of the true one: the stage moved the part until the same field agreed with itself. So the re-measured "
+        f"figure (median {_median(p, g_est):.3f} mm) understates the truth ({_median(p, g_true):.3f} mm); a cell "
+        "validated as the paper measured is better on paper than in the joint.",
+        f"- **Global ΔP is above the paper's 0.16 mm** by what happens after the last measurement at the stand-off: "
+        f"the AGV ({_share(budget, g_est, 'agv')}; {_alone(budget, g_est, 'agv'):.3f} mm at p95 with it alone on) and "
+        f"the single re-measuring sweep's noise ({_share(budget, g_est, 'igps_noise')}). The AGV's share is its "
+        "wheels' compliance: the part's weight moves 150 mm forward during the insertion, the base tilts on its "
+        "wheels (400 kg × 0.15 m against 4 × 5 N/µm at ±0.75 m: 5e-5 rad), and the insertion runs open-loop on the "
+        "base measured at the stand-off; measuring again after the insertion, and correcting, would remove it.",
+        f"- **Global Δθ is below the paper's 0.02°**, {0.02 / _median(p, 'global.estimated.angle_error_deg'):.0f}× in the "
+        f"median, and is mostly the re-measuring sweep's noise ({_share(budget, 'global.estimated.angle_error_deg', 'igps_noise')}). "
+        f"The lugs are not more aligned than the paper's: per fork, before the local stage, the plungers' |α| and |γ| "
+        f"have median {np.median(lam):.4f}° (Table 2: 0.0066–0.0234°), inside the twin's p5–p95 but for fork 1's γ. "
+        "What differs is how Δθ is formed: the twin places the evaluation points by the pose fitted to six "
+        "receivers, while the paper re-measures each evaluation point (§4), so each point's own iGPS error enters "
+        "λ, η and χ over the pairs' baselines, which the paper does not give (the twin's span 2–3.2 m). That is an "
+        "inference, not a measurement: the twin's evaluation points carry no receivers.",
+        f"- **After the local stage, 0.058 mm is below what these parts usually allow with the pins home.** A perfect "
+        f"hole-on-hole fit of the same as-built lugs and forks scores ΔP {_median(p, 'floor.hole_on_hole.position_error_mm'):.3f} mm (median) in "
+        f"the paper's cell: the lugs and forks as machined (`features`, {_share(budget, 'final.true.position_error_mm', 'features')} "
+        f"of the final true ΔP) tilt the part about its 0.2 m joint lever; the iGPS field, through β, is "
+        f"{_share(budget, 'final.true.position_error_mm', 'igps_field')}, under the twin's drawing tolerances (25 µm "
+        "bore position, 0.007° faces: docs/error-sources.md), which the paper does not state.",
+        f"- **The paper's cell is harder to insert**: "
+        f"{sum(not r.get('ok') for r in p)} of {len(p)} trials stopped at the insertion (the default: "
+        f"{sum(not r.get('ok') for r in studies['default'])}). Its receivers cluster 0.4 m (RMS) about their centroid, "
+        "2 m from the lugs, so the global stage's lateral error at the lugs is larger against the 0.25 mm a side that "
+        "the fork leaves.",
+    ]
+
+
+#: The procedure's variants compared on the same seeds: (scenario-name suffix, the setting, why).
+VARIANTS = (("_centres", 'dock.pitch_source = "centres"',
+             "β, the pitch about the line through the hole centres, from the three hole centres the cameras "
+             "see (the paper) instead of the iGPS (the default: the part's receivers against the fixture's, "
+             "20 sweeps averaged)"),
+            ("_one_move", "dock.global_iterations = 1",
+             "one global move computed from one measurement, as the paper's §4 computes it from Table 1, "
+             "instead of the default's two measure-and-correct cycles at the stand-off"))
+#: What a variant is read by: the paper's re-measured global figures and the engineer's final ones.
+VARIANT_FIGURES = (("global re-measured ΔP mm", "global.estimated.position_error_mm", 3),
+                   ("global re-measured Δθ °", "global.estimated.angle_error_deg", 4),
+                   ("global true Δθ °", "global.true.angle_error_deg", 4),
+                   ("final true ΔP mm", "final.true.position_error_mm", 3),
+                   ("final true \\|θ\\| °", "final.true.rotation_deg", 4),
+                   ("worst joint's coaxiality mm", "final.joints.true_worst_coaxiality_mm", 3),
+                   ("worst KC mm", "final.kc.true_worst_mm", 3))
+
+
+def variant_section(studies: dict[str, list[dict]], where: Path) -> list[str]:
+    """Each variant of the procedure against the default one, trial by trial on the same seeds
+    (`where`/<scenario name><suffix>): the medians, the paired median difference, and in how
+    many trials the variant is the better (smaller)."""
+    lines = []
+    for suffix, setting, why in VARIANTS:
+        found = {label: rows(where / f"{name}{suffix}") for label, name in SCENARIOS.items()
+                 if (where / f"{name}{suffix}" / "trials.jsonl").is_file()}
+        if not found:
+            continue
+        lines += ["", f"## `{setting}`", "", f"The variant: {why}. Both on the same trial seeds.", "",
+                  "| cell | figure | default | variant | paired median (variant − default) | trials where the variant is smaller |",
+                  "|---|---|---|---|---|---|"]
+        for label, variant in found.items():
+            base = {r["index"]: r for r in studies[label]}
+            lines.append(f"| {label} | docked | {sum(base[r['index']].get('ok', False) for r in variant)} of "
+                         f"{len(variant)} | {sum(bool(r.get('ok')) for r in variant)} of {len(variant)} | | |")
+            pairs = [(base[r["index"]], r) for r in variant if r.get("ok") and base.get(r["index"], {}).get("ok")]
+            for name, key, digits in VARIANT_FIGURES:
+                a = np.array([abs(x[key]) for x, _ in pairs])
+                b = np.array([abs(y[key]) for _, y in pairs])
+                lines.append(f"| {label} | {name} | {np.median(a):.{digits}f} | {np.median(b):.{digits}f} | "
+                             f"{np.median(b - a):+.{digits}f} | {int((b < a).sum())} of {len(pairs)} |")
     return lines
 
 
@@ -193,8 +273,8 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=ROOT / "runs" / "validation")
     ap.add_argument("--from", dest="source", type=Path, help="the studies already run: DIR/<scenario name>")
     ap.add_argument("--budget", type=Path, help="an oat budget of the paper's cell (its directory)")
-    ap.add_argument("--pitch", type=Path, help="studies of each cell with dock.pitch_source = \"centres\" "
-                                                "(DIR/<scenario name>_centres), on the same seed")
+    ap.add_argument("--variants", type=Path, help="studies of the procedure's VARIANTS, on the same seed "
+                                                   "(DIR/<scenario name><suffix>)")
     ap.add_argument("--doc", type=Path, default=DOC)
     args = ap.parse_args()
     where = args.source or args.out
@@ -209,9 +289,8 @@ def main() -> None:
         if (where / SCENARIOS["default"] / "study.json").is_file() else args.seed
     budget = json.loads((args.budget / "budget.json").read_text()) if args.budget else None
     text = document(studies, budget, seed, str(args.budget) if args.budget else None)
-    if args.pitch:
-        variants = {label: rows(args.pitch / f"{name}_centres") for label, name in SCENARIOS.items()}
-        text += "\n".join(pitch_section(studies, variants)) + "\n"
+    if args.variants:
+        text += "\n".join(variant_section(studies, args.variants)) + "\n"
     args.doc.parent.mkdir(parents=True, exist_ok=True)
     args.doc.write_text(text)
     print(text)
