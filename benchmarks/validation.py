@@ -2,9 +2,12 @@
 Carlo studies of the default cell and of the paper's own cell (scenarios/paper_cell.toml),
 untuned, with common seeds, written to docs/validation.md.
 
-    python benchmarks/validation.py [--trials 200] [--workers 2] [--seed 13] [--out DIR]
-                                    [--budget BUDGET_DIR]
-    python benchmarks/validation.py --from DIR [--budget BUDGET_DIR]   # studies already run
+    python benchmarks/validation.py [--trials 200] [--variant-trials 60] [--budget-trials 20]
+                                    [--workers 2] [--seed 13] [--out DIR]
+    python benchmarks/validation.py --from DIR      # summarise the studies already run in DIR
+
+DIR holds <scenario>/ for both cells, <scenario><suffix>/ for each variant of the procedure
+(VARIANTS) and budget_paper_cell/; about 1 h 20 min on 2 cores with the defaults.
 
 Each figure stands four ways: the paper's; the twin's as the paper measured it — after the
 global stage the iGPS re-measurement through eq. 20–22 (the stage's own estimate), after the
@@ -13,7 +16,8 @@ Fig. 10), per fork the plungers' and cameras' estimates (Tables 2 and 3) — as 
 p5–p95 over the docked trials; the truth beside it; and the floor, what a perfect hole-on-hole
 fit of the same as-built parts would score. A figure whose paper value lies outside the twin's
 re-measured p5–p95 is listed with the error sources that an oat budget of the paper's cell
-(`twin budget scenarios/paper_cell.toml --method oat`, given with --budget) finds largest in it.
+(`twin budget scenarios/paper_cell.toml --method oat`) finds largest in it, and each variant of
+the procedure stands beside the default on the same seeds.
 Magnitudes are the scenarios', chosen from their sources (docs/error-sources.md) before this was
 run.
 """
@@ -221,14 +225,16 @@ def reading(studies: dict[str, list[dict]], budget: dict) -> list[str]:
     ]
 
 
-#: The procedure's variants compared on the same seeds: (scenario-name suffix, the setting, why).
-VARIANTS = (("_centres", 'dock.pitch_source = "centres"',
+#: The procedure's variants compared on the same seeds: (scenario-name suffix, [table], key, value, why).
+VARIANTS = (("_centres", "dock", "pitch_source", "centres",
              "β, the pitch about the line through the hole centres, from the three hole centres the cameras "
              "see (the paper) instead of the iGPS (the default: the part's receivers against the fixture's, "
              "20 sweeps averaged)"),
-            ("_one_move", "dock.global_iterations = 1",
+            ("_one_move", "dock", "global_iterations", 1,
              "one global move computed from one measurement, as the paper's §4 computes it from Table 1, "
              "instead of the default's two measure-and-correct cycles at the stand-off"))
+
+
 #: What a variant is read by: the paper's re-measured global figures and the engineer's final ones.
 VARIANT_FIGURES = (("global re-measured ΔP mm", "global.estimated.position_error_mm", 3),
                    ("global re-measured Δθ °", "global.estimated.angle_error_deg", 4),
@@ -244,7 +250,8 @@ def variant_section(studies: dict[str, list[dict]], where: Path) -> list[str]:
     (`where`/<scenario name><suffix>): the medians, the paired median difference, and in how
     many trials the variant is the better (smaller)."""
     lines = []
-    for suffix, setting, why in VARIANTS:
+    for suffix, table, key, value, why in VARIANTS:
+        setting = f"{table}.{key} = {json.dumps(value)}"
         found = {label: rows(where / f"{name}{suffix}") for label, name in SCENARIOS.items()
                  if (where / f"{name}{suffix}" / "trials.jsonl").is_file()}
         if not found:
@@ -265,32 +272,48 @@ def variant_section(studies: dict[str, list[dict]], where: Path) -> list[str]:
     return lines
 
 
+def run_all(args) -> None:
+    """Every study the document reads, into `args.out`: both cells, each variant of the
+    procedure (a scenario overlay per cell, written beside its study) and the paper cell's oat
+    budget — all on the same study seed."""
+    from twin.budget import run_budget
+    from twin.study import run_study
+
+    for name in SCENARIOS.values():
+        run_study(str(ROOT / "scenarios" / f"{name}.toml"), trials=args.trials, seed=args.seed,
+                  out=args.out / name, workers=args.workers)
+    for suffix, table, key, value, _ in VARIANTS if args.variant_trials else ():
+        for name in SCENARIOS.values():
+            overlay = args.out / f"{name}{suffix}.toml"
+            overlay.write_text(f'base = "{ROOT / "scenarios" / f"{name}.toml"}"\nname = "{name}{suffix}"\n'
+                               f"[{table}]\n{key} = {json.dumps(value)}\n")
+            run_study(str(overlay), trials=args.variant_trials, seed=args.seed, out=args.out / f"{name}{suffix}",
+                      workers=args.workers)
+    if args.budget_trials:
+        run_budget(str(ROOT / "scenarios" / "paper_cell.toml"), method="oat", trials=args.budget_trials,
+                   seed=args.seed, out=args.out / "budget_paper_cell", workers=args.workers)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--trials", type=int, default=200)
+    ap.add_argument("--variant-trials", type=int, default=60, help="trials of each variant (0: none)")
+    ap.add_argument("--budget-trials", type=int, default=20, help="trial indices of the oat budget (0: none)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=13)
     ap.add_argument("--out", type=Path, default=ROOT / "runs" / "validation")
-    ap.add_argument("--from", dest="source", type=Path, help="the studies already run: DIR/<scenario name>")
-    ap.add_argument("--budget", type=Path, help="an oat budget of the paper's cell (its directory)")
-    ap.add_argument("--variants", type=Path, help="studies of the procedure's VARIANTS, on the same seed "
-                                                   "(DIR/<scenario name><suffix>)")
+    ap.add_argument("--from", dest="source", type=Path, help="summarise the studies already run into DIR")
     ap.add_argument("--doc", type=Path, default=DOC)
     args = ap.parse_args()
     where = args.source or args.out
     if args.source is None:
-        from twin.study import run_study
-
-        for name in SCENARIOS.values():
-            run_study(str(ROOT / "scenarios" / f"{name}.toml"), trials=args.trials, seed=args.seed,
-                      out=where / name, workers=args.workers)
+        run_all(args)
     studies = {label: rows(where / name) for label, name in SCENARIOS.items()}
-    seed = json.loads((where / SCENARIOS["default"] / "study.json").read_text()).get("seed") \
-        if (where / SCENARIOS["default"] / "study.json").is_file() else args.seed
-    budget = json.loads((args.budget / "budget.json").read_text()) if args.budget else None
-    text = document(studies, budget, seed, str(args.budget) if args.budget else None)
-    if args.variants:
-        text += "\n".join(variant_section(studies, args.variants)) + "\n"
+    seed = json.loads((where / SCENARIOS["default"] / "study.json").read_text()).get("seed")
+    budget_dir = where / "budget_paper_cell"
+    budget = json.loads((budget_dir / "budget.json").read_text()) if (budget_dir / "budget.json").is_file() else None
+    text = document(studies, budget, seed, "budget_paper_cell" if budget else None)
+    text += "\n".join(variant_section(studies, where)) + "\n"
     args.doc.parent.mkdir(parents=True, exist_ok=True)
     args.doc.write_text(text)
     print(text)

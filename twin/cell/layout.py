@@ -24,10 +24,10 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from twin.errors import ScenarioError, WorkspaceError
-from twin.pointsio import read_named
-from twin.scenario.dock import FIXTURE_POINTS, PART_POINTS
 from twin.hexapod.geometry import (HexapodGeometry, check_workspace, forward_kinematics,
                                    nominal_geometry)
+from twin.pointsio import read_named
+from twin.scenario.dock import FIXTURE_POINTS, PART_POINTS
 from twin.transforms import T_from_pose_vector, inv_T, make_T
 
 #: Ball-joint plane to the part's mounting face [m] (platform plate 40 mm, joint housings

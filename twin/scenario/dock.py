@@ -4,7 +4,6 @@ cameras, plungers and the docking run's own settings (docking paper, SPEC §2–
 from __future__ import annotations
 
 import dataclasses
-
 from pathlib import Path
 
 from twin.errors import ScenarioError
