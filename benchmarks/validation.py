@@ -134,8 +134,9 @@ def document(studies: dict[str, list[dict]], budget: dict | None, seed: int | No
              "(Fig. 10's deviation range is the largest |Δp| of the fitted model's named points P_A, P_E, P_R); "
              "per fork, the plungers' and cameras' estimate (Tables 2 and 3, magnitudes).",
              "- *truth*: the simulation's, against the fixture as built.",
-             "- *floor*: a perfect hole-on-hole fit of the same as-built lugs and forks (issue 23), what no "
-             "docking can beat at these parts.",
+             "- *floor*: a perfect hole-on-hole fit of the same as-built lugs and forks (issue 23): what a docking "
+             "scores with every pin home. The docking itself does not align the holes, so it may score less than "
+             "the floor in ΔP and the KCs, and more in coaxiality.",
              ""]
     for n in names:
         lines.append(f"- {n} ({SCENARIOS[n]}.toml): {outcome(studies[n])}.")
@@ -210,7 +211,8 @@ def reading(studies: dict[str, list[dict]], budget: dict) -> list[str]:
         "What differs is how Δθ is formed: the twin places the evaluation points by the pose fitted to six "
         "receivers, while the paper re-measures each evaluation point (§4), so each point's own iGPS error enters "
         "λ, η and χ over the pairs' baselines, which the paper does not give (the twin's span 2–3.2 m). That is an "
-        "inference, not a measurement: the twin's evaluation points carry no receivers.",
+        "inference, not a measurement: the twin's evaluation points carry no receivers. One global move, as the "
+        "paper's, instead of two leaves the figure alike (`dock.global_iterations = 1`, below).",
         f"- **After the local stage, 0.058 mm is below what these parts usually allow with the pins home.** A perfect "
         f"hole-on-hole fit of the same as-built lugs and forks scores ΔP {_median(p, 'floor.hole_on_hole.position_error_mm'):.3f} mm (median) in "
         f"the paper's cell: the lugs and forks as machined (`features`, {_share(budget, 'final.true.position_error_mm', 'features')} "
