@@ -210,7 +210,10 @@ def reading(studies: dict[str, list[dict]], budget: dict) -> list[str]:
         f"have median {np.median(lam):.4f}° (Table 2: 0.0066–0.0234°), inside the twin's p5–p95 but for fork 1's γ. "
         "What differs is how Δθ is formed: the twin places the evaluation points by the pose fitted to six "
         "receivers, while the paper re-measures each evaluation point (§4), so each point's own iGPS error enters "
-        "λ, η and χ over the pairs' baselines, which the paper does not give (the twin's span 2–3.2 m). That is an "
+        "λ, η and χ over the pairs' baselines, which the paper does not give (the twin's span 2–3.2 m). An angle from "
+        "two points each off by σ is off by √2·σ/b over a baseline b: with the iGPS's static 0.095 mm (1σ in z, the "
+        "NPL figure the twin uses) the paper's 0.02° needs b ≈ 0.4 m, the size of its reference-point cluster, and "
+        "the twin's baselines would give 0.002–0.004°. That is an "
         "inference, not a measurement: the twin's evaluation points carry no receivers. One global move, as the "
         "paper's, instead of two leaves the figure alike (`dock.global_iterations = 1`, below).",
         f"- **After the local stage, 0.058 mm is below what these parts usually allow with the pins home.** A perfect "
