@@ -149,14 +149,3 @@ def global_stage(run) -> None:
     run.add_stage("global", design.quality(inv_T(T_target) @ T_est), forks=forks,
                   prediction=predicted(run, info, T_target))
 
-
-def remeasure(run) -> None:
-    """The paper's evaluation after the local stage (§4, Fig. 10): the iGPS measures the part's
-    receivers again and the design model fitted to them gives eq. 20–22's ΔP and Δθ and the
-    deviation range, against the fixture as measured, beside the last stage's truth. (After the
-    global stage the stage's own estimate is that re-measurement.) Reports only: nothing moves."""
-    try:
-        T_est, _ = igps_pose(run)
-    except StopRun:   # no pose from the receivers now: the docking stands, unevaluated
-        return
-    run.stages[-1].remeasured = run.design.quality(inv_T(run.target) @ T_est)
