@@ -72,6 +72,13 @@ def test_a_cell_from_csv_points_and_a_mesh_is_the_parametric_cell(cad_cell):
     hit = mujoco.mj_ray(m, d, top[:3], (below - top)[:3] / np.linalg.norm((below - top)[:3]),
                         np.array([0, 0, 1, 0, 0, 0], np.uint8), 1, -1, geomid)
     assert geomid[0] == shape.id and hit == pytest.approx(1.0, abs=2e-3)
+    # the recording's ghosts are that mesh, in the part frame
+    from twin.jobs.dock.report import _cad_shape
+
+    verts, faces = _cad_shape(m)
+    np.testing.assert_allclose(verts.min(axis=0), [-2.0, -1.0, 1.1], atol=1e-6)
+    np.testing.assert_allclose(verts.max(axis=0), [2.0, 1.0, 1.5], atol=1e-6)
+    assert faces.shape == (12, 3)
 
 
 def test_a_cell_from_csv_points_and_a_mesh_docks(cad_cell):

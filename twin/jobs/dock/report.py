@@ -8,6 +8,7 @@ import json
 import platform
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 
@@ -160,13 +161,27 @@ def record_static(run, rec) -> None:
     p = run.cell.scenario.part
     rec.at(0.0)
     rec.cell(run.cell.data.xpos, run.cell.data.xmat)
+    shape = _cad_shape(run.cell.model) if p.shape_file else None
     for kind, colour in GHOSTS.items():
-        rec.static_box(f"cell/ghosts/{kind}/wing", [0.0, 0.0, p.height_m - p.wing_thickness_m / 2.0],
-                       [p.span_m / 2.0, p.chord_m / 2.0, p.wing_thickness_m / 2.0], colour)
+        if shape is not None:   # a part from CAD: its own mesh
+            rec.static_mesh(f"cell/ghosts/{kind}/wing", *shape, colour)
+        else:
+            rec.static_box(f"cell/ghosts/{kind}/wing", [0.0, 0.0, p.height_m - p.wing_thickness_m / 2.0],
+                           [p.span_m / 2.0, p.chord_m / 2.0, p.wing_thickness_m / 2.0], colour)
         rec.static_points(f"cell/ghosts/{kind}/lugs", run.design.features.lug_holes, colour[:3], radius=0.015)
     rec.static_points("cell/igps/transmitters", np.array([t.T_world_true[:3, 3] for t in run.ins.igps.transmitters]),
                       (230, 90, 30), radius=0.08)
     rec.pose("cell/ghosts/true", run.truth.T_world_part())
+
+
+def _cad_shape(m) -> tuple[np.ndarray, np.ndarray]:
+    """The part's CAD mesh as compiled (vertices in the part frame, faces)."""
+    g = m.geom("part/part_shape")
+    i = int(g.dataid[0])
+    v = m.mesh_vert[m.mesh_vertadr[i]:m.mesh_vertadr[i] + m.mesh_vertnum[i]]
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, g.quat)
+    return v @ R.reshape(3, 3).T + g.pos, m.mesh_face[m.mesh_faceadr[i]:m.mesh_faceadr[i] + m.mesh_facenum[i]]
 
 
 def record_forks(rec, label: str, table: list[dict]) -> None:
