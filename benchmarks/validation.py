@@ -7,7 +7,7 @@ untuned, with common seeds, written to docs/validation.md.
     python benchmarks/validation.py --from DIR      # summarise the studies already run in DIR
 
 DIR holds <scenario>/ for both cells, <scenario><suffix>/ for each variant of the procedure
-(VARIANTS) and budget_paper_cell/; about 1 h 20 min on 2 cores with the defaults.
+(VARIANTS) and budget_<scenario>/ for each cell; about 1 h 40 min on 2 cores with the defaults.
 
 Each figure stands four ways: the paper's; the twin's as the paper measured it — after the
 global stage the iGPS re-measurement through eq. 20–22 (the stage's own estimate), after the
@@ -15,8 +15,8 @@ local stage the iGPS measuring again and the design model fitted to it (the devi
 Fig. 10), per fork the plungers' and cameras' estimates (Tables 2 and 3) — as the median and
 p5–p95 over the docked trials; the truth beside it; and the floor, what a perfect hole-on-hole
 fit of the same as-built parts would score. A figure whose paper value lies outside the twin's
-re-measured p5–p95 is listed with the error sources that an oat budget of the paper's cell
-(`twin budget scenarios/paper_cell.toml --method oat`) finds largest in it, and each variant of
+re-measured p5–p95 is listed with the error sources that an oat budget of that cell
+(`twin budget SCENARIO --method oat`) finds largest in it, and each variant of
 the procedure stands beside the default on the same seeds.
 Magnitudes are the scenarios', chosen from their sources (docs/error-sources.md) before this was
 run.
@@ -116,7 +116,7 @@ def budget_lines(budget: dict | None, metric: str | None) -> str:
                      f"{100 * r['share_ci'][1]:.0f}]" for r in top)
 
 
-def document(studies: dict[str, list[dict]], budget: dict | None, seed: int | None, budget_path: str | None) -> str:
+def document(studies: dict[str, list[dict]], budgets: dict[str, dict], seed: int | None) -> str:
     names = list(studies)
     head = ["figure", "paper"]
     for n in names:
@@ -153,18 +153,19 @@ def document(studies: dict[str, list[dict]], budget: dict | None, seed: int | No
                     outside.append((n, label, ref, lo, hi, metric))
         lines.append("| " + " | ".join(row) + " |")
     lines += ["", "## Where the twin and the paper differ by more than the twin's p5–p95", ""]
-    if budget_path:
-        lines += [f"The sources named are the largest shares (alone) of the figure's mean square in an oat "
-                  f"budget of the paper's cell (`{budget_path}`: seed {budget.get('seed')}, "
-                  f"{budget.get('trials')} trial indices a setting, of which {budget.get('paired_trials')} docked in "
-                  "every setting: conditional on docking), with their 95 % bootstrap intervals.", ""]
+    if budgets:
+        lines += ["The sources named are the largest shares (alone) of the figure's mean square in an oat budget of "
+                  "the cell (" + "; ".join(f"{n}: `budget_{SCENARIOS[n]}`, seed {b.get('seed')}, {b.get('trials')} "
+                                           f"trial indices a setting, {b.get('paired_trials')} of them docked in "
+                                           "every setting" for n, b in budgets.items())
+                  + "; conditional on docking), with their 95 % bootstrap intervals.", ""]
     for n, label, ref, lo, hi, metric in outside:
         side = "below" if ref < lo else "above"
         lines.append(f"- {n}, {label}: the paper's {ref:g} lies {side} the twin's p5–p95 ({lo:.4g}–{hi:.4g}). "
-                     + (f"Budget of `{metric}`: {budget_lines(budget, metric)}." if n == "paper's cell" and metric
-                        and budget else ""))
-    if budget:
-        lines += reading(studies, budget)
+                     + (f"Budget of `{metric}`: {budget_lines(budgets[n], metric)}." if metric and n in budgets
+                        else ""))
+    if "paper's cell" in budgets:
+        lines += reading(studies, budgets["paper's cell"])
     return "\n".join(lines) + "\n"
 
 
@@ -279,8 +280,8 @@ def variant_section(studies: dict[str, list[dict]], where: Path) -> list[str]:
 
 def run_all(args) -> None:
     """Every study the document reads, into `args.out`: both cells, each variant of the
-    procedure (a scenario overlay per cell, written beside its study) and the paper cell's oat
-    budget — all on the same study seed."""
+    procedure (a scenario overlay per cell, written beside its study) and each cell's oat
+    budgets — all on the same study seed."""
     from twin.budget import run_budget
     from twin.study import run_study
 
@@ -294,9 +295,9 @@ def run_all(args) -> None:
                                f"[{table}]\n{key} = {json.dumps(value)}\n")
             run_study(str(overlay), trials=args.variant_trials, seed=args.seed, out=args.out / f"{name}{suffix}",
                       workers=args.workers)
-    if args.budget_trials:
-        run_budget(str(ROOT / "scenarios" / "paper_cell.toml"), method="oat", trials=args.budget_trials,
-                   seed=args.seed, out=args.out / "budget_paper_cell", workers=args.workers)
+    for name in SCENARIOS.values() if args.budget_trials else ():
+        run_budget(str(ROOT / "scenarios" / f"{name}.toml"), method="oat", trials=args.budget_trials,
+                   seed=args.seed, out=args.out / f"budget_{name}", workers=args.workers)
 
 
 def main() -> None:
@@ -315,9 +316,9 @@ def main() -> None:
         run_all(args)
     studies = {label: rows(where / name) for label, name in SCENARIOS.items()}
     seed = json.loads((where / SCENARIOS["default"] / "study.json").read_text()).get("seed")
-    budget_dir = where / "budget_paper_cell"
-    budget = json.loads((budget_dir / "budget.json").read_text()) if (budget_dir / "budget.json").is_file() else None
-    text = document(studies, budget, seed, "budget_paper_cell" if budget else None)
+    budgets = {label: json.loads((where / f"budget_{name}" / "budget.json").read_text())
+               for label, name in SCENARIOS.items() if (where / f"budget_{name}" / "budget.json").is_file()}
+    text = document(studies, budgets, seed)
     text += "\n".join(variant_section(studies, where)) + "\n"
     args.doc.parent.mkdir(parents=True, exist_ok=True)
     args.doc.write_text(text)
