@@ -281,7 +281,7 @@ def variant_section(studies: dict[str, list[dict]], where: Path) -> list[str]:
 def run_all(args) -> None:
     """Every study the document reads, into `args.out`: both cells, each variant of the
     procedure (a scenario overlay per cell, written beside its study) and each cell's oat
-    budgets — all on the same study seed."""
+    budget — all on the same study seed."""
     from twin.budget import run_budget
     from twin.study import run_study
 
