@@ -148,4 +148,3 @@ def global_stage(run) -> None:
         f["joint"] = design.joint(f)
     run.add_stage("global", design.quality(inv_T(T_target) @ T_est), forks=forks,
                   prediction=predicted(run, info, T_target))
-
