@@ -27,12 +27,13 @@ from __future__ import annotations
 import argparse
 import collections
 import json
-import re
 from pathlib import Path
 
 import numpy as np
 
 from twin import paper
+from twin.budget import reason_class
+from twin.study import read_journal
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = {"default": "fork_lug_docking", "paper's cell": "paper_cell"}
@@ -40,7 +41,7 @@ DOC = ROOT / "docs" / "validation.md"
 
 
 def rows(study: Path) -> list[dict]:
-    return [json.loads(line) for line in (study / "trials.jsonl").read_text().splitlines() if line.strip()]
+    return read_journal(study / "trials.jsonl")
 
 
 def spread(trials: list[dict], key: str | None) -> np.ndarray:
@@ -97,9 +98,7 @@ def figures() -> list[tuple]:
 
 def outcome(trials: list[dict]) -> str:
     ok = sum(1 for r in trials if r.get("ok"))
-    # the same fault counts once: its numbers out
-    reasons = collections.Counter(re.sub(r"(?<![\w.])[-+]?\d+(\.\d+)?", "…", r.get("reason") or r.get("status"))
-                                  for r in trials if not r.get("ok"))
+    reasons = collections.Counter(reason_class(r.get("reason") or r.get("status")) for r in trials if not r.get("ok"))
     text = f"{ok} of {len(trials)} docked"
     if reasons:
         text += " (" + "; ".join(f"{n} × {why}" for why, n in reasons.most_common()) + ")"

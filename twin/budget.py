@@ -215,7 +215,7 @@ def _oat(sources, settings, latest, trials, metrics, seed) -> dict:
             "failure_ranking": failure_ranking(sources, by_setting)}
 
 
-def _reason(text: str | None) -> str:
+def reason_class(text: str | None) -> str:
     """A failure's reason with its numbers out, so that the same fault counts as one."""
     return re.sub(r"(?<![\w.])[-+]?\d+(\.\d+)?(e[-+]?\d+)?", "…", text or "unknown")
 
@@ -224,7 +224,7 @@ def setting_outcome(rows: list[dict], metrics) -> dict:
     """One setting on its own: how often it failed and why, and each metric over its trials
     that docked — conditional on docking (a setting whose every trial fails has none)."""
     fails = [r for r in rows if not r.get("ok")]
-    reasons = collections.Counter(_reason(r.get("reason")) for r in fails)
+    reasons = collections.Counter(reason_class(r.get("reason")) for r in fails)
     cond = {}
     for m in metrics:
         v = np.array([r[m] for r in rows if r.get("ok") and r.get(m) is not None], float)

@@ -13,11 +13,11 @@ from pathlib import Path
 
 import numpy as np
 from scipy.spatial.distance import pdist
-from scipy.spatial.transform import Rotation
 
 from twin import paper
 from twin.cell.layout import PLATFORM_TO_PART, _parking, hexapod_nominal, parametric_points
 from twin.scenario import load_scenario
+from twin.solvers import registration
 from twin.transforms import inv_T, make_T, pose_vector_from_T
 
 HERE = Path(__file__).resolve().parent
@@ -27,13 +27,6 @@ HERE = Path(__file__).resolve().parent
 MOUNT_MM = np.array([0.0, 400.0, -2018.0])
 #: The docked mounting face at the default cell's height (0.5 m AGV deck + 1.0 m hexapod + 0.06 m).
 DOCKED_HEIGHT_M = 1.56
-
-
-def rigid_fit(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """T with b ≈ T a (least squares, scipy's Kabsch)."""
-    ca, cb = a.mean(axis=0), b.mean(axis=0)
-    R, _ = Rotation.align_vectors(b - cb, a - ca)
-    return make_T(R.as_matrix(), cb - R.apply(ca))
 
 
 def consistency() -> None:
@@ -52,7 +45,8 @@ def main() -> None:
     consistency()
     idx = [i - 1 for i in paper.TABLE1_CONSISTENT]
     moving, assembly = paper.TABLE1_MOVING_MM * 1e-3, paper.TABLE1_ASSEMBLY_CORRECTED_MM * 1e-3
-    T_G_cad = rigid_fit(moving[idx], assembly[idx])
+    fit = registration.fit_transform(moving[idx], assembly[idx])
+    T_G_cad = make_T(fit.R, fit.t)
     res = assembly - (moving @ T_G_cad[:3, :3].T + T_G_cad[:3, 3])
     print("start-pose fit residuals [µm]:", np.round(np.linalg.norm(res, axis=1) * 1e6, 1))
     print(f"  P1's moving z as its rigid image: {((inv_T(T_G_cad) @ np.r_[assembly[0], 1])[2]) * 1e3:.3f} mm "

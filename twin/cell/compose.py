@@ -252,7 +252,7 @@ def compose_cell(s, layout: CellLayout) -> mujoco.MjSpec:
     spec.attach(hexapod_spec(s, layout), frame=base_frame, prefix="hexapod/")
     if s.agv.wheel_stiffness:
         _add_wheel_suspension(spec.body("hexapod/base"), s.agv)
-    spec.attach(wing_part_spec(s, layout.as_built, layout.thermal.part_scale), site=spec.site("hexapod/part_mount"), prefix="part/")
+    spec.attach(wing_part_spec(s, layout.features, layout.as_built, layout.thermal.part_scale), site=spec.site("hexapod/part_mount"), prefix="part/")
 
     fixture_frame = spec.worldbody.add_frame()
     set_pose(fixture_frame, layout.T_world_fixture_true)

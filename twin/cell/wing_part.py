@@ -10,7 +10,6 @@ import mujoco
 import numpy as np
 
 from twin.cell import meshes
-from twin.cell.layout import feature_points
 from twin.cell.mjcf import MODE_LIMIT, load, place_as_built, replace_mesh
 from twin.errors import ModelError
 
@@ -54,11 +53,11 @@ def _add_beam_hinges(spec: mujoco.MjSpec, p) -> None:
             j.damping = [2.0 * p.damping_ratio * np.sqrt(k[axis] * (inertia[axis] + armature)), 0.0, 0.0]
 
 
-def wing_part_spec(s, as_built, scale: float = 1.0) -> mujoco.MjSpec:
+def wing_part_spec(s, features, as_built, scale: float = 1.0) -> mujoco.MjSpec:
     """The wing part with the scenario's sizes, masses, lugs and feature points, the lugs and
     receivers as built, every feature's place scaled about the mounting face by the part's
     thermal growth `scale` (the plates' own µm-scale growth is left out); its halves hinged
-    when `part.structure` is "beam"."""
+    when `part.structure` is "beam". `features`: the layout's feature points (part frame)."""
     p = s.part
     spec = load("wing_part/wing_part.xml")
     fixture_h = p.height_m - p.wing_thickness_m
@@ -85,7 +84,6 @@ def wing_part_spec(s, as_built, scale: float = 1.0) -> mujoco.MjSpec:
     replace_mesh(spec, "lug", *meshes.lug_plate(p))
     hw, reach, t = p.lug_width_mm / 2e3, p.lug_reach_mm * 1e-3, p.lug_thickness_mm * 1e-3
     steel = 7850.0  # kg/m³
-    features = feature_points(s)
     for k, centre in enumerate(features.lug_holes, start=1):
         if _carrier(centre) != "root_half":
             raise ModelError(f"part.*: lug {k} at x = {centre[0]:.3f} m is not on the wing's root half "

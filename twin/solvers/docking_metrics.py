@@ -83,9 +83,9 @@ def docking_quality(T_target_part: np.ndarray, attitude: np.ndarray, evaluation:
     roll errors (estimated by the plungers, or true from the pose)."""
     groups, largest = [], 0.0
     for pts in (attitude, evaluation, lug_holes):
-        d = transform_points(T_target_part, pts) - pts
-        groups.append(float(np.sqrt(np.mean(np.sum(d * d, axis=1)))))
-        largest = max(largest, float(np.sqrt(np.sum(d * d, axis=1)).max()))
+        d = np.linalg.norm(transform_points(T_target_part, pts) - pts, axis=1)
+        groups.append(float(np.sqrt(np.mean(d * d))))
+        largest = max(largest, float(d.max()))
     angles = _wrap(evaluation_angles(transform_points(T_target_part, evaluation))
                    - evaluation_angles(np.asarray(evaluation, float)))
     dA = np.array([d_alpha, d_gamma, *angles])

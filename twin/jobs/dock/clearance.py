@@ -57,7 +57,7 @@ class DesignShadow:
         spec = mujoco.MjSpec()
         carrier = spec.worldbody.add_body(name="part_pose", mocap=True)
         mount = carrier.add_site(name="mount")
-        spec.attach(wing_part_spec(scenario, AsBuilt.as_designed()), site=mount, prefix="part/")
+        spec.attach(wing_part_spec(scenario, layout.features, AsBuilt.as_designed()), site=mount, prefix="part/")
         frame = spec.worldbody.add_frame()
         frame.pos = design.T_world_part_target[:3, 3]
         frame.quat = quat_wxyz_from_matrix(design.T_world_part_target[:3, :3])
