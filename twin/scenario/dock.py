@@ -202,6 +202,9 @@ class DockConfig(Section):
     watch_latency_s: float = _f(lo=0.0, hi=10.0, doc="reaction time of a stop: the watch checks the plan this far ahead")
     collision_depth_um: float = _f(lo=0.0, hi=10000.0,
                                    doc="a true lug–fork contact deeper than this is a collision: the run stops")
+    tilt_source: str = _f(choices=("faces", "centres"),
+                          doc="what the local stage's tilt (α, γ) is compensated from: the plungers' faces (the "
+                              "paper) or the hole centres' rigid fit over the forks' span")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -24,7 +24,10 @@ import dataclasses
 
 import numpy as np
 
+from scipy.spatial.transform import Rotation
+
 from twin.errors import SolverError
+from twin.solvers import registration
 from twin.transforms import make_T
 
 
@@ -65,18 +68,39 @@ def _weights(weights, n):
     return w / w.sum()
 
 
+def tilt_from_centres(measured: np.ndarray, theoretical: np.ndarray, weights: np.ndarray) -> tuple[float, float]:
+    """(α, γ) of the tilt that the hole centres show, in the angles' own convention: the
+    weighted rigid fit of the theoretical centres onto the measured ones, R = Rz(γ) Rx(α) Ry(·)
+    (the rotation about y, β, is the pitch's business). Over the outer forks' 1.4 m a hole
+    centre's 15 µm is worth 1e-5 rad; the plungers' faces, on a 64 mm circle and as machined
+    (0.007°), give the same tilt 10× worse at the outer lugs' lever."""
+    if len(measured) < 3:
+        raise SolverError("the tilt from the hole centres needs 3 forks")
+    fit = registration.fit_transform(np.asarray(theoretical, float), np.asarray(measured, float),
+                                     weights=np.asarray(weights, float))
+    gamma, alpha, _ = Rotation.from_matrix(fit.R).as_euler("ZXY")
+    return float(alpha), float(gamma)
+
+
 def correction(alpha: float, gamma: float, measured: np.ndarray, theoretical: np.ndarray,
-               weights: np.ndarray, solve_beta: bool = True, beta: float | None = None) -> Correction:
+               weights: np.ndarray, solve_beta: bool = True, beta: float | None = None,
+               tilt: str = "faces") -> Correction:
     """The correction pose from the fused plunger angles and the measured hole centres (k, 3).
 
     The pitch about y comes from the centres (`solve_beta`), or is given as the measured
     pitch error `beta` from another instrument (e.g. the iGPS, whose receivers span the
-    part), or is left alone."""
+    part), or is left alone. `tilt`: the lugs' tilt (α, γ) as the plungers' faces give it
+    (the paper), or from the hole centres (`tilt_from_centres`; the faces' α, γ are then not
+    used)."""
     measured = np.asarray(measured, float)
     theoretical = np.asarray(theoretical, float)
     if measured.shape != theoretical.shape or measured.ndim != 2 or measured.shape[1] != 3:
         raise SolverError("measured and theoretical hole centres must both be (k, 3)")
     w = _weights(weights, len(measured))
+    if tilt == "centres":
+        alpha, gamma = tilt_from_centres(measured, theoretical, w)
+    elif tilt != "faces":
+        raise SolverError(f"tilt must be 'faces' or 'centres', got {tilt!r}")
     pivot = w @ measured
     R_a = (_rz(gamma) @ _rx(alpha)).T
     rotated = (measured - pivot) @ R_a.T + pivot

@@ -33,10 +33,13 @@ def pitch(T_target: np.ndarray, T_part: np.ndarray) -> float:
 
 
 def estimate(travel: np.ndarray, centres: np.ndarray, Ks, T_world_cams, geometries, T_world_target: np.ndarray,
-             angle_weights, position_weights, solve_beta: bool, beta: float | None, fork=lug_in_fork.estimate) -> Local:
+             angle_weights, position_weights, solve_beta: bool, beta: float | None, fork=lug_in_fork.estimate,
+             tilt: str = "faces") -> Local:
     """`geometries`: each fork's `lug_in_fork.ForkGeometry` (its axes those of the target);
     `beta`: the measured pitch (e.g. `pitch`), or None to solve it from the centres
-    (`solve_beta`) or leave it. `fork`: `lug_in_fork.estimate`, or a memo of it."""
+    (`solve_beta`) or leave it. `fork`: `lug_in_fork.estimate`, or a memo of it. `tilt`: the
+    lugs' tilt from the plungers' faces (the paper) or from the hole centres
+    (`compensation.correction`)."""
     forks = [fork(travel[k], centres[k], Ks[k], T_world_cams[k], g) for k, g in enumerate(geometries)]
     alpha = plane_angles.fuse(np.array([f.alpha for f in forks]), angle_weights)
     gamma = plane_angles.fuse(np.array([f.gamma for f in forks]), angle_weights)
@@ -45,7 +48,8 @@ def estimate(travel: np.ndarray, centres: np.ndarray, Ks, T_world_cams, geometri
     measured = np.array([f.centre_world for f in forks])
     design = np.array([g.origin for g in geometries])
     corr = compensation.correction(alpha, gamma, measured @ to_F.T, design @ to_F.T, np.asarray(position_weights),
-                                   solve_beta=solve_beta, beta=beta)
+                                   solve_beta=solve_beta, beta=beta, tilt=tilt)
+    alpha, gamma = corr.alpha, corr.gamma   # the tilt compensated (the faces' or the centres')
     T_F = make_T(R_wf)
     T_corr_world = T_F @ corr.T @ inv_T(T_F)
     E = inv_T(T_world_target) @ inv_T(T_corr_world) @ T_world_target   # the correction undone from the target

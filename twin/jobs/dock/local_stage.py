@@ -100,7 +100,7 @@ def local_measure(run) -> dict:
         if dock.pitch_source == "igps":
             beta = paper_local.pitch(run.target, T_est)
     local = paper_local.estimate(travel, centres, Ks, T_cams, geometries, design.T_world_target, dock.angle_weights,
-                                 dock.position_weights, dock.pitch_source == "centres", beta)
+                                 dock.position_weights, dock.pitch_source == "centres", beta, tilt=dock.tilt_source)
     forks = []
     for k, lug in enumerate(local.forks):
         cov = lug_in_fork.covariance(travel[k], centres[k], Ks[k], T_cams[k], geometries[k], design.fork_sources)
@@ -217,7 +217,8 @@ def paper_estimator(jd, design, dock):
             beta = paper_local.pitch(pose(obs.angles_fixture, jd.receivers_fixture),
                                      pose(obs.angles_part, jd.receivers_part))
         return paper_local.estimate(obs.travel, obs.centre_px, Ks, T_cams, geometries, T_wt, dock.angle_weights,
-                                    dock.position_weights, dock.pitch_source == "centres", beta, fork).E
+                                    dock.position_weights, dock.pitch_source == "centres", beta, fork,
+                                    tilt=dock.tilt_source).E
     return estimate
 
 
