@@ -3,7 +3,7 @@
 The command line is argparse and calls into the jobs, tools and reports, nothing else.
 
 Every registered job (`twin.jobs.JOBS`) is a sub-command; the tools (snapshot, info,
-montecarlo, budget, fit, circle, tour, view) follow. Every user error (`TwinError`) is one line on stderr
+montecarlo, budget, design, fit, circle, tour, view) follow. Every user error (`TwinError`) is one line on stderr
 and exit status 2; a bug keeps its traceback. A job run that ends stopped or unconverged
 exits 3, after writing its report.
 """
@@ -210,6 +210,36 @@ def _cmd_budget(args) -> int:
     return 0
 
 
+def _cmd_design(args) -> int:
+    from twin.design.run import run_design
+    from twin.design.search import OBJECTIVES
+
+    out = Path(args.out) if args.out else Path("runs") / "design"
+    result = run_design(args.scenario, vary=args.vary, objective=args.objective, evaluations=args.evaluations,
+                        out=out, seed=args.seed, min_transmitters=args.min_transmitters, random=args.random,
+                        validate_trials=args.validate, workers=args.workers or os.cpu_count() or 1,
+                        snapshots=not args.no_snapshots, hold=tuple(args.hold or ()),
+                        save_as=Path(args.save_as) if args.save_as else None,
+                        progress=_progress_bar(args.json))
+    if args.json:
+        print(json.dumps({k: result[k] for k in ("base", "design", "changed", "random", "validation") if k in result},
+                         indent=2, default=float))
+        return 0
+    b, d = result["base"], result["design"]
+    print(f"objective: predicted p95 of {OBJECTIVES[args.objective][0]}: {b['objective']:.3f} → "
+          f"{d['objective']:.3f} mm ({result['search']['evaluations']} evaluations, "
+          f"{result['search']['seconds']:.0f} s)")
+    for k, v in result["changed"].items():
+        print(f"  {k} = {v!r} (was {b['values'][k]!r})")
+    if result.get("random"):
+        print(f"best of {result['random']['n']} random feasible layouts: {result['random']['best']:.3f} mm")
+    for g in (result.get("validation") or {}).get("gains", []):
+        print(f"  simulated {g['layout']}, {g['figure']}: p95 {g['simulated']:+.3f} mm "
+              f"(predicted {g['predicted']:+.3f}; {'inside' if g['inside'] else 'OUTSIDE'} the 95 % interval)")
+    print(f"design {out / 'design.toml'}, report {out / 'report.md'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="twin", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -267,6 +297,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_budget)
+
+    p = sub.add_parser("design", help="lay out a docking cell by its predicted accuracy (differential "
+                       "evolution over scenario keys), and prove the gain by Monte Carlo")
+    p.add_argument("scenario")
+    p.add_argument("--vary", action="append", metavar="KEY=LO:HI|KEY=A,B,…", required=True,
+                   help="a scenario key and its bounds or choices (repeatable; arrays by index: "
+                        "igps.transmitters[2].position_m[2])")
+    p.add_argument("--objective", default="coaxiality_above_floor",
+                   choices=("coaxiality_above_floor", "worst_coaxiality", "worst_kc"))
+    p.add_argument("--hold", action="append", choices=("coaxiality_above_floor", "worst_coaxiality", "worst_kc"),
+                   help="a figure whose predicted p95 may not rise above the base layout's (repeatable)")
+    p.add_argument("--evaluations", type=int, default=400, help="predictions the search may make (about)")
+    p.add_argument("--min-transmitters", type=int, default=2, help="each receiver seen by at least this many")
+    p.add_argument("--random", type=int, default=50, help="random feasible layouts to compare with (0: none)")
+    p.add_argument("--validate", type=int, default=0, metavar="TRIALS",
+                   help="Monte Carlo trials per layout (base, design, best random) on common seeds")
+    p.add_argument("--workers", type=int, help="parallel workers for --validate (default: the core count)")
+    p.add_argument("--out", help="design directory (default runs/design)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--no-snapshots", action="store_true", help="skip the layouts' snapshots")
+    p.add_argument("--save-as", metavar="FILE.toml", help="also write the design overlay here (e.g. scenarios/)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_design)
 
     p = sub.add_parser("fit", help="best-fit transform mapping FROM points onto TO points "
                        "(CSV name,x,y,z in mm), with residuals and gross errors")

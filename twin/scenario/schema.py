@@ -15,6 +15,7 @@ code that reads a scenario never converts units inline.
 from __future__ import annotations
 
 import dataclasses
+import re
 import math
 import tomllib
 import typing
@@ -183,18 +184,38 @@ def _resolve_files(table: dict, source: str) -> None:
             table[key] = str((Path(source).parent / value).resolve())
 
 
+_INDEXED = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
+
+
+def key_path(key: str, source: str) -> list:
+    """`igps.transmitters[2].position_m[0]` → ["igps", "transmitters", 2, "position_m", 0]."""
+    out: list = []
+    for part in key.split("."):
+        m = _INDEXED.match(part)
+        if not m:
+            raise ScenarioError(f"{source}: '{key}' is not a scenario key (name.name[index]…)")
+        out.append(m.group(1))
+        out += [int(i) for i in re.findall(r"\d+", m.group(2))]
+    return out
+
+
 def apply_overrides(table: dict, overrides: dict, source: str) -> dict:
-    """Set dotted keys (`igps.angle_noise_arcsec`) in a raw scenario table."""
+    """Set dotted keys (`igps.angle_noise_arcsec`), with indices into arrays
+    (`igps.transmitters[2].position_m[2]`), in a raw scenario table."""
     for key, value in (overrides or {}).items():
-        parts = key.split(".")
+        path = key_path(key, source)
         node = table
-        for p in parts[:-1]:
-            if not isinstance(node.get(p), dict):
-                raise ScenarioError(f"{source}: cannot set '{key}': '{p}' is not a table of this scenario")
-            node = node[p]
-        if parts[-1] not in node:
+        for p in path[:-1]:
+            child = node[p] if isinstance(p, int) and isinstance(node, list) and p < len(node) else \
+                node.get(p) if isinstance(node, dict) and isinstance(p, str) else None
+            if not isinstance(child, (dict, list)):
+                raise ScenarioError(f"{source}: cannot set '{key}': '{p}' is not a table or array of this scenario")
+            node = child
+        last = path[-1]
+        if isinstance(node, list) != isinstance(last, int) or \
+                (isinstance(last, int) and last >= len(node)) or (isinstance(last, str) and last not in node):
             raise ScenarioError(f"{source}: cannot set '{key}': no such key in the scenario")
-        node[parts[-1]] = value
+        node[last] = value
     return table
 
 

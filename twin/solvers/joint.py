@@ -171,7 +171,7 @@ def _by_source(pb: Problem, J: np.ndarray, cov_all: np.ndarray) -> dict[str, np.
 STEPS = {"angle": 1e-7, "travel": 1e-8, "px": 1e-4}
 
 
-def _observation_vector(pb: Problem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def observation_vector(pb: Problem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every observation as one vector in the residuals' order, its 1σ and its FD step."""
     nf = len(pb.d.forks)
     y = np.r_[pb.ang.ravel(), pb.travel.ravel(), pb.centre.ravel()]
@@ -180,7 +180,7 @@ def _observation_vector(pb: Problem) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return y, sig, step
 
 
-def _observations_from(pb: Problem, y: np.ndarray) -> Observations:
+def observations_from(pb: Problem, y: np.ndarray) -> Observations:
     nf, npairs = len(pb.d.forks), len(pb.pairs)
     ang = y[:2 * npairs].reshape(npairs, 2)
     bodies: tuple[dict, dict] = ({}, {})
@@ -199,12 +199,12 @@ def propagated_covariance(estimator, obs: Observations, design: Design, X: np.nd
     A = pb.sparsity()
     J = jacobian(lambda Z: pb.residuals_batch(pb.full(Z)), A, column_groups(A))(np.zeros(int(pb.free.sum())))
     Jn = J[:pb.n_obs_rows, 12:] * pb.prior_sigma[pb.free_prior]   # whitened, per prior 1σ
-    y, sig, step = _observation_vector(pb)
+    y, sig, step = observation_vector(pb)
     iE0 = inv_T(estimator(obs))
     G = np.zeros((6, len(y)))
     for i in range(len(y)):
         yi = y.copy()
         yi[i] += step[i]
-        G[:, i] = pose_log(iE0 @ estimator(_observations_from(pb, yi))) / step[i]
+        G[:, i] = pose_log(iE0 @ estimator(observations_from(pb, yi))) / step[i]
     Gw = G * sig
     return Gw @ (np.eye(len(y)) + Jn @ Jn.T) @ Gw.T

@@ -229,17 +229,11 @@ class Problem:
             az, el = az + sys[..., 0], el + sys[..., 1]
         daz = (az - self.ang[:, 0] + np.pi) % (2.0 * np.pi) - np.pi
         r_ang = np.stack([daz, el - self.ang[:, 1]], axis=-1) / self.ang_sigma[:, None]
-        # per fork: the lug in its fork (E moved to the fork's origin, then the as-machined
-        # deviation), the plungers' travel to its far face and the camera's near hole centre
+        # per fork: the lug in its fork, the plungers' travel to its far face and the camera's
+        # near hole centre
         nf = len(o)
-        R_E, t_E = E[:, :3, :3], E[:, :3, 3]
-        R = np.broadcast_to(R_E[:, None], (b, nf, 3, 3))
-        c = np.einsum("bij,bkj->bki", R_E, o_lug) + t_E[:, None] - o_fork
-        feat, cam = self.block(x, "feature"), self.block(x, "cam")
-        if feat is not None:
-            D = exp_batch(feat.reshape(-1, 6)).reshape(b, nf, 4, 4)
-            c = c + np.einsum("bkij,bkj->bki", R, D[..., :3, 3])
-            R = R @ D[..., :3, :3]
+        R, c = self._lugs_in_forks(x, E, o_lug, o_fork)
+        cam = self.block(x, "cam")
         n = R[..., 1]                                          # R @ AXIS
         reach = ((np.sum(n * c, axis=-1) - self.half)[..., None]
                  - np.einsum("kmj,bkj->bkm", self.mounts, n)) / n[..., 1:2]
@@ -258,6 +252,32 @@ class Problem:
         r = np.concatenate([r_ang.reshape(b, -1), r_pl.reshape(b, -1), r_cam.reshape(b, -1)], axis=1) * self.row_keep
         prior = x[:, self.prior_start:][:, self.free_prior] / self.prior_sigma[self.free_prior]
         return np.concatenate([r, prior], axis=1) * self.row_scale
+
+    def _lugs_in_forks(self, x, E, o_lug, o_fork) -> tuple[np.ndarray, np.ndarray]:
+        """Each lug's pose in its fork, (b, forks, 3, 3) and (b, forks, 3): E moved to the fork's
+        origin, then the as-machined deviation."""
+        b, nf = len(x), len(self.origins)
+        R_E, t_E = E[:, :3, :3], E[:, :3, 3]
+        R = np.broadcast_to(R_E[:, None], (b, nf, 3, 3))
+        c = np.einsum("bij,bkj->bki", R_E, o_lug) + t_E[:, None] - o_fork
+        feat = self.block(x, "feature")
+        if feat is not None:
+            D = exp_batch(feat.reshape(-1, 6)).reshape(b, nf, 4, 4)
+            c = c + np.einsum("bkij,bkj->bki", R, D[..., :3, 3])
+            R = R @ D[..., :3, :3]
+        return R, c
+
+    def lugs_in_forks(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """What the joints truly are for a batch of parameter vectors (b, n) as this model holds
+        the world: each lug's rotation and hole-centre offset in its fork (fork axes)."""
+        E = self.E0 @ exp_batch(x[:, 6:12])
+        o = self.origins
+        scale = self.block(x, "scale")
+        o_lug = o_fork = np.broadcast_to(o, (len(x),) + o.shape)
+        if scale is not None:
+            gp, gf = 1.0 + scale[:, 0, 0, None, None], 1.0 + scale[:, 0, 1, None, None]
+            o_lug, o_fork = gp * o, self.anchor + gf * (o - self.anchor)
+        return self._lugs_in_forks(x, E, o_lug, o_fork)
 
     #: Each prior block's name as a group of the adjustment (and of its covariance's split).
     PRIOR_GROUPS = {"tx": "transmitter calibration", "field": "iGPS systematic field", "mount": "receiver nests",

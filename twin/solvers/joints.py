@@ -54,12 +54,21 @@ def figures(delta: np.ndarray, alpha: float, gamma: float, lug: LugGeometry) -> 
     """The joint's figures [m, rad]: coaxiality at the faces (−y, +y), tilt, gaps (−y, +y)."""
     d = np.asarray(delta, float)
     n = axis(alpha, gamma)
-    faces = [d + s * lug.thickness / 2.0 / n[1] * n for s in (-1.0, 1.0)]
-    coax = [float(np.hypot(p[0], p[2])) for p in faces]
+    coax = [float(v) for v in face_coaxiality(d, n, lug)]
     tilt = float(np.arccos(np.clip(n[1], -1.0, 1.0)))
     close = lug.face_half_width * np.tan(tilt)
     gaps = [lug.clearance / 2.0 + d[1] - close, lug.clearance / 2.0 - d[1] - close]
     return {"coaxiality": coax, "tilt": tilt, "gaps": gaps}
+
+
+def face_coaxiality(delta: np.ndarray, n: np.ndarray, lug: LugGeometry) -> np.ndarray:
+    """(2, …) the radial offset of the lug-hole axis (through the centre offset `delta`, along
+    `n`; both (3, …)) from the fork's at the lug's two faces (−y, +y)."""
+    out = []
+    for s in (-1.0, 1.0):
+        p = delta + s * lug.thickness / 2.0 / n[1] * n
+        out.append(np.hypot(p[0], p[2]))
+    return np.array(out)
 
 
 def rate(fig: dict, req: Requirement, lug: LugGeometry) -> dict:
