@@ -239,6 +239,25 @@ def test_compensation_undoes_a_known_pose_error():
         assert da < 1e-12 and np.abs(transform_points(T_after, theory) - theory).max() < 1e-12
 
 
+def test_tilt_from_the_centres_undoes_a_known_pose_error_whatever_the_faces_say():
+    """With `tilt = "centres"` the correction takes α, γ from the hole centres' rigid fit: a known
+    pose error is undone exactly even when the faces' angles passed in are wrong by 10 mrad."""
+    rng = np.random.default_rng(12)
+    theory = np.array([[-2.1, -0.7, 1.2], [-2.1, 0.0, 1.4], [-2.1, 0.7, 1.2]])
+    for _ in range(50):
+        T_err = _lug_error(rng)
+        measured = transform_points(T_err, theory)
+        alpha, gamma = plane_angles.normal_angles(T_err[:3, :3])
+        corr = compensation.correction(alpha + 0.01, gamma - 0.01, measured, theory, [1 / 3] * 3, solve_beta=True,
+                                       tilt="centres")
+        assert np.abs(transform_points(corr.T @ T_err, theory) - theory).max() < 1e-12
+        # the faces' form would have kept the 10 mrad
+        faces = compensation.correction(alpha + 0.01, gamma - 0.01, measured, theory, [1 / 3] * 3, solve_beta=True)
+        assert np.abs(transform_points(faces.T @ T_err, theory) - theory).max() > 1e-3
+    with pytest.raises(SolverError, match="tilt"):
+        compensation.correction(0.0, 0.0, theory, theory, [1 / 3] * 3, tilt="plungers")
+
+
 def test_compensation_paper_form_without_beta_leaves_only_pitch():
     """Without β, a pure α/γ/translation error is removed exactly; a pitch error is left as is."""
     theory = np.array([[-2.1, -0.7, 1.2], [-2.1, 0.0, 1.4], [-2.1, 0.7, 1.2]])
