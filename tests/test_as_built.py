@@ -285,7 +285,7 @@ def test_the_global_measurement_is_as_uncertain_as_its_sources_imply():
     from twin.instruments.suite import FIXTURE_RECEIVERS, RECEIVERS, build_instruments
     from twin.jobs.dock.design import dock_design
     from twin.solvers.rays import azimuth_elevation
-    from twin.transforms import ARCSEC, transform_points
+    from twin.transforms import transform_points
 
     s = load_scenario(DEFAULT)
     ig, th = s.igps, None

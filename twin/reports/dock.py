@@ -8,6 +8,8 @@ from twin.reports import adjustment, sign_off
 
 def print_dock(r: dict, scenario: str, out, record) -> None:
     print(f"twin dock {scenario} (seed {r['seed']}): {r['status']}" + (f" — {r['reason']}" if r["reason"] else ""))
+    for note in r.get("notes", []):
+        print(f"  note: {note}")
     for line in sign_off.lines(r):
         print(f"  {line}")
     print("the paper's figures (its eq. 22 ΔP and Δθ), per stage:")

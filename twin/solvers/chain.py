@@ -57,6 +57,7 @@ class Chain:
     lug_by_pose: np.ndarray  # (6 · forks, 6): how a rigid move of the part moves the lugs in their forks
     groups: dict[str, np.ndarray]  # each source group's columns of w
     lug: joints.LugGeometry
+    observed: dict[str, list[float]]  # each instrument: the 1σ it alone gives each DOF of E (`observability`)
 
 
 def linearise(estimator, design: Design, obs: Observations, X: np.ndarray, lug: joints.LugGeometry,
@@ -95,7 +96,42 @@ def linearise(estimator, design: Design, obs: Observations, X: np.ndarray, lug: 
     lugs = L_pose @ final + np.hstack([np.zeros((len(base), n_obs)), L_prior])
     groups = {g: rows for g, rows in pb.groups().items()}
     cols = {g: (rows if rows.max() < n_obs else rows - pb.n_obs_rows + n_obs) for g, rows in groups.items()}
-    return Chain(final, lugs, _hole_on_hole_map(pb.origins, lug, requirement), L_pose, cols, lug)
+    return Chain(final, lugs, _hole_on_hole_map(pb.origins, lug, requirement), L_pose, cols, lug,
+                 observability(pb, J))
+
+
+#: The degrees of freedom of E in the fixture's (= every fork's) axes, as `observability` names them.
+DOFS = ("rotation about x", "rotation about y (β, the hole axis)", "rotation about z",
+        "x (Δa)", "y (Δb, along the holes)", "z (Δc)")
+#: A DOF an instrument leaves this uncertain (10 mm, 10 mrad) is one it does not observe.
+UNSEEN = 1e-2
+
+
+def observability(pb: Problem, J: np.ndarray) -> dict[str, list[float]]:
+    """Which instrument observes which degree of freedom of the part's pose E, and how well:
+    from the Jacobian of the joint model, each instrument's observations (the iGPS's of both
+    bodies together: E is the part against the fixture) with every prior, so that its own
+    systematic errors count (the field, the calibrations, the machining); the 1σ it alone gives
+    each DOF of E, marginal over every other parameter [rad, m], the translations at the lug
+    holes' centroid; ∞ where it does not see it."""
+    groups = pb.groups()
+    priors = np.arange(pb.n_obs_rows, J.shape[0])
+    sets = {"iGPS": np.r_[groups["iGPS angles, fixture"], groups["iGPS angles, part"]],
+            "plungers": groups["plungers"], "cameras": groups["cameras"]}
+    # the translations at the lug holes' centroid, where the joints are (E's own origin is the
+    # part's mounting face: a rotation's lever there would read as translation)
+    p = pb.origins.mean(axis=0)
+    A = np.eye(6)
+    A[3:, :3] = -np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])
+    out = {}
+    for g, rows in sets.items():
+        Js = J[np.r_[rows, priors]]
+        info = Js.T @ Js
+        info[np.arange(12), np.arange(12)] += 1e-8      # X and E otherwise free: a 10 km / 10⁴ rad prior
+        cov = np.linalg.inv(info)[6:12, 6:12]
+        sd = np.sqrt(np.diag(A @ cov @ A.T))
+        out[g] = [float(v) if v < UNSEEN else float("inf") for v in sd]
+    return out
 
 
 def _hole_on_hole_map(origins: np.ndarray, lug: joints.LugGeometry, req: joints.Requirement) -> np.ndarray:

@@ -148,8 +148,15 @@ def local_measure(run) -> dict:
     measured_world = np.array([f.centre_world for f in local.forks]) if dock.estimator == "paper" else \
         transform_points(design.T_world_target @ E, design.features.lug_holes)
     moved = transform_points(T_corr_world, measured_world) - measured_world
+    # what the best rigid motion by the hole centres would still do, whatever the estimator's
+    # tilt: a residual is unremovable only when this is inside tolerance too
+    centred = local if dock.tilt_source == "centres" else paper_local.estimate(
+        travel, centres, Ks, T_cams, geometries, design.T_world_target, dock.angle_weights, dock.position_weights,
+        dock.pitch_source == "centres", beta, tilt="centres")
+    held = transform_points(centred.T_corr_world, measured_world) - measured_world
     return {"forks": forks, "alpha": alpha, "gamma": gamma, "T_corr_world": T_corr_world,
             "correction_mm": float(np.max(np.linalg.norm(moved, axis=1)) * 1e3),
+            "rigid_mm": float(np.max(np.linalg.norm(held, axis=1)) * 1e3),
             "estimated": design.quality(E, local.alpha, local.gamma) if dock.estimator == "paper"
             else design.quality(E), "beta": local.beta, "prediction": prediction, "blunders": blunders,
             "adjustment": adjustment,
@@ -248,10 +255,15 @@ def local_stage(run) -> tuple[str, str | None]:
         run.add_stage(f"local {it}" if it else "local start", meas["estimated"], forks=table,
                       prediction=meas["prediction"], compare=meas["compare"])
         # converged when the compensation left to do is inside tolerance: the angles and
-        # the largest move of a lug hole (per-fork residuals that no rigid motion can
-        # remove, e.g. from camera calibration, are reported, not chased)
+        # the largest move of a lug hole. What is left of the hole centres is called
+        # unremovable only when no rigid motion reduces it either (`rigid_mm`): a tilt taken
+        # from the faces can hold a residual that the centres' own fit would take
         worst_angle = max(abs(np.degrees(meas["alpha"])), abs(np.degrees(meas["gamma"])))
         if worst_angle <= dock.tolerance_deg and meas["correction_mm"] <= dock.tolerance_mm:
+            if meas["rigid_mm"] > dock.tolerance_mm:
+                run.notes.append(f"inside tolerance by its own correction ({meas['correction_mm']:.4f} mm), but a "
+                                 f"rigid motion would still move a lug hole {meas['rigid_mm']:.4f} mm: the tilt from "
+                                 f"the plungers' faces holds it (dock.tilt_source = \"centres\" takes it)")
             return DOCKED, None
         # a correction the estimator cannot tell from its own repeatability is noise: moving by
         # it only draws the next one (the paper's pipeline predicts no such split)

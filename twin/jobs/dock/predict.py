@@ -135,6 +135,7 @@ class Prediction:
     predicted: chain.Predicted
     violations: list[str]
     seen: dict
+    observed: dict | None = None   # instrument → the 1σ it alone gives each DOF (`chain.observability`)
 
     def as_dict_mm(self) -> dict:
         p = self.predicted
@@ -142,7 +143,11 @@ class Prediction:
                 "floor_worst_coaxiality_p95_mm": p.floor_worst_coaxiality * 1e3,
                 "coaxiality_above_floor_p95_mm": p.coaxiality_above_floor * 1e3,
                 "worst_kc_p95_mm": p.worst_kc * 1e3, "floor_worst_kc_p95_mm": p.floor_worst_kc * 1e3,
-                "coaxiality_p95_per_fork_mm": [v * 1e3 for v in p.coaxiality_per_fork]}
+                "coaxiality_p95_per_fork_mm": [v * 1e3 for v in p.coaxiality_per_fork],
+                # µrad for the rotations, µm for the translations; None: not observed
+                "observed_1sigma_urad_um": {g: dict(zip(chain.DOFS, (None if not np.isfinite(x) else x * 1e6
+                                                                      for x in v)))
+                                            for g, v in (self.observed or {}).items()}}
 
 
 def predict(s, min_transmitters: int = 2, check: bool = True) -> Prediction:
@@ -165,4 +170,4 @@ def predict(s, min_transmitters: int = 2, check: bool = True) -> Prediction:
     else:
         estimator = paper_estimator(jd, dd, s.dock)
     ch = chain.linearise(estimator, jd, obs, X, dd.lug, dd.requirement)
-    return Prediction(chain.predict(ch, dd.features.evaluation), [], v.seen)
+    return Prediction(chain.predict(ch, dd.features.evaluation), [], v.seen, ch.observed)

@@ -67,6 +67,7 @@ class DockReport:
     actual: dict | None = None       # the sources whose world is not as stated: name → actual / stated
     adjustment: dict | None = None   # the joint's last global test and variance components
     holds: list | None = None        # each in-position hold (what, how long [s]), with `[in_position] mode = "signals"`
+    notes: list[str] = dataclasses.field(default_factory=list)  # beside the status: e.g. a residual a rigid motion would take
 
     def headline_figures(self) -> dict | None:
         """`sign_off` of this report: the joints, the KCs and the floor, for the headline."""
@@ -76,6 +77,7 @@ class DockReport:
         so = self.headline_figures()
         return {
             "scenario": self.scenario, "seed": self.seed, "status": self.status, "reason": self.reason,
+            **({"notes": self.notes} if self.notes else {}),
             **({"sign_off": so} if so else {}), **({"requirement": self.requirement} if self.requirement else {}),
             **({"floor": self.floor} if self.floor else {}), **({"shop": self.shop} if self.shop else {}),
             **({"actual_over_stated": self.actual} if self.actual else {}),

@@ -67,6 +67,7 @@ class DockingRun:
         self.blunders: list[str] = []   # observations the joint estimate named and left out
         self.adjustment: dict | None = None   # the last joint adjustment's global test and variance components
         self.holds: list[tuple[str, float]] = []   # each in-position hold and how long it took [s]
+        self.notes: list[str] = []   # what the run's end should say beside its status (`local_stage`)
         self.watch_rng = self.cell.streams.in_position   # the noise of a watch's readings
         self.frames: dict[int, tuple] = {}  # each fork's last measurement frame and fitted circle
         self.forks_before: list[dict] | None = None   # the paper's Tables 2 and 3, before …
@@ -304,7 +305,7 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
                         run.forks_after, run.gross_errors, str(record) if record else None, run.watch_summary(),
                         run.blunders, run.floor, requirement(run.design),
                         {"offset_k": run.cell.layout.thermal.offset, "drift_k_per_h": run.cell.layout.thermal.drift * 3600.0},
-                        ratios(scenario), run.adjustment, run.holds)
+                        ratios(scenario), run.adjustment, run.holds, run.notes)
     if out is not None:
         report.write(out)
         write_document(report, run.frames, out)
