@@ -159,7 +159,8 @@ def test_bad_variables_are_one_clear_line():
 
     for spec, match in (("dock.tilt_source", "expected KEY=LO:HI"), ("dock.nothing=1:2", "no such key"),
                         ("forks.camera_distance_mm=200:80", "LO must be below HI"),
-                        ("dock.local_igps_sweeps=1.5:9", "integer bounds"), ("part.lug_yz_m=0:1", "array"),
+                        ("dock.local_igps_sweeps=1.5:9", "integer bounds"), ("part.lug_yz_m=0:1", "an array"),
+                        ("forks.receivers_m[2]=[1,2,3]|[1,2]", "at least two arrays of 3"),
                         ("dock.pitch_source=igps", "at least two choices")):
         with pytest.raises(TwinError, match=match):
             parse([spec], str(DEFAULT))

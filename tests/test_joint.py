@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from twin.cell.compose import plunger_mounts
-from twin.cell.layout import FIXTURE_RECEIVERS, feature_points
+from twin.cell.layout import feature_points
 from twin.errors import SolverError
 from twin.scenario import load_scenario
 from twin.solvers import joint, lug_in_fork
@@ -39,7 +39,7 @@ class Cell:
             yaw = np.radians(t.yaw_deg)
             R = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
             self.tx[f"T{i}"] = make_T(R, np.asarray(t.position_m, float))
-        self.rec_fixture = {f"P_F{i}": p for i, p in enumerate(FIXTURE_RECEIVERS, start=1)}
+        self.rec_fixture = feature_points(s).fixture_named()
         self.rec_part = f.named()
         self.K = np.array([[3636.0, 0.0, 1294.0], [0.0, 3636.0, 970.0], [0.0, 0.0, 1.0]])
         forks = []

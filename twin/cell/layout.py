@@ -37,10 +37,23 @@ PLATFORM_TO_PART = 0.06
 RECEIVER_POST = 0.05
 #: Feature points sit this far in from the wing's edges [m].
 EDGE_INSET = 0.2
-#: The fixed side's iGPS receivers P_F1..4, fixture (= target) frame [m]: two on 50 mm posts
-#: on top of the fixture's frame wall (top at z = 1.65, x = −2.27), two on 50 mm posts on its
-#: front face (x = −2.22) low down, all outboard of the forks (models/mjcf/fork_fixture).
-FIXTURE_RECEIVERS = np.array([[-2.27, -1.1, 1.70], [-2.27, 1.1, 1.70], [-2.17, -1.1, 0.85], [-2.17, 1.1, 0.85]])
+#: Where the fixed side's iGPS receivers can stand, fixture (= target) frame [m]: on 50 mm posts
+#: on the fixture's frame wall (models/mjcf/fork_fixture: x −2.32…−2.22, y ±1.2, z 0.75…1.65)
+#: and on its foot (top at z −1.46, x −3.0…−2.2), a post's base 50 mm in from every edge:
+#: (name, the axis the post stands along, its tip there, the ranges of the other two axes).
+FIXTURE_SURFACES = (
+    ("the wall's top", 2, 1.70, {0: (-2.27, -2.27), 1: (-1.15, 1.15)}),
+    ("the wall's front face", 0, -2.17, {1: (-1.15, 1.15), 2: (0.80, 1.60)}),
+    ("the foot's top", 2, -1.41, {0: (-2.95, -2.37), 1: (-1.15, 1.15)}),
+)
+
+
+def fixture_surface(p: np.ndarray) -> str | None:
+    """The surface a fixed-side receiver at `p` stands on (`FIXTURE_SURFACES`), or None."""
+    for name, axis, tip, ranges in FIXTURE_SURFACES:
+        if abs(p[axis] - tip) <= 1e-6 and all(lo - 1e-6 <= p[a] <= hi + 1e-6 for a, (lo, hi) in ranges.items()):
+            return name
+    return None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -51,7 +64,7 @@ class FeaturePoints:
     attitude: np.ndarray
     evaluation: np.ndarray
     lug_holes: np.ndarray
-    fixture_receivers: np.ndarray = dataclasses.field(default_factory=lambda: FIXTURE_RECEIVERS.copy())
+    fixture_receivers: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 3)))
 
     def fixture_named(self) -> dict[str, np.ndarray]:
         return {f"P_F{i}": p for i, p in enumerate(self.fixture_receivers, start=1)}
@@ -69,7 +82,7 @@ def feature_points(s) -> FeaturePoints:
     from the scenario's CAD files where it names them (`part.points_file`, `forks.receivers_file`,
     shifted from the CAD frame by `part.mount_mm`), otherwise derived from the part's dimensions."""
     part = s.part
-    pts = parametric_points(part)
+    pts = dataclasses.replace(parametric_points(part), fixture_receivers=np.array(s.forks.receivers_m, float))
     mount = np.asarray(part.mount_mm, float) * 1e-3
     if part.points_file:
         named = read_named(part.points_file, PART_POINTS, "the part's points") - mount

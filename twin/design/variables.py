@@ -1,10 +1,12 @@
 """The variables of a design: named scenario keys with bounds (`KEY=LO:HI`) or choices
 (`KEY=A,B,…`). A key whose base value is an integer stays an integer; a string key takes
-choices only. Keys may index into arrays (`igps.transmitters[2].position_m[2]`)."""
+choices only; an array takes whole arrays (`forks.receivers_m[2]=[…]|[…]`: a receiver's
+candidate places). Keys may index into arrays (`igps.transmitters[2].position_m[2]`)."""
 
 from __future__ import annotations
 
 import dataclasses
+import json
 
 import numpy as np
 
@@ -44,8 +46,11 @@ class Variable:
         return max(0, -int(np.floor(np.log10((self.hi - self.lo) / 1000.0))))
 
     def coordinate(self, value) -> float:
-        """The optimiser's coordinate of a scenario value (the base layout's, for the start)."""
-        return float(self.choices.index(value)) if self.choices else float(value)
+        """The optimiser's coordinate of a scenario value (the base layout's, for the start; a
+        base that is none of the choices starts at the first)."""
+        if self.choices:
+            return float(self.choices.index(value)) if value in self.choices else 0.0
+        return float(value)
 
 
 def _base_value(table: dict, key: str, source: str):
@@ -78,8 +83,18 @@ def parse(specs: list[str], scenario: str) -> list[Variable]:
             raise TwinError(f"--vary {key}: given twice")
         seen.add(key)
         base = _base_value(table, key, scenario)
-        if isinstance(base, (dict, list)):
-            raise TwinError(f"--vary {key}: a table or an array; vary one of its numbers (KEY[i])")
+        if isinstance(base, list):   # an array takes whole values: KEY=[…]|[…]
+            try:
+                choices = tuple(json.loads(c) for c in rng.split("|") if c.strip())
+            except json.JSONDecodeError:
+                raise TwinError(f"--vary {spec!r}: {key} is an array; give its choices as [..]|[..]") from None
+            if len(choices) < 2 or any(not isinstance(c, list) or len(c) != len(base) for c in choices):
+                raise TwinError(f"--vary {spec!r}: give at least two arrays of {len(base)} like the base's, "
+                                "separated by |")
+            out.append(Variable(key, 0.0, 0.0, False, choices, base))
+            continue
+        if isinstance(base, dict):
+            raise TwinError(f"--vary {key}: a table; vary one of its keys")
         if ":" in rng and not isinstance(base, str):
             try:
                 lo, hi = (float(v) for v in rng.split(":"))

@@ -51,6 +51,8 @@ class ForkConfig(Section):
     stand_off_mm: float = _f(lo=0.0, hi=1000.0, doc="pre-insertion distance along the fork axis")
     plunger_radius_mm: float = _f(lo=1.0, hi=500.0, doc="radius of the 4 plunger tips about the hole")
     camera_distance_mm: float = _f(lo=20.0, hi=2000.0, doc="measurement camera to fork hole")
+    receivers_m: tuple[tuple[float, ...], ...] = _f(length=4, doc="the fixed side's receivers P_F1..4 in the fixture "
+                                                    "(= target) frame, where `receivers_file` names none")
     receivers_file: str = _f(default="", doc="CSV `name,x,y,z` [mm] of the fixed side's receivers P_F1..4 in "
                                              "the fixed part's frame (the moving part's CAD frame, docked)")
 
@@ -367,6 +369,9 @@ def check(s: DockScenario) -> None:
     if len(s.igps.transmitters) < 2:
         raise ScenarioError(f"{src}: igps.transmitters needs at least 2 entries, got "
                             f"{len(s.igps.transmitters)}")
+    for i, p in enumerate(s.forks.receivers_m):
+        if len(p) != 3:
+            raise ScenarioError(f"{src}: forks.receivers_m[{i}] must be [x, y, z], got {list(p)}")
     for i, yz in enumerate(s.part.lug_yz_m):
         if len(yz) != 2:
             raise ScenarioError(f"{src}: part.lug_yz_m[{i}] must be [y, z], got {list(yz)}")

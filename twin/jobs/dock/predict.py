@@ -21,7 +21,7 @@ import numpy as np
 
 from twin.cell.base import compiled
 from twin.cell.compose import compose_cell
-from twin.cell.layout import build_layout, check_reachable
+from twin.cell.layout import FIXTURE_SURFACES, build_layout, check_reachable, fixture_surface
 from twin.errors import ScenarioError, TwinError
 from twin.instruments import sight
 from twin.instruments.cameras import intrinsics_from_model
@@ -123,6 +123,11 @@ def violations(s, v: View, min_transmitters: int = 2) -> list[str]:
         if not (z_lo - 1e-9 <= z <= z_hi + 1e-9 and abs(y) <= p.chord_m / 2.0 - hw + 1e-9):
             out.append(f"part.lug_yz_m[{k - 1}] ({y:g}, {z:g}) m: the lug leaves the root face "
                        f"(y within ±{p.chord_m / 2.0 - hw:g}, z {z_lo:g}–{z_hi:g} m)")
+    if not f.receivers_file:   # the parametric fixture's own surfaces (a CAD file's points are the CAD's)
+        for k, pt in enumerate(f.receivers_m):
+            if fixture_surface(np.asarray(pt, float)) is None:
+                out.append(f"forks.receivers_m[{k}] {list(pt)} m: not on a post on the fixture's wall or foot "
+                           f"({'; '.join(n for n, *_ in FIXTURE_SURFACES)})")
     try:
         check_reachable(s)
     except ScenarioError as exc:
