@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shlex
 import sys
 import time
 from pathlib import Path
@@ -220,6 +221,7 @@ def _cmd_design(args) -> int:
                         validate_trials=args.validate, workers=args.workers or os.cpu_count() or 1,
                         snapshots=not args.no_snapshots, hold=tuple(args.hold or ()),
                         save_as=Path(args.save_as) if args.save_as else None,
+                        command="twin " + shlex.join(sys.argv[1:]) if sys.argv[1:2] == ["design"] else None,
                         progress=_progress_bar(args.json))
     if args.json:
         print(json.dumps({k: result[k] for k in ("base", "design", "changed", "random", "validation") if k in result},

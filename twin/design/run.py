@@ -23,7 +23,7 @@ def _evaluation(e) -> dict:
 def run_design(scenario: str, *, vary: list[str], objective: str = "coaxiality_above_floor", evaluations: int = 400,
                out: Path, seed: int = 0, min_transmitters: int = 2, random: int = 50, validate_trials: int = 0,
                workers: int = 1, snapshots: bool = True, hold: tuple = (), save_as: Path | None = None,
-               progress=None) -> dict:
+               command: str | None = None, progress=None) -> dict:
     variables = parse(vary, scenario)
     if evaluations < 1 or random < 0 or validate_trials < 0:
         raise TwinError("twin design: --evaluations must be ≥ 1, --random and --validate ≥ 0")
@@ -41,7 +41,7 @@ def run_design(scenario: str, *, vary: list[str], objective: str = "coaxiality_a
         design = base
     changed = {k: v for k, v in design.values.items() if v != base.values[k]}
     note = (f"Made by `twin design` from {scenario} (seed {seed}, objective {objective}): predicted p95 "
-            f"{base.objective:.3f} → {design.objective:.3f} mm.")
+            f"{base.objective:.3f} → {design.objective:.3f} mm." + (f"\n{command}" if command else ""))
     name = Path(scenario).stem + "_design"
     (out / "design.toml").write_text(overlay(scenario, changed, out, name, note))
     if save_as is not None:   # the same overlay elsewhere (a scenario to commit), its base relative to it
@@ -53,7 +53,8 @@ def run_design(scenario: str, *, vary: list[str], objective: str = "coaxiality_a
         (out / "random_best.toml").write_text(overlay(scenario, rb, out, Path(scenario).stem + "_random_best",
                                                       f"The best of {len(randoms)} random feasible layouts "
                                                       f"(predicted {best_random.objective:.3f} mm)."))
-    result = {"scenario": str(scenario), "seed": seed, "objective": objective, "min_transmitters": min_transmitters,
+    result = {"scenario": str(scenario), "command": command, "seed": seed, "objective": objective,
+              "min_transmitters": min_transmitters,
               "hold": list(hold),
               "variables": [dataclasses.asdict(v) for v in variables], "search": search, "history": history,
               "base": _evaluation(base), "design": _evaluation(design), "changed": changed,
