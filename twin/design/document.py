@@ -66,6 +66,27 @@ def report(result: dict) -> str:
                          f"simulated {_mm(g['simulated'], 3)} mm (paired bootstrap 95 % "
                          f"{_mm(g['ci95'][0]) if g['ci95'] else '—'} to {_mm(g['ci95'][1]) if g['ci95'] else '—'}); "
                          f"the prediction is {'inside' if inside else 'OUTSIDE'} the interval.")
+    lines += ["", "## What limits each layout (predicted p95 with one source group alone on, mm)", "",
+              "| source group | base: worst coaxiality | base: worst KC | design: worst coaxiality | design: worst KC |",
+              "|---|---|---|---|---|"]
+    ab, ad = (result[n]["prediction"].get("alone_p95_mm", {}) for n in ("base", "design"))
+    for g in sorted(ab, key=lambda g: -ab[g]["worst_coaxiality"]):
+        d = ad.get(g, {})
+        lines.append(f"| {g} | {ab[g]['worst_coaxiality']:.3f} | {ab[g]['worst_kc']:.3f} | "
+                     f"{_mm(d.get('worst_coaxiality'))} | {_mm(d.get('worst_kc'))} |")
+    lines += ["", "## Which instrument observes which degree of freedom of the part, and how well", "",
+              "From the joint model's Jacobian at the design's docked pose: each instrument's observations with "
+              "every prior (its own systematic errors count), the 1σ it alone gives each DOF of the part against "
+              "the fixture (µrad; µm at the lug holes' centroid); — where it does not see it.", ""]
+    for n in ("base", "design"):
+        obs = result[n]["prediction"].get("observed_1sigma_urad_um", {})
+        if not obs:
+            continue
+        dofs = list(next(iter(obs.values())))
+        lines += [f"{n}:", "", "| instrument | " + " | ".join(dofs) + " |", "|---|" + "---|" * len(dofs)]
+        for g, v in obs.items():
+            lines.append(f"| {g} | " + " | ".join("—" if x is None else f"{x:.1f}" for x in v.values()) + " |")
+        lines.append("")
     r = result.get("random") or {}
     if r:
         lines += ["", f"Random feasible layouts in the same bounds: {r['n']} drawn; the best predicted "

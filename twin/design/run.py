@@ -14,10 +14,17 @@ from twin.design.overlay import overlay
 from twin.design.search import Objective, optimise, prune, random_layouts
 from twin.design.variables import parse
 from twin.errors import TwinError
+from twin.jobs.dock.predict import predict
+from twin.scenario import load_scenario
 
 
-def _evaluation(e) -> dict:
-    return {"values": e.values, "objective": e.objective, "prediction": e.prediction, "violations": e.violations}
+def _evaluation(e, scenario: str | None = None, min_transmitters: int = 2) -> dict:
+    """An evaluation for the outputs; with `scenario`, its prediction again in detail (what
+    limits it: each source group alone)."""
+    out = {"values": e.values, "objective": e.objective, "prediction": e.prediction, "violations": e.violations}
+    if scenario is not None and not e.violations:
+        out["prediction"] = predict(load_scenario(scenario, e.values), min_transmitters, detail=True).as_dict_mm()
+    return out
 
 
 def run_design(scenario: str, *, vary: list[str], objective: str = "coaxiality_above_floor", evaluations: int = 400,
@@ -57,7 +64,8 @@ def run_design(scenario: str, *, vary: list[str], objective: str = "coaxiality_a
               "min_transmitters": min_transmitters,
               "hold": list(hold),
               "variables": [dataclasses.asdict(v) for v in variables], "search": search, "history": history,
-              "base": _evaluation(base), "design": _evaluation(design), "changed": changed,
+              "base": _evaluation(base, scenario, min_transmitters),
+              "design": _evaluation(design, scenario, min_transmitters), "changed": changed,
               "overlay": str(out / "design.toml"),
               "random": {"n": len(randoms), "best": best_random.objective if best_random else None,
                          "median": float(np.median([e.objective for e in randoms])) if randoms else None,

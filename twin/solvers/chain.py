@@ -23,10 +23,10 @@ import dataclasses
 import numpy as np
 
 from twin.solvers import floor, joints
-from twin.solvers.joint import observation_vector, observations_from
+from twin.solvers.joint import estimator_gain, observation_vector, observations_from
 from twin.solvers.joint_model import Design, Observations, Problem, column_groups, jacobian
-from twin.solvers.uncertainty import pose_exp, pose_log
-from twin.transforms import inv_T, make_T, rotvec_from_matrix
+from twin.solvers.uncertainty import pose_exp
+from twin.transforms import make_T, rotvec_from_matrix
 
 #: Draws of the whitened sources the p95s are taken over (fixed: the same for every layout).
 DRAWS = 4000
@@ -68,15 +68,9 @@ def linearise(estimator, design: Design, obs: Observations, X: np.ndarray, lug: 
     A = pb.sparsity()
     J = jacobian(lambda Z: pb.residuals_batch(pb.full(Z)), A, column_groups(A))(np.zeros(int(pb.free.sum())))
     Jn = J[:pb.n_obs_rows, 12:] * pb.prior_sigma[pb.free_prior]     # the observations by each whitened prior
-    y, sig, step = observation_vector(pb)
-    iE = inv_T(estimator(obs))
-    G = np.zeros((6, len(y)))
-    for i in range(len(y)):
-        yi = y.copy()
-        yi[i] += step[i]
-        G[:, i] = pose_log(iE @ estimator(observations_from(pb, yi))) / step[i]
+    y, sig, _ = observation_vector(pb)
     n_obs = len(y)
-    estimate = (G * sig) @ np.hstack([np.eye(n_obs), Jn])           # ε of the estimate by w
+    estimate = (estimator_gain(estimator, pb, obs) * sig) @ np.hstack([np.eye(n_obs), Jn])   # ε of the estimate by w
     final = -estimate
     # the lugs in their forks by the part's pose and by every prior (finite differences of the model)
     free = np.flatnonzero(pb.free)
@@ -94,8 +88,9 @@ def linearise(estimator, design: Design, obs: Observations, X: np.ndarray, lug: 
         L[:, j] = (offsets(x) - base) / h
     L_pose, L_prior = L[:, 6:12], L[:, 12:] * pb.prior_sigma[pb.free_prior]
     lugs = L_pose @ final + np.hstack([np.zeros((len(base), n_obs)), L_prior])
-    groups = {g: rows for g, rows in pb.groups().items()}
-    cols = {g: (rows if rows.max() < n_obs else rows - pb.n_obs_rows + n_obs) for g, rows in groups.items()}
+    # each group's columns of w: the observations' rows are theirs, a prior's follow them
+    cols = {g: (rows if rows.size and rows.max() < pb.n_obs_rows else rows - pb.n_obs_rows + n_obs)
+            for g, rows in pb.groups().items() if rows.size}
     return Chain(final, lugs, _hole_on_hole_map(pb.origins, lug, requirement), L_pose, cols, lug,
                  observability(pb, J))
 
@@ -181,9 +176,23 @@ def kc_distances(eps: np.ndarray, kc: np.ndarray) -> np.ndarray:
     return np.linalg.norm(np.cross(w.T[:, None, :], kc[None]) + t.T[:, None, :], axis=2).T
 
 
-def predict(ch: Chain, kc: np.ndarray, q: float = 0.95, draws: int = DRAWS) -> Predicted:
-    """The p95s of the worst joint's coaxiality and the worst KC, the docking's and the floor's."""
+def by_group(ch: Chain, kc: np.ndarray, q: float = 0.95, draws: int = DRAWS) -> dict[str, Predicted]:
+    """What limits the prediction: each source group alone on (the others' draws zero), as the
+    oat budget's "alone" settings do in simulation."""
+    out = {}
+    for g, cols in ch.groups.items():
+        keep = np.zeros(ch.final.shape[1], bool)
+        keep[cols] = True
+        out[g] = predict(ch, kc, q, draws, keep)
+    return out
+
+
+def predict(ch: Chain, kc: np.ndarray, q: float = 0.95, draws: int = DRAWS, keep: np.ndarray | None = None) -> Predicted:
+    """The p95s of the worst joint's coaxiality and the worst KC, the docking's and the floor's
+    (`keep`: only these sources' draws)."""
     W = np.random.default_rng(DRAW_SEED).standard_normal((ch.final.shape[1], draws))
+    if keep is not None:
+        W[~keep] = 0.0
     o = ch.lugs @ W
     xi = ch.floor_move @ o
     o_floor = o + ch.lug_by_pose @ xi

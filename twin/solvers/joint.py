@@ -190,6 +190,19 @@ def observations_from(pb: Problem, y: np.ndarray) -> Observations:
     return Observations(bodies[0], bodies[1], travel, y[2 * npairs + 4 * nf:].reshape(nf, 2))
 
 
+def estimator_gain(estimator, pb: Problem, obs: Observations) -> np.ndarray:
+    """(6, observations): ∂ε/∂y of any estimator `estimator(observations) → E` at `obs`, ε its
+    pose's change (E·exp(ε)), by finite differences of the estimator itself."""
+    y, _, step = observation_vector(pb)
+    iE0 = inv_T(estimator(obs))
+    G = np.zeros((6, len(y)))
+    for i in range(len(y)):
+        yi = y.copy()
+        yi[i] += step[i]
+        G[:, i] = pose_log(iE0 @ estimator(observations_from(pb, yi))) / step[i]
+    return G
+
+
 def propagated_covariance(estimator, obs: Observations, design: Design, X: np.ndarray, E: np.ndarray) -> np.ndarray:
     """(6, 6) covariance of any estimator's error ε (E_true = E_est·exp(ε)) to first order —
     the paper's pipeline's, by linear propagation: its sensitivity to every observation (finite
@@ -199,12 +212,6 @@ def propagated_covariance(estimator, obs: Observations, design: Design, X: np.nd
     A = pb.sparsity()
     J = jacobian(lambda Z: pb.residuals_batch(pb.full(Z)), A, column_groups(A))(np.zeros(int(pb.free.sum())))
     Jn = J[:pb.n_obs_rows, 12:] * pb.prior_sigma[pb.free_prior]   # whitened, per prior 1σ
-    y, sig, step = observation_vector(pb)
-    iE0 = inv_T(estimator(obs))
-    G = np.zeros((6, len(y)))
-    for i in range(len(y)):
-        yi = y.copy()
-        yi[i] += step[i]
-        G[:, i] = pose_log(iE0 @ estimator(observations_from(pb, yi))) / step[i]
-    Gw = G * sig
+    y, sig, _ = observation_vector(pb)
+    Gw = estimator_gain(estimator, pb, obs) * sig
     return Gw @ (np.eye(len(y)) + Jn @ Jn.T) @ Gw.T

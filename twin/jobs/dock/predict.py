@@ -141,6 +141,7 @@ class Prediction:
     violations: list[str]
     seen: dict
     observed: dict | None = None   # instrument → the 1σ it alone gives each DOF (`chain.observability`)
+    alone: dict | None = None      # source group → its prediction with only it on (`chain.by_group`)
 
     def as_dict_mm(self) -> dict:
         p = self.predicted
@@ -152,12 +153,15 @@ class Prediction:
                 # µrad for the rotations, µm for the translations; None: not observed
                 "observed_1sigma_urad_um": {g: dict(zip(chain.DOFS, (None if not np.isfinite(x) else x * 1e6
                                                                       for x in v)))
-                                            for g, v in (self.observed or {}).items()}}
+                                            for g, v in (self.observed or {}).items()},
+                # what limits it: each source group alone (worst coaxiality, worst KC)
+                "alone_p95_mm": {g: {"worst_coaxiality": a.worst_coaxiality * 1e3, "worst_kc": a.worst_kc * 1e3}
+                                 for g, a in (self.alone or {}).items()}}
 
 
-def predict(s, min_transmitters: int = 2, check: bool = True) -> Prediction:
-    """The cell's predicted p95s (`solvers.chain`), with the reasons it is infeasible if it is
-    (then no prediction is attempted beyond what the seen receivers allow: `check`)."""
+def predict(s, min_transmitters: int = 2, check: bool = True, detail: bool = False) -> Prediction:
+    """The cell's predicted p95s (`solvers.chain`), or the reasons it is infeasible (`check`:
+    then nothing is predicted). `detail`: also each source group alone (what limits it)."""
     if s.dock.fixture_reference != "measured":
         raise TwinError(f"{s.path}: a prediction needs dock.fixture_reference = \"measured\" (the fixture's "
                         "receivers fix its pose in the chain)")
@@ -175,4 +179,5 @@ def predict(s, min_transmitters: int = 2, check: bool = True) -> Prediction:
     else:
         estimator = paper_estimator(jd, dd, s.dock)
     ch = chain.linearise(estimator, jd, obs, X, dd.lug, dd.requirement)
-    return Prediction(chain.predict(ch, dd.features.evaluation), [], v.seen, ch.observed)
+    kc = dd.features.evaluation
+    return Prediction(chain.predict(ch, kc), [], v.seen, ch.observed, chain.by_group(ch, kc) if detail else None)
