@@ -193,3 +193,17 @@ def test_a_design_overlay_reloads_and_docks(tmp_path):
     assert s.dock.tilt_source == "centres" and s.forks.camera_distance_mm == 160.0
     report = run_dock(s, seed=13)
     assert report.status == "docked", report.reason
+
+
+def test_the_committed_design_keeps_its_predicted_gain(default_scenario):
+    """scenarios/designed_cell.toml (the part unchanged) is predicted to halve the worst joint's
+    coaxiality at least and not to worsen the worst KC, as it was designed (`--hold worst_kc`)."""
+    from conftest import ROOT
+    from twin.jobs.dock.predict import predict
+
+    base = predict(default_scenario).predicted
+    s = load_scenario(ROOT / "scenarios" / "designed_cell.toml")
+    assert s.part == default_scenario.part      # the part unchanged
+    d = predict(s).predicted
+    assert d.worst_coaxiality < 0.5 * base.worst_coaxiality
+    assert d.worst_kc <= base.worst_kc
