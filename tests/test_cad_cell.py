@@ -38,10 +38,10 @@ def _write_points(path, named: dict) -> None:
 def cad_cell(tmp_path_factory):
     """The default cell's own points, written to CSV in a CAD frame offset by MOUNT_MM, and its
     wing box as an STL: the same cell as the parametric one, from files."""
-    from twin.cell.layout import parametric_points
+    from twin.cell.layout import feature_points
 
     d = tmp_path_factory.mktemp("cad")
-    f = parametric_points(load_scenario(DEFAULT).part)
+    f = feature_points(load_scenario(DEFAULT))
     _write_points(d / "part.csv", {n: p * 1e3 + MOUNT_MM for n, p in f.named().items()})
     _write_points(d / "fixed.csv", {n: p * 1e3 + MOUNT_MM for n, p in f.fixture_named().items()})
     _write_stl(d / "part.stl", [(np.array([0.0, 0.0, 1300.0]) + MOUNT_MM, (2000.0, 1000.0, 200.0))])

@@ -78,7 +78,7 @@ def main() -> None:
     (HERE / "fixture_points.csv").write_text(
         head.replace("moving part's CAD frame", "fixed part's frame (the moving part's CAD frame, docked)")
         + "".join(f"P_F{i + 1},{p[0]:.3f},{p[1]:.3f},{p[2]:.3f}\n"
-                  for i, p in enumerate(f.fixture_receivers * 1e3 + MOUNT_MM)))
+                  for i, p in enumerate(np.asarray(s.forks.receivers_m) * 1e3 + MOUNT_MM)))
     write_shape(HERE / "part.obj", s.part)
 
 
