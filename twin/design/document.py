@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from twin.design.search import OBJECTIVES
+from twin.design.search import INFEASIBLE, OBJECTIVES
 
 ROWS = (("worst joint's coaxiality", "worst_coaxiality_p95_mm", "floor_worst_coaxiality_p95_mm"),
         ("worst key characteristic", "worst_kc_p95_mm", "floor_worst_kc_p95_mm"))
@@ -40,6 +40,10 @@ def report(result: dict) -> str:
         b = f"{v['lo']:g}–{v['hi']:g}" if not v["choices"] else ", ".join(map(str, v["choices"]))
         lines.append(f"| `{v['key']}` | {v['base']} | {result['design']['values'][v['key']]} | {b} |")
     lines += ["", f"The design overlay: `{result['overlay']}` (only the changed keys).", ""]
+    ref = result.get("refused") or {}
+    if ref.get("layouts"):
+        lines += [f"{ref['layouts']} of the layouts tried were refused; the most common reasons: "
+                  + "; ".join(f"{r} ({n}×)" for r, n in ref["reasons"].items()) + ".", ""]
     val = result.get("validation") or {}
     cols = [("base", result["base"]), ("design", result["design"])]
     if result.get("random_best"):
@@ -101,11 +105,14 @@ def convergence_plot(path: Path, result: dict) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    h = [e for e in result["history"] if e is not None and e < 900]
+    hist = np.array(result["history"], float)
+    ok = hist < INFEASIBLE
     best = result["search"]["best_per_generation"]
     fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))
-    ax[0].plot(np.arange(len(h)), h, ".", ms=2, alpha=0.5, label="each feasible evaluation")
-    ax[0].plot(np.minimum.accumulate(h) if h else [], lw=1.5, label="best so far")
+    i = np.flatnonzero(ok)
+    ax[0].plot(i, hist[ok], ".", ms=2, alpha=0.5, label=f"each feasible evaluation ({ok.sum()} of {len(hist)})")
+    if ok.any():
+        ax[0].plot(i, np.minimum.accumulate(hist[ok]), lw=1.5, label="best so far")
     ax[0].set_xlabel("evaluation")
     ax[0].set_ylabel(f"predicted p95 [mm]: {result['objective']}")
     ax[0].legend(fontsize=8)

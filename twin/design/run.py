@@ -5,10 +5,12 @@ streams drive the search, the random layouts and the bootstrap; the study seed i
 from __future__ import annotations
 
 import dataclasses
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
 
+from twin.budget import reason_class
 from twin.design import document, validate
 from twin.design.overlay import overlay
 from twin.design.search import Objective, optimise, prune, random_layouts
@@ -60,6 +62,7 @@ def run_design(scenario: str, *, vary: list[str], objective: str = "coaxiality_a
         (out / "random_best.toml").write_text(overlay(scenario, rb, out, Path(scenario).stem + "_random_best",
                                                       f"The best of {len(randoms)} random feasible layouts "
                                                       f"(predicted {best_random.objective:.3f} mm)."))
+    refused = Counter(reason_class(e.violations[0]) for e in f.cache.values() if e.violations)
     result = {"scenario": str(scenario), "command": command, "seed": seed, "objective": objective,
               "min_transmitters": min_transmitters,
               "hold": list(hold),
@@ -67,6 +70,7 @@ def run_design(scenario: str, *, vary: list[str], objective: str = "coaxiality_a
               "base": _evaluation(base, scenario, min_transmitters),
               "design": _evaluation(design, scenario, min_transmitters), "changed": changed,
               "overlay": str(out / "design.toml"),
+              "refused": {"layouts": sum(refused.values()), "reasons": dict(refused.most_common(5))},
               "random": {"n": len(randoms), "best": best_random.objective if best_random else None,
                          "median": float(np.median([e.objective for e in randoms])) if randoms else None,
                          "objectives": [e.objective for e in randoms]} if random else None,
