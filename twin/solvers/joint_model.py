@@ -203,12 +203,11 @@ class Problem:
         # iGPS: each receiver in world, seen from each (calibrated, corrected) transmitter
         pts = np.broadcast_to(self.rec_pts, (b,) + self.rec_pts.shape)
         o, a = self.origins, self.anchor
-        o_lug = o_fork = np.broadcast_to(o, (b,) + o.shape)
-        scale = self.block(x, "scale")
-        if scale is not None:   # the part about its origin, the fixture about its anchor
-            gp, gf = 1.0 + scale[:, 0, 0, None, None], 1.0 + scale[:, 0, 1, None, None]
+        o_lug, o_fork = self._origins(x)
+        grown = self._growth(x)
+        if grown is not None:   # the part about its origin, the fixture about its anchor
+            gp, gf = grown
             pts = np.where((self.rec_body == 1)[None, :, None], gp * pts, a + gf * (pts - a))
-            o_lug, o_fork = gp * o, a + gf * (o - a)
         mount = self.block(x, "mount")
         if mount is not None:
             pts = pts + mount
@@ -267,17 +266,27 @@ class Problem:
             R = R @ D[..., :3, :3]
         return R, c
 
+    def _growth(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """The part's and the fixture's thermal scale, (b, 1, 1) each, or None without the prior."""
+        scale = self.block(x, "scale")
+        if scale is None:
+            return None
+        return 1.0 + scale[:, 0, 0, None, None], 1.0 + scale[:, 0, 1, None, None]
+
+    def _origins(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Each lug's hole centre on the grown part and each fork's on the grown fixture, (b, forks, 3)."""
+        o = self.origins
+        grown = self._growth(x)
+        if grown is None:
+            o = np.broadcast_to(o, (len(x),) + o.shape)
+            return o, o
+        gp, gf = grown
+        return gp * o, self.anchor + gf * (o - self.anchor)
+
     def lugs_in_forks(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """What the joints truly are for a batch of parameter vectors (b, n) as this model holds
         the world: each lug's rotation and hole-centre offset in its fork (fork axes)."""
-        E = self.E0 @ exp_batch(x[:, 6:12])
-        o = self.origins
-        scale = self.block(x, "scale")
-        o_lug = o_fork = np.broadcast_to(o, (len(x),) + o.shape)
-        if scale is not None:
-            gp, gf = 1.0 + scale[:, 0, 0, None, None], 1.0 + scale[:, 0, 1, None, None]
-            o_lug, o_fork = gp * o, self.anchor + gf * (o - self.anchor)
-        return self._lugs_in_forks(x, E, o_lug, o_fork)
+        return self._lugs_in_forks(x, self.E0 @ exp_batch(x[:, 6:12]), *self._origins(x))
 
     #: Each prior block's name as a group of the adjustment (and of its covariance's split).
     PRIOR_GROUPS = {"tx": "transmitter calibration", "field": "iGPS systematic field", "mount": "receiver nests",
