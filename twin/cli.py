@@ -236,7 +236,8 @@ def _cmd_design(args) -> int:
     if result.get("random"):
         print(f"best of {result['random']['n']} random feasible layouts: {result['random']['best']:.3f} mm")
     for g in (result.get("validation") or {}).get("gains", []):
-        print(f"  simulated {g['layout']}, {g['figure']}: p95 {g['simulated']:+.3f} mm "
+        sim = "—" if g["simulated"] is None else f"{g['simulated']:+.3f}"
+        print(f"  simulated {g['layout']} against the {g['against']}, {g['figure']}: p95 {sim} mm "
               f"(predicted {g['predicted']:+.3f}; {'inside' if g['inside'] else 'OUTSIDE'} the 95 % interval)")
     print(f"design {out / 'design.toml'}, report {out / 'report.md'}")
     return 0

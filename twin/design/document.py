@@ -66,7 +66,8 @@ def report(result: dict) -> str:
                               for n, _ in cols if n in val) + ".", ""]
         for g in val.get("gains", []):
             inside = g["inside"]
-            lines.append(f"- {g['layout']} against the base, {g['figure']}: predicted {g['predicted']:+.3f} mm, "
+            lines.append(f"- {g['layout']} against the {g.get('against', 'base')}, {g['figure']}: predicted "
+                         f"{g['predicted']:+.3f} mm, "
                          f"simulated {_mm(g['simulated'], 3)} mm (paired bootstrap 95 % "
                          f"{_mm(g['ci95'][0]) if g['ci95'] else '—'} to {_mm(g['ci95'][1]) if g['ci95'] else '—'}); "
                          f"the prediction is {'inside' if inside else 'OUTSIDE'} the interval.")

@@ -91,17 +91,24 @@ def _validate(scenario, out: Path, trials: int, seed: int, workers: int, result:
     rows = {n: validate.study(p, trials, seed, out / "studies" / n.replace(" ", "_"), workers, progress)
             for n, p in layouts.items()}
     val = {"trials": trials, "seed": seed} | {n: validate.figures(r) for n, r in rows.items()}
-    gains = []
-    boot = np.random.default_rng(s_boot)
-    for n in layouts:
-        if n == "base":
-            continue
-        for name, key in (("worst joint's coaxiality", "worst_coaxiality_p95_mm"), ("worst KC", "worst_kc_p95_mm")):
-            pb, pd = result["base"]["prediction"], result["design" if n == "design" else "random_best"]["prediction"]
-            g = validate.paired_gain(rows["base"], rows[n], validate.METRICS[key], int(boot.integers(2**31)))
-            predicted = pd[key] - pb[key]
-            inside = g["ci95"] is not None and g["ci95"][0] <= predicted <= g["ci95"][1]
-            gains.append({"layout": n, "figure": name, "predicted": predicted, "simulated": g["difference"],
-                          "ci95": g["ci95"], "n": g["n"], "inside": inside})
-    val["gains"] = gains
+    val["gains"] = gains(rows, result, s_boot)
     return val
+
+
+def gains(rows: dict, result: dict, s_boot) -> list[dict]:
+    """Each layout against the base, and the design against the best random one: the paired
+    simulated p95 difference with its bootstrap interval, beside the predicted difference."""
+    pred = {"base": result["base"], "design": result["design"], "best of random": result.get("random_best")}
+    pairs = [("base", n) for n in rows if n != "base"]
+    if "best of random" in rows:
+        pairs.append(("best of random", "design"))
+    boot = np.random.default_rng(s_boot)
+    out = []
+    for a, b in pairs:
+        for name, key in (("worst joint's coaxiality", "worst_coaxiality_p95_mm"), ("worst KC", "worst_kc_p95_mm")):
+            g = validate.paired_gain(rows[a], rows[b], validate.METRICS[key], int(boot.integers(2**31)))
+            predicted = pred[b]["prediction"][key] - pred[a]["prediction"][key]
+            inside = g["ci95"] is not None and g["ci95"][0] <= predicted <= g["ci95"][1]
+            out.append({"layout": b, "against": a, "figure": name, "predicted": predicted,
+                        "simulated": g["difference"], "ci95": g["ci95"], "n": g["n"], "inside": inside})
+    return out
