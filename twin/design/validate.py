@@ -22,7 +22,8 @@ BOOTSTRAP = 2000
 
 def study(scenario: Path, trials: int, seed: int, out: Path, workers: int, progress=None) -> list[dict]:
     run_study(str(scenario), trials=trials, seed=seed, out=out, workers=workers, resume=True, progress=progress)
-    return sorted(read_journal(out / "trials.jsonl"), key=lambda r: r["index"])
+    # one row per trial index (a trial journaled twice, e.g. re-run after a resume, counts once)
+    return sorted({r["index"]: r for r in read_journal(out / "trials.jsonl")}.values(), key=lambda r: r["index"])
 
 
 def figures(rows: list[dict]) -> dict:
