@@ -154,8 +154,13 @@ half_size_m = [0.05, 6.0, 3.0]
     assert any({"igps1", "igps2"} & set(t) for t in base["part"].values())
 
 
-def test_bad_variables_are_one_clear_line():
+def test_bad_variables_are_one_clear_line(tmp_path):
+    from conftest import ROOT
+    from twin.design.run import run_design
     from twin.design.variables import parse
+
+    with pytest.raises(TwinError, match="not a docking scenario"):
+        run_design(str(ROOT / "scenarios" / "aileron_inspection.toml"), vary=["x=1:2"], out=tmp_path)
 
     for spec, match in (("dock.tilt_source", "expected KEY=LO:HI"), ("dock.nothing=1:2", "no such key"),
                         ("forks.camera_distance_mm=200:80", "LO must be below HI"),

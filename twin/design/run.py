@@ -33,6 +33,9 @@ def run_design(scenario: str, *, vary: list[str], objective: str = "coaxiality_a
                out: Path, seed: int = 0, min_transmitters: int = 2, random: int = 50, validate_trials: int = 0,
                workers: int = 1, snapshots: bool = True, hold: tuple = (), save_as: Path | None = None,
                command: str | None = None, progress=None) -> dict:
+    if load_scenario(scenario).job != "dock":
+        raise TwinError(f"twin design: {scenario} is not a docking scenario (job = \"dock\"); only docking cells "
+                        "have a predicted chain")
     variables = parse(vary, scenario)
     if evaluations < 1 or random < 0 or validate_trials < 0:
         raise TwinError("twin design: --evaluations must be ≥ 1, --random and --validate ≥ 0")
