@@ -35,6 +35,17 @@ def test_the_joint_estimate_needs_the_measured_fixture(tmp_path, capsys):
     assert err.count("\n") == 0 and "dock.estimator" in err and "fixture_reference" in err
 
 
+def test_after_a_move_the_correction_is_tested_against_twice_the_repeatability(tmp_path):
+    """Trial 17 of the seed-13 joint study: after each compensation the pose carries the last
+    measurement's noise and the new measurement adds its own, so the correction left scatters
+    with twice the measurement's repeatability; tested against once, it looked significant
+    (d² 13–25) for 5 iterations while never shrinking, and the run ended unconverged."""
+    out = tmp_path / "twice"
+    assert main(["dock", str(JOINT), "--seed", "2309068628802121443", "--out", str(out), "--no-record"]) == 0
+    r = json.loads((out / "report.json").read_text())
+    assert r["status"] == "docked" and "twice the measurement's repeatability" in r["reason"], r["reason"]
+
+
 def test_the_loop_stops_when_the_correction_left_is_its_own_noise(tmp_path):
     """Trial 9 of the seed-14 study: the joint's pose repeats to ~15 µm, above the 10 µm
     tolerance, so the loop would chase its noise to the iteration limit; it stops once the
@@ -44,7 +55,7 @@ def test_the_loop_stops_when_the_correction_left_is_its_own_noise(tmp_path):
     out = tmp_path / "noise"
     assert main(["dock", str(JOINT), "--seed", "4713589133701513242", "--out", str(out), "--no-record"]) == 0
     r = json.loads((out / "report.json").read_text())
-    m = re.search(r"the correction left, ([\d.]+) mm / [\d.]+°, is inside the measurement's repeatability "
-                  r"\(d² = ([\d.]+) ≤ 12.6\)", r["reason"] or "")
+    m = re.search(r"the correction left, ([\d.]+) mm / [\d.]+°, is inside (twice )?the measurement's repeatability"
+                  r"(, after a move)? \(d² = ([\d.]+) ≤ 12.6\)", r["reason"] or "")
     assert r["status"] == "docked" and m, r["reason"]
-    assert float(m.group(1)) > 0.01 and float(m.group(2)) <= chi2.ppf(0.95, 6)
+    assert float(m.group(1)) > 0.01 and float(m.group(4)) <= chi2.ppf(0.95, 6)

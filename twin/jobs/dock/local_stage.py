@@ -266,11 +266,18 @@ def local_stage(run) -> tuple[str, str | None]:
                                  f"the plungers' faces holds it (dock.tilt_source = \"centres\" takes it)")
             return DOCKED, None
         # a correction the estimator cannot tell from its own repeatability is noise: moving by
-        # it only draws the next one (the paper's pipeline predicts no such split)
+        # it only draws the next one (the paper's pipeline predicts no such split). After a
+        # compensation the pose carries the last measurement's noise and the new one adds its
+        # own: the correction's repeatability is then twice the measurement's (without the 2,
+        # d² ran 13–25 against 12.6 for 5 iterations on a 0.015–0.036 mm correction that
+        # never shrank: trial 17 of a 200-trial joint study, seed 13)
         d2 = meas["significance"]
+        if d2 is not None and it:
+            d2 /= 2.0
         if d2 is not None and d2 <= REPEATABLE:
+            against = "twice the measurement's repeatability, after a move" if it else "the measurement's repeatability"
             return DOCKED, (f"the correction left, {meas['correction_mm']:.4f} mm / {worst_angle:.5f}°, is inside "
-                            f"the measurement's repeatability (d² = {d2:.1f} ≤ {REPEATABLE:.1f})")
+                            f"{against} (d² = {d2:.1f} ≤ {REPEATABLE:.1f})")
         if it == dock.max_iterations:
             return NOT_CONVERGED, (f"local stage: {it} iterations, the correction left is still "
                                    f"{meas['correction_mm']:.4f} mm / {worst_angle:.5f}° (tolerance "
