@@ -15,7 +15,6 @@ from twin.scenario import load_scenario, parse_scenario
 @pytest.fixture(scope="module")
 def chain_setup(default_scenario):
     """The default cell's chain as `predict` builds it, with everything needed to redo it by hand."""
-    from twin.cell.layout import build_layout
     from twin.jobs.dock import predict
     from twin.jobs.dock.design import dock_design
     from twin.jobs.dock.local_stage import paper_estimator
@@ -23,7 +22,7 @@ def chain_setup(default_scenario):
 
     s = default_scenario
     v = predict.view(s)
-    dd = dock_design(s, build_layout(s, np.random.default_rng(0)))
+    dd = dock_design(s, v.layout)
     jd = dd.joint_design(v.tx, v.Ks, v.T_world_cams)
     X = dd.T_world_target
     obs = chain.nominal_observations(jd, v.seen, X, np.eye(4))

@@ -226,13 +226,21 @@ def _lug_error(rng, angle=2e-3, shift=1e-3):
     return make_T(Rotation.from_rotvec(rng.uniform(-angle, angle, 3)).as_matrix(), rng.uniform(-shift, shift, 3))
 
 
-def test_compensation_undoes_a_known_pose_error():
-    rng = np.random.default_rng(11)
-    theory = np.array([[-2.1, -0.7, 1.2], [-2.1, 0.0, 1.4], [-2.1, 0.7, 1.2]])
-    for _ in range(50):
+#: Three lug-hole centres as the default part has them (part frame) [m].
+THEORY = np.array([[-2.1, -0.7, 1.2], [-2.1, 0.0, 1.4], [-2.1, 0.7, 1.2]])
+
+
+def _known_errors(seed: int, n: int = 50):
+    """(T_err, the centres it measures, its face angles α, γ) for n random lug pose errors."""
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
         T_err = _lug_error(rng)
-        measured = transform_points(T_err, theory)
-        alpha, gamma = plane_angles.normal_angles(T_err[:3, :3])
+        yield (T_err, transform_points(T_err, THEORY)) + tuple(plane_angles.normal_angles(T_err[:3, :3]))
+
+
+def test_compensation_undoes_a_known_pose_error():
+    theory = THEORY
+    for T_err, measured, alpha, gamma in _known_errors(11):
         corr = compensation.correction(alpha, gamma, measured, theory, [1 / 3] * 3, solve_beta=True)
         T_after = corr.T @ T_err
         dp, da = pose_error(np.eye(4), T_after)
@@ -242,12 +250,8 @@ def test_compensation_undoes_a_known_pose_error():
 def test_tilt_from_the_centres_undoes_a_known_pose_error_whatever_the_faces_say():
     """With `tilt = "centres"` the correction takes α, γ from the hole centres' rigid fit: a known
     pose error is undone exactly even when the faces' angles passed in are wrong by 10 mrad."""
-    rng = np.random.default_rng(12)
-    theory = np.array([[-2.1, -0.7, 1.2], [-2.1, 0.0, 1.4], [-2.1, 0.7, 1.2]])
-    for _ in range(50):
-        T_err = _lug_error(rng)
-        measured = transform_points(T_err, theory)
-        alpha, gamma = plane_angles.normal_angles(T_err[:3, :3])
+    theory = THEORY
+    for T_err, measured, alpha, gamma in _known_errors(12):
         corr = compensation.correction(alpha + 0.01, gamma - 0.01, measured, theory, [1 / 3] * 3, solve_beta=True,
                                        tilt="centres")
         assert np.abs(transform_points(corr.T @ T_err, theory) - theory).max() < 1e-12

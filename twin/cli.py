@@ -221,7 +221,7 @@ def _cmd_design(args) -> int:
                         validate_trials=args.validate, workers=args.workers or os.cpu_count() or 1,
                         snapshots=not args.no_snapshots, hold=tuple(args.hold or ()),
                         save_as=Path(args.save_as) if args.save_as else None,
-                        command="twin " + shlex.join(sys.argv[1:]) if sys.argv[1:2] == ["design"] else None,
+                        command="twin " + shlex.join(args.argv),
                         progress=_progress_bar(args.json))
     if args.json:
         print(json.dumps({k: result[k] for k in ("base", "design", "changed", "random", "validation") if k in result},
@@ -370,6 +370,7 @@ def main(argv: list[str] | None = None) -> int:
     from twin.signals import ends_like_ctrl_c
 
     args = build_parser().parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)   # as given: `twin design` records it
     try:
         with ends_like_ctrl_c():
             return args.func(args)

@@ -43,6 +43,7 @@ WINDOW_MARGIN = 0.004
 class View:
     """The docked cell as designed: what each instrument would see."""
 
+    layout: object                              # `cell.layout.CellLayout`, as designed
     tx: dict[str, np.ndarray]                   # design T_world_tx
     seen: dict[str, dict[str, list[str]]]       # body → receiver → the transmitters that see it
     Ks: list[np.ndarray]
@@ -91,7 +92,7 @@ def view(s) -> View:
         W, H = (int(round(v * s.camera.downscale)) for v in m.cam_resolution[c])
         Ks.append(intrinsics_from_model(m, c, W, H))
         cams.append(T_from_mujoco(d.cam_xpos[c], d.cam_xmat[c]) @ T_MJCAM_CVCAM)
-    return View(tx, seen, Ks, cams)
+    return View(layout, tx, seen, Ks, cams)
 
 
 def violations(s, v: View, min_transmitters: int = 2) -> list[str]:
@@ -113,8 +114,9 @@ def violations(s, v: View, min_transmitters: int = 2) -> list[str]:
     depth = f.camera_distance_mm * 1e-3 - p.lug_thickness_mm / 2e3
     f_px = cam.focal_mm / cam.pixel_um * 1e3 * cam.downscale
     need = 2.0 * f_px * (p.hole_diameter_mm / 2e3 + WINDOW_MARGIN) / depth
-    window = min(a for a in (cam.aoi_px if all(cam.aoi_px) else (cam.width_px, cam.height_px)))
-    window = min(window, cam.height_px) * cam.downscale
+    # the AOI as the camera reads it out (clipped to the sensor), its shorter side
+    window = min(cam.aoi_px if all(cam.aoi_px) else (cam.width_px, cam.height_px)) * cam.downscale
+    window = min(window, cam.height_px * cam.downscale)
     if need > window:
         out.append(f"forks.camera_distance_mm {f.camera_distance_mm:g}: the hole's rim and {WINDOW_MARGIN * 1e3:g} mm "
                    f"of margin need {need:.0f} px, the camera's window has {window:.0f}")
@@ -159,18 +161,17 @@ class Prediction:
                                  for g, a in (self.alone or {}).items()}}
 
 
-def predict(s, min_transmitters: int = 2, check: bool = True, detail: bool = False) -> Prediction:
-    """The cell's predicted p95s (`solvers.chain`), or the reasons it is infeasible (`check`:
-    then nothing is predicted). `detail`: also each source group alone (what limits it)."""
+def predict(s, min_transmitters: int = 2, detail: bool = False) -> Prediction:
+    """The cell's predicted p95s (`solvers.chain`), or the reasons it is infeasible (then
+    nothing is predicted). `detail`: also each source group alone (what limits it)."""
     if s.dock.fixture_reference != "measured":
         raise TwinError(f"{s.path}: a prediction needs dock.fixture_reference = \"measured\" (the fixture's "
                         "receivers fix its pose in the chain)")
     v = view(s)
-    bad = violations(s, v, min_transmitters) if check else []
+    bad = violations(s, v, min_transmitters)
     if bad:
         return Prediction(None, bad, v.seen)
-    layout = build_layout(s, np.random.default_rng(0))
-    dd = dock_design(s, layout)
+    dd = dock_design(s, v.layout)
     jd = dd.joint_design(v.tx, v.Ks, v.T_world_cams)
     X = dd.T_world_target
     obs = chain.nominal_observations(jd, v.seen, X, np.eye(4))
