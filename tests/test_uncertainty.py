@@ -103,3 +103,21 @@ def test_the_forks_predicted_covariance_matches_a_monte_carlo_of_its_sources():
         scores.append(float(err @ np.linalg.solve(cov, err)))
     print(f"fork estimate: mean NEES {np.mean(scores):.2f} (5)")
     assert abs(np.mean(scores) - 5.0) < 5 * np.sqrt(10.0 / 400)
+
+
+def test_quantiles_without_scipy_stats_equal_scipy_stats():
+    """The order-statistic and Clopper–Pearson intervals' quantiles (twin.solvers.quantiles,
+    from scipy.special: a study pays no scipy.stats import) are scipy.stats' own numbers."""
+    from scipy import stats
+
+    from twin.solvers import quantiles as Q
+
+    for n in (2, 7, 59, 60, 200, 299, 1000):
+        for p in (0.5, 0.95, 0.99):
+            for q in (0.025, 0.975):
+                assert Q.binom_ppf(q, n, p) == int(stats.binom.ppf(q, n, p)), (q, n, p)
+        for k in (1, n // 2, n - 1):
+            for q in (0.025, 0.975):
+                assert Q.beta_ppf(q, k, n - k + 1) == pytest.approx(stats.beta.ppf(q, k, n - k + 1), rel=1e-12)
+    assert Q.chi2_ppf(0.95, 3) == pytest.approx(stats.chi2.ppf(0.95, 3), rel=1e-12)
+    assert Q.f_ppf(0.95, 3, 40) == pytest.approx(stats.f.ppf(0.95, 3, 40), rel=1e-12)

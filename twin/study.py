@@ -28,6 +28,7 @@ import numpy as np
 
 from twin.backends import LocalBackend, RayBackend, TrialSpec, run_trial  # noqa: F401
 from twin.errors import TwinError
+from twin.solvers import quantiles
 
 
 def trial_seed(study_seed: int, index: int) -> int:
@@ -186,14 +187,12 @@ def percentile_ci(v: np.ndarray, q: float, level: float = 0.95) -> tuple[float, 
     """Distribution-free two-sided CI of the q-quantile from order statistics (binomial), or
     None when n is too small for one at this level: even [min, max] covers the quantile only
     with probability 1 − qⁿ − (1 − q)ⁿ (n ≥ 59 for p95 at 95 %, n ≥ 299 for p99)."""
-    from scipy.stats import binom
-
     n = len(v)
     if n < 2 or 1.0 - q**n - (1.0 - q) ** n < level:
         return None
     s = np.sort(v)
-    lo = int(binom.ppf((1 - level) / 2, n, q))
-    hi = int(binom.ppf(1 - (1 - level) / 2, n, q)) + 1
+    lo = quantiles.binom_ppf((1 - level) / 2, n, q)
+    hi = quantiles.binom_ppf(1 - (1 - level) / 2, n, q) + 1
     return float(s[max(lo - 1, 0)]), float(s[min(hi - 1, n - 1)])
 
 
@@ -206,11 +205,9 @@ def _stats(v: np.ndarray) -> dict:
 
 def share_ci(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
     """Clopper–Pearson interval of a share k of n: exact, never outside [0, 1]."""
-    from scipy.stats import beta
-
     a = (1.0 - level) / 2.0
-    lo = 0.0 if k == 0 else float(beta.ppf(a, k, n - k + 1))
-    hi = 1.0 if k == n else float(beta.ppf(1.0 - a, k + 1, n - k))
+    lo = 0.0 if k == 0 else quantiles.beta_ppf(a, k, n - k + 1)
+    hi = 1.0 if k == n else quantiles.beta_ppf(1.0 - a, k + 1, n - k)
     return lo, hi
 
 

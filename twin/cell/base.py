@@ -43,6 +43,10 @@ class CellBase:
         #: called after every `step` call: instruments whose reading depends on the path, not
         #: only the state (a plunger's friction), follow it here
         self.observers: list = []
+        # MuJoCo's warning counters, a live view: compared as bytes with all-zero after each
+        # step (0.5 µs, where numpy's any() costs 5 µs, a tenth of a step)
+        self._warnings = self.data.warning.number
+        self._no_warnings = bytes(self._warnings.nbytes)
 
     def step(self, n: int = 1) -> None:
         """Advance the physics n steps; any MuJoCo warning is a `ModelError`."""
@@ -52,7 +56,7 @@ class CellBase:
             observe()
 
     def raise_on_warning(self) -> None:
-        counts = self.data.warning.number
-        if counts.any():
+        if self._warnings.tobytes() != self._no_warnings:
+            counts = self._warnings
             names = [mujoco.mjtWarning(i).name for i, c in enumerate(counts) if c]
             raise ModelError(f"MuJoCo warning at t = {self.data.time:.3f} s: {', '.join(names)}")

@@ -32,6 +32,7 @@ class Cell(CellBase):
         self.leg_top_sites = np.array([m.site(f"hexapod/leg{k}_top").id for k in range(1, 7)])
         self.platform_anchor_sites = np.array(
             [m.site(f"hexapod/platform_anchor{k}").id for k in range(1, 7)])
+        self._leg_ends = np.stack([self.leg_top_sites, self.platform_anchor_sites])
 
     # ------------------------------------------------------------------ ground truth
 
@@ -54,8 +55,9 @@ class Cell(CellBase):
 
     def leg_joint_residual(self) -> float:
         """Largest gap [m] between a leg's top and its platform ball (constraint violation)."""
-        x = self.data.site_xpos
-        return float(np.max(np.linalg.norm(x[self.leg_top_sites] - x[self.platform_anchor_sites], axis=1)))
+        top, ball = self.data.site_xpos[self._leg_ends]
+        d = top - ball
+        return float(np.sqrt(np.max(np.sum(d * d, axis=1))))   # the largest norm, one root
 
 
 def build_cell(scenario, *, seed: int | None = None, edit=None, redraw: dict | None = None) -> Cell:

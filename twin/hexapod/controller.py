@@ -29,6 +29,12 @@ class LegController:
         adr = np.array([model.actuator_ctrladr[model.actuator(f"{prefix}leg{k}").id] for k in range(1, 7)])
         self._pos = adr        # pid ctrl[0]: position target
         self._vel = adr + 1    # pid ctrl[1]: velocity target (feed-forward)
+        # one control cycle's 12 values interleaved as the pid actuators lay them out: one
+        # slice assignment per cycle (the legs' actuators are consecutive), else an index
+        both = np.empty(12, dtype=int)
+        both[0::2], both[1::2] = self._pos, self._vel
+        first = int(both[0])
+        self._cycle = slice(first, first + 12) if np.array_equal(both, np.arange(first, first + 12)) else both
         self.half_stroke = geometry.stroke / 2.0
 
     def plan(self, R: np.ndarray, p: np.ndarray, twist: np.ndarray | None = None
@@ -45,6 +51,17 @@ class LegController:
                                  f"±{self.half_stroke * 1e3:.1f} mm")
         qd = np.zeros_like(q) if twist is None else leg_rates_along(self.geometry, R, v, twist)
         return q, qd
+
+    @staticmethod
+    def cycles(q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """(N, 12) rows for `write_cycle` from `plan`'s set-points and feed-forward."""
+        rows = np.empty((len(q), 12))
+        rows[:, 0::2], rows[:, 1::2] = q, qd
+        return rows
+
+    def write_cycle(self, row: np.ndarray) -> None:
+        """Send one control cycle as a row of `cycles` (the control loop's one write)."""
+        self.data.ctrl[self._cycle] = row
 
     def write(self, q: np.ndarray, qd: np.ndarray) -> None:
         """Send one control cycle's set-points (6,) and feed-forward (6,)."""

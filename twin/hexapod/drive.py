@@ -47,8 +47,9 @@ def follow(cell, controller: LegController, path, *, log: DriveLog, monitor_ever
     # IK for every control cycle up front: a path leaving the stroke is refused before
     # anything moves, and the loop below only writes rows and steps the physics.
     q, qd = controller.plan(*path.sample(np.arange(1, n + 1) * dt))
+    rows = controller.cycles(q, qd)
     for i in range(n):
-        controller.write(q[i], qd[i])
+        controller.write_cycle(rows[i])
         cell.step()
         if (i + 1) % monitor_every == 0:
             log.max_joint_residual = max(log.max_joint_residual, cell.leg_joint_residual())
