@@ -42,9 +42,28 @@ def test_results_identical_for_one_two_workers_and_ray(reference, tmp_path):
     assert len(ref) == 3 and all(r["ok"] for r in ref.values())
     run_study(str(DEFAULT), trials=3, seed=11, out=tmp_path / "two", workers=2, sweeps=FAST)
     assert _rows(tmp_path / "two") == ref
+    # a fresh process, as a user's command: its worker is forked before it renders anything
+    code = ("import sys; from pathlib import Path; from twin.backends import start_method; "
+            "from twin.study import run_study; "
+            "assert start_method() == 'fork', start_method(); "
+            "run_study(sys.argv[1], trials=3, seed=11, out=Path(sys.argv[2]), workers=2, sweeps=sys.argv[3:])")
+    subprocess.run([sys.executable, "-c", code, str(DEFAULT), str(tmp_path / "forked"), *FAST], check=True,
+                   env={**os.environ, "MUJOCO_GL": "egl"}, timeout=300)
+    assert _rows(tmp_path / "forked") == ref
     pytest.importorskip("ray")
     run_study(str(DEFAULT), trials=3, seed=11, out=tmp_path / "ray", workers=2, backend="ray", sweeps=FAST)
     assert _rows(tmp_path / "ray") == ref
+
+
+def test_a_process_that_has_rendered_spawns_its_workers():
+    """A forked child would inherit the GL and EGL state of a process that has rendered."""
+    code = ("import mujoco; from twin.backends import start_method; from twin.instruments import offscreen; "
+            "before = start_method(); "
+            "m = mujoco.MjModel.from_xml_string('<mujoco><worldbody><camera name=\"c\"/><geom size=\"1\"/>"
+            "</worldbody></mujoco>'); offscreen.target(m, 8, 8); print(before, start_method())")
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True,
+                         env={**os.environ, "MUJOCO_GL": "egl"}, timeout=120).stdout.split()
+    assert out == ["fork", "spawn"]
 
 
 def test_killed_study_resumes_without_loss_or_duplicates(reference, tmp_path):

@@ -3,11 +3,13 @@ or Ray. Only a `TrialSpec` (the scenario path, the sweep point's overrides, the 
 a process boundary; every worker builds its own MuJoCo models, and a trial's row depends on
 its spec alone, whichever process runs it.
 
-The local backend's K workers are this process and a pool of K − 1 spawned ones (spawn, not
-fork: a process that has rendered holds GL state a forked child would inherit and hang on).
-This process is warm already — its imports, render targets and lens maps are made — and
-would otherwise only wait; a spawned worker pays its start-up (≈ 1.3 s: interpreter,
-imports, render target, lens map) once, then keeps it for every trial it runs. Trials are
+The local backend's K workers are this process and a pool of K − 1 others. On Linux, while
+this process has not yet rendered, they are forked from it before its first trial: a fork
+starts with this process's imports already made (≈ 0.8 s a spawned worker pays before its
+first trial) and with no GL state, since there is none yet. Once a process has rendered it
+holds GL and EGL state a forked child would inherit and may hang on, so a later study in it
+(a design's validation, a test session) spawns its workers instead, each paying its start-up
+(≈ 1.3 s: interpreter, imports, render target, lens map) once. Trials are
 handed out one at a time as each worker frees up, so the workers finish within a trial of
 each other. Rows reach the journal from this process's thread only.
 """
@@ -18,6 +20,7 @@ import dataclasses
 import multiprocessing
 import os
 import queue
+import sys
 import threading
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -78,12 +81,30 @@ def _one_render_thread() -> None:
     cv2.setNumThreads(1)
 
 
+def _ready() -> int:
+    return os.getpid()
+
+
+def start_method() -> str:
+    """fork where it is safe (Linux, nothing rendered in this process yet), else spawn."""
+    from twin.instruments import offscreen
+
+    return "fork" if sys.platform.startswith("linux") and not offscreen.has_rendered() else "spawn"
+
+
 class LocalBackend:
     def __init__(self, workers: int):
         self.workers = workers
-        ctx = multiprocessing.get_context("spawn")
+        self.method = start_method()
+        ctx = multiprocessing.get_context(self.method)
         self.pool = (ProcessPoolExecutor(max_workers=workers - 1, mp_context=ctx, initializer=_one_render_thread)
                      if workers > 1 else None)
+        if self.pool is not None and self.method == "fork":
+            # fork every worker now, from this thread alone, before this process renders
+            # anything; the pool forks them all at its first task. This process is a worker
+            # too: one render thread, like the others (llvmpipe reads it at its first context)
+            self.pool.submit(_ready).result()
+            os.environ.setdefault("LP_NUM_THREADS", "1")
 
     def run(self, specs, on_row):
         if self.pool is None:

@@ -77,6 +77,13 @@ class Target:
 
 
 _TARGETS: dict[tuple, Target] = {}
+_MADE = [0]   # targets made in this process, ever (a GL context once made leaves state behind)
+
+
+def has_rendered() -> bool:
+    """Whether this process has made a GL context: from then on a forked child would inherit
+    the GL and EGL state (its locks, its display) and may hang on it."""
+    return _MADE[0] > 0
 
 
 def target(model: mujoco.MjModel, width: int, height: int) -> Target:
@@ -88,6 +95,7 @@ def target(model: mujoco.MjModel, width: int, height: int) -> Target:
         if len(_TARGETS) >= 4:   # another scenario's assets: the old ones are not coming back
             free_all()
         _TARGETS[key] = Target(model, width, height)
+        _MADE[0] += 1
     return _TARGETS[key]
 
 
