@@ -8,6 +8,8 @@ there, then insert along the forks' axis (−x) with the plungers retracted, and
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from twin.errors import SolverError
@@ -87,20 +89,25 @@ def fixture_pose(run) -> np.ndarray:
     return T
 
 
-def predicted(run, info: dict, T_reference: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(E, Σ): the part's measured pose relative to `T_reference` (a pose in the fixture's
-    frame: the target, the stand-off) and the covariance of its error, from the instruments'
-    stated uncertainties (`twin.solvers.uncertainty`)."""
-    design, ig = run.design, run.design.igps
+def predicted(run, info: dict, T_reference: np.ndarray):
+    """A function making (E, Σ): the part's measured pose relative to `T_reference` (a pose in
+    the fixture's frame: the target, the stand-off) and the covariance of its error, from the
+    instruments' stated uncertainties (`twin.solvers.uncertainty`). For reports and studies
+    only: made when a stage's prediction is first read, from what the run holds now."""
+    return functools.partial(_predicted, run.design, run.fixture_angles, info["angles"],
+                             run.ins.igps.calibrated_poses(), run.target, T_reference)
+
+
+def _predicted(design, fixed, angles, tx, target, T_reference):
+    ig = design.igps
     sources = uncertainty.Sources(design.angle_sigma(design.dock.fixture_igps_sweeps),
                                   design.angle_sigma(design.dock.igps_sweeps),
                                   ig.calibration_position_error, ig.calibration_angle_error_rad, design.mount_tolerance)
-    fixed = run.fixture_angles
     E, cov = uncertainty.relative_pose_covariance(
-        fixed, info["angles"], run.ins.igps.calibrated_poses(), design.features.fixture_named(),
+        fixed, angles, tx, design.features.fixture_named(),
         design.features.named(), sources, T_fixture=None if fixed is not None else design.T_world_target)
     # E is the part in the fixture's frame; the stage reports it against T_reference
-    return inv_T(inv_T(run.target) @ T_reference) @ E, cov
+    return inv_T(inv_T(target) @ T_reference) @ E, cov
 
 
 def base_estimate(run, T_world_part_est: np.ndarray) -> np.ndarray:

@@ -7,6 +7,8 @@ measure again, until inside tolerance or the iteration limit."""
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from twin.errors import SolverError
@@ -175,12 +177,8 @@ def _estimates(run, obs, jd, local, design, dock) -> tuple[str, dict]:
     drive = "joint+VCE" if dock.variance_components else dock.estimator
     out = {}
     for name in ESTIMATORS if dock.compare_estimators else (drive,):
-        if name == "paper":
-            try:
-                cov = joint.propagated_covariance(paper_estimator(jd, design, dock), obs, jd, run.target, local.E)
-            except SolverError:   # instruments stated perfect (an error budget's "all off"): nothing to predict
-                cov = None
-            out[name] = (local.E, cov, None)
+        if name == "paper":   # its covariance is for reports only: made when one reads it
+            out[name] = (local.E, functools.partial(_paper_covariance, obs, jd, run.target, local.E, design, dock), None)
             continue
         try:
             res = joint.solve(obs, jd, run.target, local.E, with_components=name == "joint+VCE")
@@ -190,6 +188,15 @@ def _estimates(run, obs, jd, local, design, dock) -> tuple[str, dict]:
             continue   # a comparison only: the run goes on without it
         out[name] = (res.E, res.cov, res)
     return drive, out
+
+
+def _paper_covariance(obs, jd, target, E, design, dock):
+    """The paper's estimate's propagated covariance (`joint.propagated_covariance`), or None
+    when its instruments are stated perfect (an error budget's "all off"): nothing to predict."""
+    try:
+        return joint.propagated_covariance(paper_estimator(jd, design, dock), obs, jd, target, E)
+    except SolverError:
+        return None
 
 
 def paper_estimator(jd, design, dock):

@@ -23,11 +23,32 @@ class Stage:
     estimated: dict
     true: dict
     forks: list[dict] | None = None
-    predicted: dict | None = None       # the estimate's predicted uncertainty (1σ, 95 %)
-    estimate_error: dict | None = None  # its actual error, from the truth: ΔP, |θ|, NEES, inside 95 %
-    kc: dict | None = None              # the key characteristics: true, and estimated with their 95 %
+    kc_: dict | None = None             # the key characteristics: true, and estimated with their 95 %
     compare: dict | None = None         # estimator → its error against its 95 % on the same readings
     remeasured: dict | None = None      # the paper's evaluation after the stage: the iGPS measures again
+    predicted_: dict | None = None      # the estimate's predicted uncertainty (1σ, 95 %)
+    estimate_error_: dict | None = None  # its actual error, from the truth: ΔP, |θ|, NEES, inside 95 %
+    #: what fills the three above when first read: a stage's predicted covariance is for reports
+    #: and studies only (0.1–0.15 s a stage), and a study reads two stages of a run's five
+    pending: object = None
+
+    def resolve(self) -> "Stage":
+        if self.pending is not None:
+            fill, self.pending = self.pending, None
+            fill(self)
+        return self
+
+    @property
+    def predicted(self) -> dict | None:
+        return self.resolve().predicted_
+
+    @property
+    def estimate_error(self) -> dict | None:
+        return self.resolve().estimate_error_
+
+    @property
+    def kc(self) -> dict | None:
+        return self.resolve().kc_
 
     def as_dict(self) -> dict:
         out = {"name": self.name, "sim_time_s": self.sim_time, "estimated": self.estimated, "true": self.true}

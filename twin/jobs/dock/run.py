@@ -11,6 +11,7 @@ the hexapod's own (scenario-selected) geometry — never the simulation's truth.
 
 from __future__ import annotations
 
+import functools
 import time
 from pathlib import Path
 
@@ -173,13 +174,13 @@ class DockingRun:
         ref = self.truth.T_world_target if reference is None else reference
         T_true = self.truth.T_ref_part(ref)
         true = self.design.quality(T_true)
-        st = Stage(name, float(self.cell.data.time), estimated, true, forks, kc={"true": self.design.kcs(T_true)})
-        # a world whose stated uncertainties are all zero (an error budget's "all off") predicts
-        # nothing: no covariance that fixes every direction, no prediction
-        if prediction is not None and _full_rank(prediction[1]):
-            st.predicted, st.estimate_error = self._uncertainty(*prediction, T_true)
-            st.kc["estimated"] = self.design.kcs(*prediction)
+        st = Stage(name, float(self.cell.data.time), estimated, true, forks, kc_={"true": self.design.kcs(T_true)})
+        if prediction is not None:   # computed when the stage's prediction is first read
+            st.pending = functools.partial(self._predict, prediction=prediction, T_true=T_true)
+            if self.rec is not None:   # the recording shows it now
+                st.resolve()
         if compare:
+            compare = {n: (E, _value(cov)) for n, (E, cov) in compare.items()}
             st.compare = {n: self._coverage(E, cov, T_true) for n, (E, cov) in compare.items() if _full_rank(cov)}
         self.stages.append(st)
         phase = "local" if name.startswith("local") else "global" if name in ("stand-off", "global") else None
@@ -196,6 +197,16 @@ class DockingRun:
                       + (f"; estimated {estimated['position_error_mm']:.4f} mm, {estimated['angle_error_deg']:.5f}°"
                          if estimated else ""))
         return st
+
+    def _predict(self, st: Stage, prediction, T_true: np.ndarray) -> None:
+        """Fill `st`'s prediction from (E, its covariance), either or both as a function that
+        makes them. A world whose stated uncertainties are all zero (an error budget's "all
+        off") predicts nothing: no covariance that fixes every direction, no prediction."""
+        E, cov = _value(prediction)
+        cov = _value(cov)
+        if _full_rank(cov):
+            st.predicted_, st.estimate_error_ = self._uncertainty(E, cov, T_true)
+            st.kc_["estimated"] = self.design.kcs(E, cov)
 
     def _uncertainty(self, E: np.ndarray, cov: np.ndarray, T_true: np.ndarray) -> tuple[dict, dict]:
         Q = self.design.dp_form
@@ -249,6 +260,11 @@ class DockingRun:
 
     def close(self) -> None:
         self.ins.close()
+
+
+def _value(x):
+    """x, or what x makes when it is a function (a prediction not computed until it is read)."""
+    return x() if callable(x) else x
 
 
 def _full_rank(cov) -> bool:
