@@ -104,11 +104,13 @@ class ClearanceWatch:
         self._local = (T_corr_world.copy(), T_bp.copy())
 
     def start(self, path) -> None:
-        """A motion begins: its set-points `latency` ahead of every check, sampled at once."""
+        """A motion begins: its set-points `latency` ahead of every check, sampled at once, and
+        the poses the part is believed to take at them (what the estimates are is fixed for a
+        motion: they change between motions only)."""
         self.path, self.t0 = path, self.run.cell.data.time
         n = int(np.ceil(path.duration / PERIOD)) + 2
-        self._ahead = self._poses(path, np.arange(n) * PERIOD + self.latency)
-        self._now = self._poses(path, np.arange(n) * PERIOD)
+        self._ahead = self._believed(self._poses(path, np.arange(n) * PERIOD + self.latency))
+        self._now = self._believed(self._poses(path, np.arange(n) * PERIOD))
 
     @staticmethod
     def _poses(path, times: np.ndarray) -> np.ndarray:
@@ -120,23 +122,29 @@ class ClearanceWatch:
     def stop(self) -> None:
         self.path = None
 
-    def believed_pose(self, ahead: float | None = None) -> np.ndarray | None:
-        """T_target_part the controller believes the part will have a stop-reaction time from
-        now (`ahead` = None), or now (`ahead` = 0); None before the base is measured."""
+    def _believed(self, T_bp: np.ndarray) -> np.ndarray | None:
+        """T_target_part the controller believes the part has with the legs commanded to the
+        platform pose(s) `T_bp` (4, 4) or (n, 4, 4); None before the base is measured."""
         run = self.run
         if run.T_wb_est is None:
             return None
-        T_bp = run.T_bp_cmd
-        if self.path is not None:
-            table = self._ahead if ahead is None else self._now
-            i = int(round((run.cell.data.time - self.t0) / PERIOD))
-            T_bp = table[min(max(i, 0), len(table) - 1)]
+        F, W = run.target, run.T_wb_est
         if self._local is not None:
             T_corr, T_bp_ref = self._local
-            F, W = run.target, run.T_wb_est
-            moved = W @ T_bp @ inv_T(T_bp_ref) @ inv_T(W)  # the commanded motion since, in world
-            return inv_T(F) @ moved @ inv_T(T_corr) @ F
-        return inv_T(run.target) @ run.T_wb_est @ T_bp @ run.design.T_platform_part
+            # the commanded motion since the measurement, in world, applied to the measured part
+            return inv_T(F) @ W @ T_bp @ (inv_T(T_bp_ref) @ inv_T(W) @ inv_T(T_corr) @ F)
+        return inv_T(F) @ W @ T_bp @ run.design.T_platform_part
+
+    def believed_pose(self, ahead: float | None = None) -> np.ndarray | None:
+        """T_target_part the controller believes the part will have a stop-reaction time from
+        now (`ahead` = None), or now (`ahead` = 0); None before the base is measured."""
+        if self.path is None:
+            return self._believed(self.run.T_bp_cmd)
+        table = self._ahead if ahead is None else self._now
+        if table is None:
+            return None
+        i = int(round((self.run.cell.data.time - self.t0) / PERIOD))
+        return table[min(max(i, 0), len(table) - 1)]
 
     def fault(self) -> str | None:
         """A stop when the clearance a stop would leave is below the margin *and closing*: a lug

@@ -17,16 +17,16 @@ class Truth:
         #: target, moved by its as-built deviation)
         self.T_world_target = cell.layout.T_world_fixture_true
         m = cell.model
-        self._lug_bodies = [m.body(f"part/lug{k}").id for k in (1, 2, 3)]
-        self._fork_bodies = [m.body(f"fixture/fork{k}").id for k in (1, 2, 3)]
+        self._lug_bodies = np.array([m.body(f"part/lug{k}").id for k in (1, 2, 3)])
+        self._fork_bodies = np.array([m.body(f"fixture/fork{k}").id for k in (1, 2, 3)])
         self._pairs = lug_fork_pairs(m)
 
     def clearance(self, distmax: float = 0.02) -> float:
         """The smallest true distance [m] between a lug and its fork's ears and bottom
         (negative: they overlap), up to `distmax`."""
         m, d = self.cell.model, self.cell.data
-        apart = np.linalg.norm(d.xpos[self._lug_bodies] - d.xpos[self._fork_bodies], axis=1)
-        if apart.min() > 0.3:  # beyond every lug box's and ear's reach (0.12 m + 0.13 m)
+        apart = d.xpos[self._lug_bodies] - d.xpos[self._fork_bodies]
+        if np.min(np.sum(apart * apart, axis=1)) > 0.3**2:  # beyond every lug box's and ear's reach (0.12 m + 0.13 m)
             return distmax
         return smallest_distance(m, d, self._pairs, distmax)[0]
 
