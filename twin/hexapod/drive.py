@@ -22,6 +22,9 @@ class DriveLog:
 
     max_joint_residual: float = 0.0
     sim_time: float = 0.0
+    #: whether to track the residual, every `monitor_every` steps: the hexapod check reports
+    #: it; a docking run does not, and would pay 3 % of its time for it
+    joint_residual: bool = True
 
 
 def move_to(cell, controller: LegController, T_from: np.ndarray, T_to: np.ndarray, *,
@@ -52,7 +55,8 @@ def follow(cell, controller: LegController, path, *, log: DriveLog, monitor_ever
         controller.write_cycle(rows[i])
         cell.step()
         if (i + 1) % monitor_every == 0:
-            log.max_joint_residual = max(log.max_joint_residual, cell.leg_joint_residual())
+            if log.joint_residual:
+                log.max_joint_residual = max(log.max_joint_residual, cell.leg_joint_residual())
             reason = monitor() if monitor is not None else None
             if reason:
                 controller.write(q[i], np.zeros(6))
@@ -68,5 +72,6 @@ def settle(cell, seconds: float, *, log: DriveLog, monitor_every: int = 10) -> N
     n = int(round(seconds / cell.model.opt.timestep))
     for i in range(0, n, monitor_every):
         cell.step(min(monitor_every, n - i))
-        log.max_joint_residual = max(log.max_joint_residual, cell.leg_joint_residual())
+        if log.joint_residual:
+            log.max_joint_residual = max(log.max_joint_residual, cell.leg_joint_residual())
     log.sim_time += n * cell.model.opt.timestep

@@ -113,11 +113,9 @@ class RuckigPosePath:
     def sample(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         line = _Line(self.T0, self.T1, np.asarray(self.pivot, float))
         t = np.clip(np.asarray(times, dtype=float), 0.0, self.duration)
-        pos = np.empty((len(t), 6))
-        vel = np.empty((len(t), 6))
-        for i, ti in enumerate(t):
-            p, v, _ = self.trajectory.at_time(float(ti))
-            pos[i], vel[i] = p, v
+        at = self.trajectory.at_time
+        state = np.array([at(ti)[:2] for ti in t.tolist()]).reshape(len(t), 2, 6)   # one conversion
+        pos, vel = state[:, 0], state[:, 1]
         return line.poses(pos[:, :3], pos[:, 3:], vel[:, :3], vel[:, 3:])
 
 

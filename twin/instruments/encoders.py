@@ -28,9 +28,14 @@ class Encoders:
 
     def measure(self) -> list[Reading]:
         true = self.data.sensordata[self.adr].copy()
+        values = self._counted(true)
+        return [Reading(self.data.time, name, name.removesuffix("_encoder"), ("position_m",),
+                        values[i:i + 1].copy(), true[i:i + 1], True) for i, name in enumerate(self.names)]
+
+    def values(self) -> np.ndarray:
+        """`measure`'s values alone: what a controller polling its encoders reads."""
+        return self._counted(self.data.sensordata[self.adr])
+
+    def _counted(self, true: np.ndarray) -> np.ndarray:
         counts = np.round((true if self.scale is None else true * self.scale) / self.resolution)
-        out = []
-        for i, name in enumerate(self.names):
-            out.append(Reading(self.data.time, name, name.removesuffix("_encoder"), ("position_m",),
-                               np.array([counts[i] * self.resolution]), true[i:i + 1], True))
-        return out
+        return counts * self.resolution

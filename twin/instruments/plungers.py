@@ -51,6 +51,8 @@ class PlungerSet:
         self._half_band = self.config.hysteresis_um * 1e-6 / 2.0
         self._lagged: np.ndarray | None = None  # the play operator's state, per plunger
         self._tip_index = {int(g): i for i, g in enumerate(self.tip_geoms)}
+        self._is_tip = np.zeros(model.ngeom, dtype=bool)
+        self._is_tip[self.tip_geoms] = True
 
     def retract(self, retracted: bool = True) -> None:
         """Air on (retract) or off (the springs push the tips out): an actuator command."""
@@ -68,10 +70,13 @@ class PlungerSet:
         """(n,) normal contact force on each tip [N]."""
         d = self.data
         out = np.zeros(len(self.names))
+        if d.ncon == 0:
+            return out
         index = self._tip_index
-        for c in range(d.ncon):
-            con = d.contact[c]
-            for g in (con.geom1, con.geom2):
+        geoms = d.contact.geom   # (ncon, 2)
+        # the contacts that touch a tip, in order (the forces add up as they always did)
+        for c in np.flatnonzero(self._is_tip[geoms].any(axis=1)).tolist():
+            for g in geoms[c].tolist():
                 if g in index:
                     mujoco.mj_contactForce(self.model, d, c, self._force)
                     out[index[g]] += abs(self._force[0])
@@ -98,20 +103,30 @@ class PlungerSet:
         """Every plunger's reading; `noise_rng`: draw the noise from it instead (a watch's reads,
         so that the measurements' draws do not depend on how long a hold lasted)."""
         d = self.data
-        travel = d.sensordata[self.sensor_adr].copy()
-        status = self.faults()
-        noise = (noise_rng or self._noise).normal(0.0, self.config.noise_um * 1e-6, len(self.names))
-        h = self._half_band
-        if self._lagged is None:
-            self._lagged = travel - h
-        self.follow()
-        q = self.config.resolution_um * 1e-6
+        travel, status, values = self._read(noise_rng)
         out = []
         for i, name in enumerate(self.names):
             true = travel[i:i + 1]
             if status[i]:
                 out.append(invalid(d.time, name, "lug_face", QUANTITIES, true, status[i]))
             else:
-                value = np.round((self._lagged[i] + noise[i]) / q) * q
-                out.append(Reading(d.time, name, "lug_face", QUANTITIES, np.array([value]), true, True))
+                out.append(Reading(d.time, name, "lug_face", QUANTITIES, values[i:i + 1].copy(), true, True))
         return out
+
+    def values(self, noise_rng: np.random.Generator | None = None) -> np.ndarray:
+        """`measure`'s values alone, NaN where a plunger cannot measure: what a watch polling
+        at 1 kHz reads, without a `Reading` each."""
+        return self._read(noise_rng)[2]
+
+    def _read(self, noise_rng) -> tuple[np.ndarray, list, np.ndarray]:
+        """(true travel, each plunger's fault or None, its reading or NaN)."""
+        travel = self.data.sensordata[self.sensor_adr].copy()
+        status = self.faults()
+        noise = (noise_rng or self._noise).normal(0.0, self.config.noise_um * 1e-6, len(self.names))
+        if self._lagged is None:
+            self._lagged = travel - self._half_band
+        self.follow()
+        q = self.config.resolution_um * 1e-6
+        values = np.round((self._lagged + noise) / q) * q
+        values[[bool(f) for f in status]] = np.nan
+        return travel, status, values

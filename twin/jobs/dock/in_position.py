@@ -43,7 +43,7 @@ class Legs:
         self.dwell = run.design.in_position.legs_dwell_s
 
     def inside(self) -> bool:
-        travel = np.array([r.measured[0] for r in self.run.ins.leg_encoders.measure()])
+        travel = self.run.ins.leg_encoders.values()
         return bool(np.all(np.abs(travel - self.run.ctl.setpoints()) <= self.window))
 
 
@@ -58,11 +58,11 @@ class Plungers:
     def inside(self) -> bool:
         run, reads = self.run, []
         for i in range(PLUNGER_READS):   # 10 reads 1 ms apart: the cycle's last 10 steps
-            readings = run.ins.plungers.measure(noise_rng=run.watch_rng)
-            if not all(r.valid for r in readings):
+            values = run.ins.plungers.values(noise_rng=run.watch_rng)
+            if np.isnan(values).any():
                 self.means.clear()   # a tip still lifting off its face: not at rest
                 return False
-            reads.append([r.measured[0] for r in readings])
+            reads.append(values)
             if i < PLUNGER_READS - 1:
                 run.cell.step()
         self.means.append(np.mean(reads, axis=0))

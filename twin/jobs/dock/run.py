@@ -54,7 +54,7 @@ class DockingRun:
         L = self.cell.layout
         geometry = L.hexapod_true if scenario.hexapod.controller_geometry == "true" else L.hexapod_nominal
         self.ctl = LegController(self.cell.model, self.cell.data, geometry)
-        self.log = DriveLog()
+        self.log = DriveLog(joint_residual=False)   # the legs' constraint residual is the hexapod check's
         dock = scenario.dock
         real = dock.watch == "estimate"
         self.contacts = ContactWatch(self.cell.model, self.cell.data, dock.collision_depth if real else 0.0)
