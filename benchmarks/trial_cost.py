@@ -38,7 +38,7 @@ PARTS = (("physics steps (mj_step)", "mj_step", "~"),
          ("cameras: capture", "capture", "cameras.py"),
          ("hole fits (find_circle)", "find_circle", "circle.py"),
          ("paper's propagated covariance", "propagated_covariance", "joint.py"),
-         ("global stage's predicted covariance", "predicted", "global_stage.py"),
+         ("global stage's predicted covariance", "_predicted", "global_stage.py"),
          ("collision watch (_monitor)", "_monitor", "run.py"))
 
 
