@@ -211,3 +211,22 @@ def test_the_committed_design_keeps_its_predicted_gain(default_scenario):
     d = predict(s).predicted
     assert d.worst_coaxiality < 0.5 * base.worst_coaxiality
     assert d.worst_kc <= base.worst_kc
+
+
+def test_a_gain_without_an_interval_is_untested_not_outside():
+    """Too few paired trials for a bootstrap interval of a p95's difference: the prediction is
+    neither inside nor outside; with enough trials it is judged against the interval."""
+    from twin.design.run import gains
+    from twin.design.validate import METRICS
+
+    key = METRICS["worst_coaxiality_p95_mm"]
+    rng = np.random.default_rng(3)
+    rows = lambda n, v: [{"index": i, "status": "docked", key: v + 0.001 * i + rng.normal(0.0, 0.005),  # noqa: E731
+                          METRICS["worst_kc_p95_mm"]: v} for i in range(n)]
+    pred = lambda c: {"prediction": {"worst_coaxiality_p95_mm": c, "worst_kc_p95_mm": 0.5}}  # noqa: E731
+    result = {"base": pred(0.20), "design": pred(0.10)}
+    few = gains({"base": rows(6, 0.2), "design": rows(6, 0.1)}, result, 1)
+    assert [g["inside"] for g in few] == [None, None]
+    many = gains({"base": rows(40, 0.2), "design": rows(40, 0.1)}, result, 1)
+    coax = next(g for g in many if g["figure"] == "worst joint's coaxiality")
+    assert coax["ci95"][0] < -0.1 < coax["ci95"][1] and coax["inside"] is True

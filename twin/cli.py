@@ -238,7 +238,8 @@ def _cmd_design(args) -> int:
     for g in (result.get("validation") or {}).get("gains", []):
         sim = "—" if g["simulated"] is None else f"{g['simulated']:+.3f}"
         print(f"  simulated {g['layout']} against the {g['against']}, {g['figure']}: p95 {sim} mm "
-              f"(predicted {g['predicted']:+.3f}; {'inside' if g['inside'] else 'OUTSIDE'} the 95 % interval)")
+              f"(predicted {g['predicted']:+.3f}; " + ("too few trials for an interval" if g["inside"] is None else
+                                                      f"{'inside' if g['inside'] else 'OUTSIDE'} the 95 % interval") + ")")
     print(f"design {out / 'design.toml'}, report {out / 'report.md'}")
     return 0
 

@@ -70,7 +70,8 @@ def report(result: dict) -> str:
                          f"{g['predicted']:+.3f} mm, "
                          f"simulated {_mm(g['simulated'], 3)} mm (paired bootstrap 95 % "
                          f"{_mm(g['ci95'][0]) if g['ci95'] else '—'} to {_mm(g['ci95'][1]) if g['ci95'] else '—'}); "
-                         f"the prediction is {'inside' if inside else 'OUTSIDE'} the interval.")
+                         + (f"no interval from {g['n']} paired trials: the prediction is not tested."
+                            if inside is None else f"the prediction is {'inside' if inside else 'OUTSIDE'} the interval."))
     lines += ["", "## What limits each layout (predicted p95 with one source group alone on, mm)", "",
               "| source group | base: worst coaxiality | base: worst KC | design: worst coaxiality | design: worst KC |",
               "|---|---|---|---|---|"]

@@ -111,7 +111,8 @@ def gains(rows: dict, result: dict, s_boot) -> list[dict]:
         for name, key in (("worst joint's coaxiality", "worst_coaxiality_p95_mm"), ("worst KC", "worst_kc_p95_mm")):
             g = validate.paired_gain(rows[a], rows[b], validate.METRICS[key], int(boot.integers(2**31)))
             predicted = pred[b]["prediction"][key] - pred[a]["prediction"][key]
-            inside = g["ci95"] is not None and g["ci95"][0] <= predicted <= g["ci95"][1]
+            # None: too few trials docked in both for an interval of the difference of p95s
+            inside = None if g["ci95"] is None else bool(g["ci95"][0] <= predicted <= g["ci95"][1])
             out.append({"layout": b, "against": a, "figure": name, "predicted": predicted,
                         "simulated": g["difference"], "ci95": g["ci95"], "n": g["n"], "inside": inside})
     return out
