@@ -19,6 +19,7 @@ import dataclasses
 
 import numpy as np
 from scipy.optimize import least_squares, minimize
+from scipy.spatial.transform import Rotation
 
 from twin.solvers import joints, plane_angles
 from twin.transforms import inv_T, transform_points
@@ -26,6 +27,11 @@ from twin.solvers.uncertainty import pose_exp
 
 #: The optimiser's variables: ξ in µrad and µm, so that both are O(1..100) at a docking's scale.
 SCALE = 1e-6
+#: The step of the best-KC fit's central differences, in those variables (1 nm, 1 nrad): its
+#: gradients then err by ~1e-9 of theirs, where SLSQP's own forward differences (√ε ≈ 1.5e-8
+#: on objectives of 1e3–1e6 µm²) err by ~1e-5 and end its line search short of the optimum
+#: (status 8), up to 0.015 µm away at the worst KC and a different stop on another processor.
+FD_STEP = 1e-3
 
 
 @dataclasses.dataclass(frozen=True)
@@ -98,27 +104,58 @@ def hole_on_hole(s: Setting) -> tuple[np.ndarray, Pose]:
     return xi, evaluate(s, xi)
 
 
+def _moved_many(s: Setting, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """`_moved` of m moves at once: X (m, 6) [SI] → (m, 4, 4) part poses, (m, 3, 4, 4)."""
+    E = np.tile(np.eye(4), (len(X), 1, 1))
+    E[:, :3, :3] = Rotation.from_rotvec(X[:, :3]).as_matrix()
+    E[:, :3, 3] = X[:, 3:]
+    T = s.T_world_part @ E
+    move = T @ inv_T(s.T_world_part)
+    forks_inv = np.array([inv_T(Tf) for Tf in s.T_world_forks])
+    return T, forks_inv[None] @ move[:, None] @ s.T_world_lugs[None]
+
+
+def _kc_sq(s: Setting, X: np.ndarray) -> np.ndarray:
+    """(m,) the KCs' mean square distance from their design positions [µm²], X (m, 6) [µrad, µm]."""
+    T, _ = _moved_many(s, X * SCALE)
+    d = (np.einsum("mij,nj->mni", T[:, :3, :3], s.kc_part) + T[:, None, :3, 3] - s.kc_world) / SCALE
+    return np.sum(d * d, axis=(1, 2)) / len(s.kc_part)
+
+
+def _slack(s: Setting, X: np.ndarray) -> np.ndarray:
+    """(m, 5 per joint) ≥ 0 where every joint meets its requirement [µm, µrad], X (m, 6): per
+    joint the coaxiality at each face, the tilt and each gap against their limits."""
+    req = s.requirement
+    _, T_fl = _moved_many(s, X * SCALE)
+    n = T_fl[..., :3, 1]   # each lug's hole axis in its fork's frame, as `plane_angles` reads it
+    alpha = np.arcsin(np.clip(n[..., 2], -1.0, 1.0))
+    gamma = np.arctan2(-n[..., 0], n[..., 1])
+    coax, tilt, gaps = joints.figure_arrays(np.moveaxis(T_fl[..., :3, 3], -1, 0), alpha, gamma, s.lug)
+    out = np.stack([req.coaxiality - coax[0], req.coaxiality - coax[1], req.tilt - tilt,
+                    gaps[0] - req.gap, gaps[1] - req.gap], axis=-1)   # (m, joints, 5)
+    return out.reshape(len(X), -1) / SCALE
+
+
+def _gradient(many, x: np.ndarray) -> np.ndarray:
+    """(k, 6) central differences of `many` ((m, 6) → (m, k)) at x, all twelve in one call."""
+    step = np.eye(len(x)) * FD_STEP
+    F = many(np.vstack([x + step, x - step]))
+    return ((F[:len(x)] - F[len(x):]) / (2.0 * FD_STEP)).T
+
+
 def best_kcs(s: Setting, start: np.ndarray) -> Pose | None:
     """The pose nearest the KCs' design positions with every joint meeting its requirement,
     from ξ = `start` (the hole-on-hole fit); None when the constrained fit finds none."""
-    req = s.requirement
+    def kc(X):
+        return _kc_sq(s, X)[:, None]
 
-    def kc_sq(x):
-        T, _ = _moved(s, x * SCALE)
-        d = (transform_points(T, s.kc_part) - s.kc_world) / SCALE
-        return float(np.sum(d * d)) / len(d)
+    def slack(X):
+        return _slack(s, X)
 
-    def slack(x):   # ≥ 0 where every joint meets its requirement (µm, µrad)
-        _, T_fl = _moved(s, x * SCALE)
-        out = []
-        for f in _figures(s, T_fl):
-            out += [req.coaxiality - c for c in f["coaxiality"]]
-            out += [req.tilt - f["tilt"]]
-            out += [g - req.gap for g in f["gaps"]]
-        return np.array(out) / SCALE
-
-    sol = minimize(kc_sq, start / SCALE, method="SLSQP", constraints=[{"type": "ineq", "fun": slack}],
+    sol = minimize(lambda x: float(kc(x[None])[0, 0]), start / SCALE, method="SLSQP",
+                   jac=lambda x: _gradient(kc, x)[0],
+                   constraints=[{"type": "ineq", "fun": lambda x: slack(x[None])[0], "jac": lambda x: _gradient(slack, x)}],
                    options={"maxiter": 500, "ftol": 1e-12})
-    if slack(sol.x).min() < -1e-3:   # a thousandth of a µm over: no pose meets every requirement
+    if slack(sol.x[None])[0].min() < -1e-3:   # a thousandth of a µm over: no pose meets every requirement
         return None
     return evaluate(s, sol.x * SCALE)

@@ -52,13 +52,18 @@ def axis(alpha: float, gamma: float) -> np.ndarray:
 
 def figures(delta: np.ndarray, alpha: float, gamma: float, lug: LugGeometry) -> dict:
     """The joint's figures [m, rad]: coaxiality at the faces (−y, +y), tilt, gaps (−y, +y)."""
-    d = np.asarray(delta, float)
+    coax, tilt, gaps = figure_arrays(np.asarray(delta, float), alpha, gamma, lug)
+    return {"coaxiality": [float(v) for v in coax], "tilt": float(tilt), "gaps": [float(v) for v in gaps]}
+
+
+def figure_arrays(delta: np.ndarray, alpha, gamma, lug: LugGeometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`figures` of many joints at once: `delta` (3, …), α and γ (…) → the coaxiality at the
+    faces (2, …), the tilt (…) and the gaps (2, …)."""
     n = axis(alpha, gamma)
-    coax = [float(v) for v in face_coaxiality(d, n, lug)]
-    tilt = float(np.arccos(np.clip(n[1], -1.0, 1.0)))
+    coax = face_coaxiality(delta, n, lug)
+    tilt = np.arccos(np.clip(n[1], -1.0, 1.0))
     close = lug.face_half_width * np.tan(tilt)
-    gaps = [lug.clearance / 2.0 + d[1] - close, lug.clearance / 2.0 - d[1] - close]
-    return {"coaxiality": coax, "tilt": tilt, "gaps": gaps}
+    return coax, tilt, np.array([lug.clearance / 2.0 + delta[1] - close, lug.clearance / 2.0 - delta[1] - close])
 
 
 def face_coaxiality(delta: np.ndarray, n: np.ndarray, lug: LugGeometry) -> np.ndarray:
