@@ -93,3 +93,19 @@ def test_neither_floor_pose_is_worse_than_the_achieved_one_on_its_own_objective(
     assert np.mean(best.kc ** 2) <= np.mean(hole.kc ** 2) + 1e-18
     # and the parts' own tolerances do leave something: the hole fit is not the design
     assert hole.kc.max() > 1e-6
+
+
+@pytest.mark.parametrize("seed", [2, 3, 4])
+def test_the_best_kc_fit_converges_where_a_joint_limits_it(seed):
+    """Lugs off by ~12 µm: the best-KC pose rides a joint's limit. Started 1 nm / 1 nrad apart,
+    the fit lands on the same pose to 0.05 nm at the worst KC (with SLSQP's own forward
+    differences it ended 2–9 nm apart on these seeds: its line search stopped short)."""
+    rng = np.random.default_rng(seed)
+    lugs = [make_T(p=rng.normal(0.0, 12e-6, 3)) for _ in range(3)]
+    s = setting(part_error=np.r_[rng.normal(0.0, 2e-6, 3), rng.normal(0.0, 3e-6, 3)], lug_errors=lugs)
+    xi, hole = floor.hole_on_hole(s)
+    a, b = floor.best_kcs(s, xi), floor.best_kcs(s, xi + 1e-9)
+    assert a is not None and b is not None
+    margin = min(min(j["margins"].values()) for j in a.joints)
+    assert abs(margin) < 1e-9   # on a joint's limit (to the fit's 1e-3 µm acceptance)
+    assert a.kc.max() > 1e-6 and abs(a.kc.max() - b.kc.max()) < 5e-11
