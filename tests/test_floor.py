@@ -109,3 +109,16 @@ def test_the_best_kc_fit_converges_where_a_joint_limits_it(seed):
     margin = min(min(j["margins"].values()) for j in a.joints)
     assert abs(margin) < 1e-9   # on a joint's limit (to the fit's 1e-3 µm acceptance)
     assert a.kc.max() > 1e-6 and abs(a.kc.max() - b.kc.max()) < 5e-11
+
+
+@pytest.mark.parametrize("seed", [2, 3, 4])
+def test_the_hole_on_hole_fit_does_not_depend_on_where_the_part_was(seed):
+    """The fit is weakly determined about the line through the holes, with the KCs 2.6 m
+    off it: the part left 1 nm / 1 nrad elsewhere, its fitted pose puts the worst KC within
+    0.01 µm of the same place (with forward differences it moved by up to 0.9 µm)."""
+    rng = np.random.default_rng(seed)
+    lugs = [make_T(p=rng.normal(0.0, 12e-6, 3)) for _ in range(3)]
+    error = np.r_[rng.normal(0.0, 2e-6, 3), rng.normal(0.0, 3e-6, 3)]
+    _, a = floor.hole_on_hole(setting(part_error=error, lug_errors=lugs))
+    _, b = floor.hole_on_hole(setting(part_error=error + 1e-9, lug_errors=lugs))
+    assert a.kc.max() > 1e-6 and abs(a.kc.max() - b.kc.max()) < 1e-8

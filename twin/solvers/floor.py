@@ -23,14 +23,14 @@ from scipy.spatial.transform import Rotation
 
 from twin.solvers import joints, plane_angles
 from twin.transforms import inv_T, transform_points
-from twin.solvers.uncertainty import pose_exp
 
 #: The optimiser's variables: ξ in µrad and µm, so that both are O(1..100) at a docking's scale.
 SCALE = 1e-6
-#: The step of the best-KC fit's central differences, in those variables (1 nm, 1 nrad): its
-#: gradients then err by ~1e-9 of theirs, where SLSQP's own forward differences (√ε ≈ 1.5e-8
-#: on objectives of 1e3–1e6 µm²) err by ~1e-5 and end its line search short of the optimum
-#: (status 8), up to 0.015 µm away at the worst KC and a different stop on another processor.
+#: The step of the best-KC fit's central differences, in those variables (1 nm, 1 nrad). SLSQP's
+#: own forward differences, at √ε ≈ 1.5e-8 on objectives of 1e3–1e6 µm², lose ~1e-5 of a
+#: gradient to round-off (ε·f/h) and end its line search short of the optimum (status 8): up to
+#: 0.015 µm away at the worst KC, and elsewhere on another processor. Central ones at 1e-3 lose
+#: ~1e-10 to round-off and ~1e-6 of the curvature's change to truncation.
 FD_STEP = 1e-3
 
 
@@ -61,10 +61,8 @@ class Pose:
 
 def _moved(s: Setting, xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(T_world_part, (3, 4, 4) lug-in-fork poses) of the part moved by ξ [SI]."""
-    T = s.T_world_part @ pose_exp(xi)
-    move = T @ inv_T(s.T_world_part)
-    T_fl = np.array([inv_T(Tf) @ move @ Tl for Tf, Tl in zip(s.T_world_forks, s.T_world_lugs)])
-    return T, T_fl
+    T, T_fl = _moved_many(s, np.asarray(xi, float)[None])
+    return T[0], T_fl[0]
 
 
 def _figures(s: Setting, T_fl: np.ndarray) -> list[dict]:
@@ -99,7 +97,11 @@ def _hole_residuals(s: Setting, x: np.ndarray) -> np.ndarray:
 
 def hole_on_hole(s: Setting) -> tuple[np.ndarray, Pose]:
     """ξ and the pose of the least-squares fit of the lug holes onto the fork holes."""
-    sol = least_squares(lambda x: _hole_residuals(s, x), np.zeros(6), method="lm", xtol=1e-14, ftol=1e-14)
+    # central differences: with forward ones (√ε on residuals of ~1e3 µm) the fit, weakly
+    # determined about the line through the holes, stopped up to 1 µm from the optimum at the
+    # KCs, and 0.9 µm apart from starts 1 nm apart; now 2 nm
+    sol = least_squares(lambda x: _hole_residuals(s, x), np.zeros(6), method="lm", xtol=1e-14, ftol=1e-14,
+                        jac="3-point")
     xi = sol.x * SCALE
     return xi, evaluate(s, xi)
 
