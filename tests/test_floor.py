@@ -115,7 +115,7 @@ def test_the_best_kc_fit_converges_where_a_joint_limits_it(seed):
 def test_the_hole_on_hole_fit_does_not_depend_on_where_the_part_was(seed):
     """The fit is weakly determined about the line through the holes, with the KCs 2.6 m
     off it: the part left 1 nm / 1 nrad elsewhere, its fitted pose puts the worst KC within
-    0.01 µm of the same place (with forward differences it moved by up to 0.9 µm)."""
+    0.01 µm of the same place (with forward differences it moved by up to 0.95 µm on these seeds)."""
     rng = np.random.default_rng(seed)
     lugs = [make_T(p=rng.normal(0.0, 12e-6, 3)) for _ in range(3)]
     error = np.r_[rng.normal(0.0, 2e-6, 3), rng.normal(0.0, 3e-6, 3)]
