@@ -21,7 +21,6 @@ ratio against it is measured in one run on one machine. Medians over the repeats
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 import subprocess
@@ -29,6 +28,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from twin.study import read_journal
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -43,8 +44,7 @@ def _twin(tree: Path, *args: str) -> float:
 
 
 def _rows(journal: Path) -> list[dict]:
-    rows = [json.loads(line) for line in journal.read_text().splitlines() if line.strip()]
-    return sorted(rows, key=lambda r: (r["point"], r["index"]))
+    return sorted(read_journal(journal), key=lambda r: (r["point"], r["index"]))
 
 
 def measure(tree: Path, scenario: str, trials: int) -> dict:

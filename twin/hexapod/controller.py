@@ -65,8 +65,7 @@ class LegController:
 
     def write(self, q: np.ndarray, qd: np.ndarray) -> None:
         """Send one control cycle's set-points (6,) and feed-forward (6,)."""
-        self.data.ctrl[self._pos] = q
-        self.data.ctrl[self._vel] = qd
+        self.write_cycle(self.cycles(q[None], qd[None])[0])
 
     def setpoints(self) -> np.ndarray:
         """The position set-points (6,) last written."""

@@ -26,7 +26,7 @@ from twin.transforms import inv_T, make_T, transform_points
 
 def encoder_pose(run) -> np.ndarray:
     """T_base_platform from the leg encoders through the controller's geometry (FK)."""
-    travel = np.array([r.measured[0] for r in run.ins.leg_encoders.measure()])
+    travel = run.ins.leg_encoders.values()
     return forward_kinematics(run.ctl.geometry, run.ctl.L0 + travel, T_guess=run.T_bp_cmd)
 
 
