@@ -4,7 +4,7 @@ import re
 
 import pytest
 
-from conftest import DEFAULT, SCENARIOS
+from conftest import DEFAULT, ROOT, SCENARIOS
 from twin.cli import main
 from twin.errors import ScenarioError
 from twin.scenario import load_scenario, parse_scenario
@@ -115,3 +115,31 @@ def test_non_finite_numbers_and_bad_seeds_are_one_clear_line(tmp_path, capsys):
     assert main(["info", str(DEFAULT), "--seed", "-1"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "seed -1 is not valid" in err and "Traceback" not in err
+
+
+def test_a_scenarios_fingerprint_follows_its_content_not_its_place(tmp_path):
+    """A study compares it to know it still runs the scenario it started with: the same files
+    copied elsewhere keep it; an edited base, a value or a CSV the scenario names changes it;
+    a comment does not (the table is the same)."""
+    import shutil
+
+    from twin.scenario import fingerprint
+
+    for name in ("paper_cell.toml", "fork_lug_docking.toml"):
+        shutil.copy(ROOT / "scenarios" / name, tmp_path / name)
+    shutil.copytree(ROOT / "scenarios" / "paper_cell", tmp_path / "paper_cell")
+    paper = tmp_path / "paper_cell.toml"
+    first = fingerprint(paper)
+    assert re.fullmatch(r"[0-9a-f]{64}", first)
+    assert fingerprint(ROOT / "scenarios" / "paper_cell.toml") == first
+    paper.write_text(paper.read_text() + "\n# a note\n")
+    assert fingerprint(paper) == first
+    csv = tmp_path / "paper_cell" / "part_points.csv"
+    text = csv.read_text()
+    csv.write_text(text + "\n")   # one byte more: the file is not the same
+    assert fingerprint(paper) != first
+    csv.write_text(text)
+    assert fingerprint(paper) == first
+    base = tmp_path / "fork_lug_docking.toml"
+    base.write_text(base.read_text().replace("max_iterations = 5", "max_iterations = 6"))
+    assert fingerprint(paper) != first

@@ -1,7 +1,7 @@
 """Where a study's trials run: the local backend (this process and K − 1 spawned workers)
-or Ray. Only a `TrialSpec` (the scenario path, the sweep point's overrides, the seed) crosses
-a process boundary; every worker builds its own MuJoCo models, and a trial's row depends on
-its spec alone, whichever process runs it.
+or Ray. Only a `TrialSpec` (the scenario path and its fingerprint, the sweep point's overrides,
+the seed) crosses a process boundary; every worker builds its own MuJoCo models, and a trial's
+row depends on its spec alone, whichever process runs it.
 
 The local backend's K workers are this process and a pool of K − 1 others. On Linux, while
 this process has not yet rendered, they are forked from it before its first trial: a fork
@@ -36,6 +36,9 @@ class TrialSpec:
     index: int
     seed: int
     redraw: tuple[tuple[str, int], ...] = ()  # streams seeded apart (a Sobol budget's factors)
+    #: the scenario's `twin.scenario.fingerprint` when the study started ("": not checked): a
+    #: file edited while the study runs fails its later trials instead of mixing two scenarios
+    fingerprint: str = ""
 
 
 def run_trial(spec: TrialSpec) -> dict:
@@ -46,9 +49,13 @@ def run_trial(spec: TrialSpec) -> dict:
            **{f"sweep.{k}": v for k, v in spec.overrides}, **{f"redraw.{k}": v for k, v in spec.redraw}}
     try:
         from twin.jobs import for_scenario
-        from twin.scenario import load_scenario
+        from twin.errors import ScenarioError
+        from twin.scenario import fingerprint, load_scenario
 
         scenario = load_scenario(spec.scenario, dict(spec.overrides))
+        if spec.fingerprint and fingerprint(spec.scenario) != spec.fingerprint:
+            raise ScenarioError(f"{spec.scenario}: changed since the study started (the scenario or a "
+                                f"file it names); its trials would mix two scenarios")
         job = for_scenario(scenario.job).impl()
         row |= job.trial(scenario, spec.seed, dict(spec.redraw)) if spec.redraw else job.trial(scenario, spec.seed)
     except TwinError as exc:

@@ -154,7 +154,7 @@ def run_budget(scenario: str, *, method: str, trials: int, seed: int, out: Path,
                backend: str = "local", address: str | None = None, resume: bool = False,
                sources: list[str] | None = None, progress=None) -> dict:
     from twin.jobs import for_scenario
-    from twin.scenario import load_scenario
+    from twin.scenario import fingerprint, load_scenario
 
     if method not in METHODS:
         raise TwinError(f"--method {method!r} is not valid (valid: {', '.join(METHODS)})")
@@ -162,8 +162,9 @@ def run_budget(scenario: str, *, method: str, trials: int, seed: int, out: Path,
     base = load_scenario(scenario)
     job = for_scenario(base.job)
     mod, chosen, streams = sources_of(job, sources)
-    meta = {"kind": "budget", "scenario": str(scenario), "seed": seed, "job": base.job, "method": method,
-            "trials": trials}
+    meta = {"kind": "budget", "scenario": str(scenario), "scenario_sha256": fingerprint(scenario), "seed": seed,
+            "job": base.job, "method": method, "trials": trials}
+    fp = meta["scenario_sha256"]
     if method == "oat":
         if not chosen:
             raise TwinError("--sources: an oat budget needs at least one source")
@@ -172,7 +173,7 @@ def run_budget(scenario: str, *, method: str, trials: int, seed: int, out: Path,
             load_scenario(scenario, dict(st.overrides))
         meta["settings"] = [{"label": st.label, "overrides": dict(st.overrides)} for st in settings]
         # index-major: a budget stopped part way has whole trial indices (every setting) done
-        specs = [TrialSpec(str(scenario), st.overrides, p, i, trial_seed(seed, i))
+        specs = [TrialSpec(str(scenario), st.overrides, p, i, trial_seed(seed, i), fingerprint=fp)
                  for i in range(trials) for p, st in enumerate(settings)]
     else:
         if not streams:
@@ -181,10 +182,11 @@ def run_budget(scenario: str, *, method: str, trials: int, seed: int, out: Path,
         meta["streams"] = streams
         per = len(streams) + 2
         specs = [TrialSpec(str(scenario), (), 0, r, trial_seed(seed, r // per),
-                           tuple((k, stream_seed(u)) for k, u in zip(streams, X[r]))) for r in range(len(X))]
+                           tuple((k, stream_seed(u)) for k, u in zip(streams, X[r])), fingerprint=fp)
+                 for r in range(len(X))]
     # an oat budget's trial i is the same whatever N (its seed is trial_seed(seed, i)): a resume
     # may ask for more trials; a sobol design depends on its N
-    rows = open_journal(out, meta, resume, ("kind", "scenario", "seed", "method") +
+    rows = open_journal(out, meta, resume, ("kind", "scenario", "scenario_sha256", "seed", "method") +
                         (("settings",) if method == "oat" else ("streams", "trials")))
     done = {(r["point"], r["index"]) for r in rows}
     todo = [s for s in specs if (s.point, s.index) not in done]

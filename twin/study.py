@@ -90,8 +90,13 @@ def open_journal(out: Path, meta: dict, resume: bool, same: tuple[str, ...]) -> 
     journal, meta_path = out / "trials.jsonl", out / "study.json"
     if resume and meta_path.exists():
         old = json.loads(meta_path.read_text())
-        if any(old.get(k) != meta[k] for k in same):
-            raise TwinError(f"{out}: --resume of a different study ({', '.join(same)} must be the same)")
+        # a journal written before studies kept the scenario's fingerprint has none to compare
+        differ = [k for k in same if old.get(k) != meta[k] and not (k == "scenario_sha256" and k not in old)]
+        if differ:
+            why = (" (scenario_sha256: the scenario or a file it names changed since the study started)"
+                   if "scenario_sha256" in differ else "")
+            raise TwinError(f"{out}: --resume of a different study: {', '.join(differ)} differ{why}; "
+                            f"{', '.join(same)} must be the same")
     elif not resume and journal.exists():
         raise TwinError(f"{out}: a study is already there; use --resume or another --out")
     meta_path.write_text(json.dumps(meta, indent=1))
@@ -125,21 +130,22 @@ def run_study(scenario: str, *, trials: int, seed: int, out: Path, workers: int 
               address: str | None = None, sweeps: list[str] | None = None, resume: bool = False,
               until_stable: float | None = None, batch: int | None = None, progress=None,
               max_trials: int = 100000) -> dict:
-    from twin.scenario import load_scenario
+    from twin.scenario import fingerprint, load_scenario
 
     check_counts(trials, workers, 1, max_trials)
     base = load_scenario(scenario)  # fail early, one clear line, on a bad scenario
     points = parse_sweeps(sweeps)
     for p in points:
         load_scenario(scenario, dict(p))
-    meta = {"scenario": str(scenario), "seed": seed, "job": base.job, "sweep_points": [dict(p) for p in points]}
-    rows = open_journal(out, meta, resume, ("seed", "sweep_points", "scenario"))
+    meta = {"scenario": str(scenario), "scenario_sha256": fingerprint(scenario), "seed": seed, "job": base.job,
+            "sweep_points": [dict(p) for p in points]}
+    rows = open_journal(out, meta, resume, ("seed", "sweep_points", "scenario", "scenario_sha256"))
     done = {(r["point"], r["index"]) for r in rows}
     be = RayBackend(workers, address) if backend == "ray" else LocalBackend(workers)
     try:
         n = trials
         while True:
-            specs = [TrialSpec(str(scenario), p, pi, i, trial_seed(seed, i))
+            specs = [TrialSpec(str(scenario), p, pi, i, trial_seed(seed, i), fingerprint=meta["scenario_sha256"])
                      for pi, p in enumerate(points) for i in range(n) if (pi, i) not in done]
             run_specs(out, specs, be, rows, progress)
             done |= {(s.point, s.index) for s in specs}

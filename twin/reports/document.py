@@ -235,7 +235,10 @@ def _estimator_table(by: dict | None) -> list[str]:
 
 def study(summary: dict, out: Path) -> Path:
     lines = [f"# Monte Carlo study: `{summary['scenario']}`", "", f"- study seed: {summary['seed']}",
-             f"- job: {summary['job']}", ""]
+             f"- job: {summary['job']}"]
+    if summary.get("scenario_sha256"):   # what the scenario resolved to, its data files included
+        lines.append(f"- scenario fingerprint (sha256): `{summary['scenario_sha256'][:16]}…`")
+    lines.append("")
     for e in summary["points"]:
         title = ", ".join(f"{k} = {v}" for k, v in e["sweep"].items()) or "no sweep"
         lines += [f"## {title}", "", f"{e['succeeded']} of {e['trials']} trials succeeded.", ""]

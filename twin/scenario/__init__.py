@@ -9,6 +9,8 @@ the target?) are the cell build's, not the parser's.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 from pathlib import Path
 
 from twin.errors import ScenarioError
@@ -46,4 +48,31 @@ def load_scenario(path: str | Path, overrides: dict | None = None):
     return parse_scenario(text, source=str(path), overrides=overrides)
 
 
-__all__ = ["SCHEMAS", "DockScenario", "InspectionScenario", "load_scenario", "parse_scenario"]
+def fingerprint(path: str | Path) -> str:
+    """What the scenario file at `path` resolves to, as a sha256: its table with every `base =`
+    applied and each data file it names (`*_file`: points, receivers, meshes) by its content, so
+    that a study can tell that the scenario it runs is still the one it started with (a moved
+    copy of the same files keeps its fingerprint; an edited base or CSV does not)."""
+    path = Path(path)
+    try:
+        table = read_table(path.read_text(encoding="utf-8"), str(path))
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read scenario file ({exc})") from None
+
+    def contents(value, key=""):
+        if isinstance(value, dict):
+            return {k: contents(v, k) for k, v in value.items()}
+        if isinstance(value, list):
+            return [contents(v) for v in value]
+        if key.endswith("_file") and isinstance(value, str) and value:
+            try:
+                return "sha256:" + hashlib.sha256(Path(value).read_bytes()).hexdigest()
+            except OSError:
+                return value   # a missing file is the scenario check's to name
+        return value
+
+    text = json.dumps(contents(table), sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+__all__ = ["SCHEMAS", "DockScenario", "InspectionScenario", "fingerprint", "load_scenario", "parse_scenario"]
