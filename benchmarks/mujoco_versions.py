@@ -5,7 +5,8 @@
 Each PYTHON is the interpreter of a virtual environment that has this project installed
 with one MuJoCo release, for example:
 
-    python3 -m venv /tmp/mj40 && /tmp/mj40/bin/pip install -r requirements-test.txt mujoco==4.0.1 mujoco-core==4.0.1 mujoco-studio==4.0.1 && /tmp/mj40/bin/pip install --no-deps -e .
+    grep -v '^mujoco' requirements-test.txt > /tmp/req40.txt   # the lock pins 4.1's mujoco packages
+    python3 -m venv /tmp/mj40 && /tmp/mj40/bin/pip install -r /tmp/req40.txt mujoco==4.0.1 && /tmp/mj40/bin/pip install --no-deps -e .
     python3 -m venv /tmp/mj41 && /tmp/mj41/bin/pip install -r requirements-test.txt && /tmp/mj41/bin/pip install --no-deps -e .
 
 The two sides alternate (A, B, A, B, …) in fresh subprocesses, so that a machine that

@@ -9,8 +9,9 @@ on a copy of the same state, alternating sets within every repeat, so the ratios
 in one run on one machine (medians). Also prints how many solver iterations a step takes, so
 that an iteration limit or a tolerance is judged by what the solver actually does.
 
-Option sets: MuJoCo's default for this model (nv = 54 < 60: a dense Jacobian), a sparse
-Jacobian, and the Newton solver's tolerance loosened to 1e-6. Whether a set is acceptable is
+Option sets: MuJoCo's default for this model (nv = 54 < 60: a dense Jacobian; the Newton
+solver), a sparse Jacobian, the Newton solver's tolerance loosened to 1e-6, and the CG and
+PGS solvers. Whether a set is acceptable is
 not decided here but by the contact and fidelity tests run with it (tests/test_physical_world.py,
 tests/test_hexapod_fidelity.py, tests/test_instruments.py).
 """
@@ -33,7 +34,8 @@ from twin.jobs.dock import run as dock_run  # noqa: E402
 from twin.scenario import load_scenario  # noqa: E402
 
 SETS = {"default (dense)": {}, "sparse jacobian": {"jacobian": mujoco.mjtJacobian.mjJAC_SPARSE},
-        "tolerance 1e-6": {"tolerance": 1e-6}}
+        "tolerance 1e-6": {"tolerance": 1e-6}, "CG solver": {"solver": mujoco.mjtSolver.mjSOL_CG},
+        "PGS solver": {"solver": mujoco.mjtSolver.mjSOL_PGS}}
 
 
 def docked_state(scenario, seed: int):
