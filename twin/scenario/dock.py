@@ -13,6 +13,11 @@ from twin.scenario.schema import Section
 from twin.scenario.schema import field as _f
 
 
+def _ratio():
+    """An `actual.<source>` ratio: actual = stated × it."""
+    return _f(lo=0.0, hi=100.0, default=1.0)
+
+
 @dataclasses.dataclass(frozen=True)
 class PartConfig(Section):
     mass_kg: float = _f(lo=1.0, hi=50000.0, doc="wing part with its fixture")
@@ -269,18 +274,18 @@ class ActualConfig(Section):
     stiffness divided by it: a softer support errs more). 1 is the default: actual = stated.
     The sources are the docking's (`twin/jobs/dock/sources.py`); docs/error-sources.md."""
 
-    igps_noise: float = _f(lo=0.0, hi=100.0, default=1.0)
-    igps_field: float = _f(lo=0.0, hi=100.0, default=1.0)
-    igps_calibration: float = _f(lo=0.0, hi=100.0, default=1.0)
-    plungers: float = _f(lo=0.0, hi=100.0, default=1.0)
-    plunger_mounts: float = _f(lo=0.0, hi=100.0, default=1.0)
-    cameras: float = _f(lo=0.0, hi=100.0, default=1.0)
-    fixture_pose: float = _f(lo=0.0, hi=100.0, default=1.0)
-    features: float = _f(lo=0.0, hi=100.0, default=1.0)
-    receiver_nests: float = _f(lo=0.0, hi=100.0, default=1.0)
-    hexapod: float = _f(lo=0.0, hi=100.0, default=1.0)
-    agv: float = _f(lo=0.0, hi=100.0, default=1.0)
-    thermal: float = _f(lo=0.0, hi=100.0, default=1.0)
+    igps_noise: float = _ratio()
+    igps_field: float = _ratio()
+    igps_calibration: float = _ratio()
+    plungers: float = _ratio()
+    plunger_mounts: float = _ratio()
+    cameras: float = _ratio()
+    fixture_pose: float = _ratio()
+    features: float = _ratio()
+    receiver_nests: float = _ratio()
+    hexapod: float = _ratio()
+    agv: float = _ratio()
+    thermal: float = _ratio()
 
 
 @dataclasses.dataclass(frozen=True)
