@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 import pytest
 
-from conftest import DEFAULT
+from conftest import DEFAULT, IDEAL
 from twin.errors import TwinError
 from twin.scenario import load_scenario, parse_scenario
 
@@ -230,3 +230,23 @@ def test_a_gain_without_an_interval_is_untested_not_outside():
     many = gains({"base": rows(40, 0.2), "design": rows(40, 0.1)}, result, 1)
     coax = next(g for g in many if g["figure"] == "worst joint's coaxiality")
     assert coax["ci95"][0] < -0.1 < coax["ci95"][1] and coax["inside"] is True
+
+
+def test_a_layout_that_changed_gets_a_validation_study_of_its_own(tmp_path):
+    """A design run again into the same directory resumes the study of a layout it already
+    studied, and a design.toml that now says something else is not resumed into it (its trials
+    would mix two layouts): it gets its own, and the first one stays as measured."""
+    from twin.design.validate import study
+
+    layout, studies = tmp_path / "design.toml", tmp_path / "studies"
+    first = f'base = "{IDEAL}"\n'
+    layout.write_text(first)
+    assert len(study(layout, 1, 0, studies, "design", 1)) == 1
+    layout.write_text(first + "[dock]\nmax_iterations = 4\n")
+    assert len(study(layout, 1, 0, studies, "design", 1)) == 1
+    dirs = sorted(p.name for p in studies.iterdir())
+    assert len(dirs) == 2 and all(d.startswith("design-") for d in dirs)
+    layout.write_text(first)
+    assert len(study(layout, 1, 0, studies, "design", 1)) == 1     # resumed: nothing ran again
+    assert sorted(p.name for p in studies.iterdir()) == dirs
+    assert all(len((studies / d / "trials.jsonl").read_text().splitlines()) == 1 for d in dirs)

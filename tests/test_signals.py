@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import IDEAL
+from conftest import DEFAULT, IDEAL
 
 
 def _children() -> dict[int, int]:
@@ -128,3 +128,23 @@ def test_a_two_worker_study_ends_its_workers_on_sigterm(tmp_path):
     assert proc.returncode == 130 and "SIGTERM" in err and "Traceback" not in err
     kept = journal.read_text().splitlines()
     assert 1 <= len(kept) < 6    # what was measured is kept; the study did not run on
+
+
+def test_twin_design_ends_its_validation_workers_on_sigterm(tmp_path):
+    """Mid-validation, a design's 2-worker study is the command's: it ends with it, and the
+    trials it journaled stay for the next run to resume."""
+    out = tmp_path / "design"
+    proc = subprocess.Popen([sys.executable, "-m", "twin", "design", str(DEFAULT), "--vary", "dock.tilt_source=faces,centres",
+                             "--evaluations", "4", "--random", "0", "--validate", "6", "--workers", "2",
+                             "--no-snapshots", "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            text=True, env=os.environ | {"MUJOCO_GL": "egl"}, start_new_session=True)
+    t0 = time.time()
+    journals: list[Path] = []
+    while time.time() - t0 < 240 and not any(j.read_text().count("\n") >= 1 for j in journals):
+        time.sleep(0.2)
+        journals = list(out.glob("studies/*/trials.jsonl"))
+    assert proc.poll() is None, "the design ended before the signal"
+    left, err = _ends(proc, signal.SIGTERM, timeout=90)
+    assert not left, f"worker processes left behind: {left}"
+    assert proc.returncode == 130 and "SIGTERM" in err and "Traceback" not in err
+    assert 1 <= sum(len(j.read_text().splitlines()) for j in journals) < 12   # kept, and it did not run on

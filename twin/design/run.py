@@ -91,8 +91,7 @@ def _validate(scenario, out: Path, trials: int, seed: int, workers: int, result:
     layouts = {"base": Path(scenario), "design": out / "design.toml"}
     if result["random_best"]:
         layouts["best of random"] = out / "random_best.toml"
-    rows = {n: validate.study(p, trials, seed, out / "studies" / n.replace(" ", "_"), workers, progress)
-            for n, p in layouts.items()}
+    rows = {n: validate.study(p, trials, seed, out / "studies", n, workers, progress) for n, p in layouts.items()}
     val = {"trials": trials, "seed": seed} | {n: validate.figures(r) for n, r in rows.items()}
     val["gains"] = gains(rows, result, s_boot)
     return val

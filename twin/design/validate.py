@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from twin.scenario import fingerprint
 from twin.study import percentile_ci, read_journal, run_study
 
 #: The study's per-trial figures each prediction is checked against [mm].
@@ -20,7 +21,12 @@ METRICS = {
 BOOTSTRAP = 2000
 
 
-def study(scenario: Path, trials: int, seed: int, out: Path, workers: int, progress=None) -> list[dict]:
+def study(scenario: Path, trials: int, seed: int, studies: Path, name: str, workers: int, progress=None) -> list[dict]:
+    """The layout's study in `studies`/NAME-FINGERPRINT, resumed where it is there: a design
+    run again into the same directory reuses the trials of a layout it already studied, and a
+    layout that changed (another design.toml, an edited base) gets a study of its own instead
+    of trials mixed from two layouts."""
+    out = studies / f"{name.replace(' ', '_')}-{fingerprint(scenario)[:12]}"
     run_study(str(scenario), trials=trials, seed=seed, out=out, workers=workers, resume=True, progress=progress)
     # one row per trial index (a trial journaled twice, e.g. re-run after a resume, counts once)
     return sorted({r["index"]: r for r in read_journal(out / "trials.jsonl")}.values(), key=lambda r: r["index"])
