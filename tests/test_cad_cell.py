@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from tests.conftest import DEFAULT, ROOT
+from conftest import DEFAULT, ROOT
 from twin import paper
 from twin.errors import DataError, ScenarioError
 from twin.scenario import load_scenario
@@ -173,3 +173,17 @@ def test_the_paper_cell_starts_where_table_1s_assembly_coordinates_measured_it()
     assert np.abs(shift[:2]).max() < 1e-6          # the assembly frame's axes are the world's
     assert np.abs(offset[keep] - shift).max() < 2e-6
     assert abs(np.linalg.norm(offset[0] - shift) - 0.1505) < 1e-3
+
+
+def test_the_design_check_reads_a_cad_parts_lugs_from_its_file_not_the_parametric_keys(cad_cell):
+    """`twin design`'s root-face check is the parametric part's: for a part from CAD, whose lug
+    holes come from its file, a stale `part.lug_yz_m` is no reason to refuse the layout; for the
+    parametric part it is."""
+    from twin.jobs.dock.predict import view, violations
+
+    off_the_face = {"part.lug_yz_m[0][0]": 3.0}
+    parametric = load_scenario(DEFAULT, off_the_face)
+    assert any("part.lug_yz_m[0]" in v and "leaves the root face" in v
+               for v in violations(parametric, view(parametric)))
+    cad = load_scenario(cad_cell / "cell.toml", off_the_face)
+    assert not [v for v in violations(cad, view(cad)) if "lug_yz_m" in v]

@@ -121,7 +121,9 @@ def violations(s, v: View, min_transmitters: int = 2) -> list[str]:
         out.append(f"forks.camera_distance_mm {f.camera_distance_mm:g}: the hole's rim and {WINDOW_MARGIN * 1e3:g} mm "
                    f"of margin need {need:.0f} px, the camera's window has {window:.0f}")
     z_lo, z_hi = p.height_m - p.wing_thickness_m + hw, p.height_m - hw
-    for k, (y, z) in enumerate(p.lug_yz_m, start=1):
+    # the parametric part's root face; a part from CAD (`points_file`) has its lug holes from the
+    # file, and its lug_yz_m and box dimensions say nothing about it
+    for k, (y, z) in enumerate(() if p.points_file else p.lug_yz_m, start=1):
         if not (z_lo - 1e-9 <= z <= z_hi + 1e-9 and abs(y) <= p.chord_m / 2.0 - hw + 1e-9):
             out.append(f"part.lug_yz_m[{k - 1}] ({y:g}, {z:g}) m: the lug leaves the root face "
                        f"(y within ±{p.chord_m / 2.0 - hw:g}, z {z_lo:g}–{z_hi:g} m)")
