@@ -192,8 +192,6 @@ def test_a_real_two_node_ray_cluster_gives_the_local_rows_and_uses_both_nodes(re
 def test_a_study_runs_the_scenario_it_started_with(tmp_path):
     """Edited while a study runs, a scenario fails the trials still to come with one clear
     reason (not a study of two scenarios); edited before a --resume, it is refused, by name."""
-    import dataclasses
-
     from twin.backends import TrialSpec, run_trial
     from twin.scenario import fingerprint
 
@@ -205,7 +203,7 @@ def test_a_study_runs_the_scenario_it_started_with(tmp_path):
     spec = TrialSpec(str(scenario), (("camera.downscale", 0.25),), 0, 1, trial_seed(11, 1),
                      fingerprint=summary["scenario_sha256"])
     scenario.write_text(f'base = "{DEFAULT}"\n[dock]\nmax_iterations = 4\n')
-    row = run_trial(dataclasses.replace(spec, index=1))
+    row = run_trial(spec)
     assert row["ok"] is False and "changed since the study started" in row["reason"]
     with pytest.raises(TwinError, match="scenario_sha256.*changed since the study started"):
         run_study(str(scenario), trials=2, seed=11, out=out, workers=1, sweeps=FAST, resume=True)
