@@ -1,7 +1,7 @@
-"""Every process ends with its command (issue 26): `twin view --web` and a 2-worker study,
-told to end by SIGTERM or SIGHUP (a closing terminal) as well as Ctrl-C, leave no child behind
-— not rerun's viewer in its own session, not a study's worker processes — and say so in one
-line."""
+"""Every process ends with its command (issue 26): `twin view --web`, a 2-worker study and
+`twin design`'s 2-worker validation, told to end by SIGTERM or SIGHUP (a closing terminal) as
+well as Ctrl-C, leave no child behind — not rerun's viewer in its own session, not a study's
+worker processes — and say so in one line."""
 
 from __future__ import annotations
 
