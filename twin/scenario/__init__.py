@@ -39,13 +39,16 @@ def parse_scenario(text: str, *, source: str = "<memory>", overrides: dict | Non
 def load_scenario(path: str | Path, overrides: dict | None = None):
     """Read and validate a scenario file (`overrides`: a Monte Carlo sweep point)."""
     path = Path(path)
+    return parse_scenario(_text(path), source=str(path), overrides=overrides)
+
+
+def _text(path: Path) -> str:
     try:
-        text = path.read_text(encoding="utf-8")
+        return path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ScenarioError(f"{path}: no such scenario file") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioError(f"{path}: cannot read scenario file ({exc})") from None
-    return parse_scenario(text, source=str(path), overrides=overrides)
 
 
 def fingerprint(path: str | Path) -> str:
@@ -54,10 +57,7 @@ def fingerprint(path: str | Path) -> str:
     that a study can tell that the scenario it runs is still the one it started with (a moved
     copy of the same files keeps its fingerprint; an edited base or CSV does not)."""
     path = Path(path)
-    try:
-        table = read_table(path.read_text(encoding="utf-8"), str(path))
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read scenario file ({exc})") from None
+    table = read_table(_text(path), str(path))
 
     def contents(value, key=""):
         if isinstance(value, dict):

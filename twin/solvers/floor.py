@@ -129,9 +129,7 @@ def _slack(s: Setting, X: np.ndarray) -> np.ndarray:
     joint the coaxiality at each face, the tilt and each gap against their limits."""
     req = s.requirement
     _, T_fl = _moved_many(s, X * SCALE)
-    n = T_fl[..., :3, 1]   # each lug's hole axis in its fork's frame, as `plane_angles` reads it
-    alpha = np.arcsin(np.clip(n[..., 2], -1.0, 1.0))
-    gamma = np.arctan2(-n[..., 0], n[..., 1])
+    alpha, gamma = plane_angles.axis_angles(T_fl[..., :3, 1])   # each lug's hole axis in its fork's frame
     coax, tilt, gaps = joints.figure_arrays(np.moveaxis(T_fl[..., :3, 3], -1, 0), alpha, gamma, s.lug)
     out = np.stack([req.coaxiality - coax[0], req.coaxiality - coax[1], req.tilt - tilt,
                     gaps[0] - req.gap, gaps[1] - req.gap], axis=-1)   # (m, joints, 5)

@@ -62,8 +62,13 @@ def face_angles(points: np.ndarray, nominal_offset: float = 0.0) -> FaceAngles:
 
 def normal_angles(R_fork_lug: np.ndarray) -> tuple[float, float]:
     """α, γ of a lug orientation relative to its fork (the truth the plungers estimate)."""
-    n = R_fork_lug @ N1
-    return float(np.arcsin(np.clip(n[2], -1.0, 1.0))), float(np.arctan2(-n[0], n[1]))
+    a, g = axis_angles(R_fork_lug @ N1)
+    return float(a), float(g)
+
+
+def axis_angles(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """α, γ of lug hole axes `n` (…, 3) in their forks' frames (R_fork_lug @ N1), many at once."""
+    return np.arcsin(np.clip(n[..., 2], -1.0, 1.0)), np.arctan2(-n[..., 0], n[..., 1])
 
 
 def fuse(values: np.ndarray, weights: np.ndarray | None = None) -> float:
