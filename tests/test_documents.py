@@ -94,3 +94,26 @@ def test_a_sweeps_report_tables_and_plots_the_coverage_per_point(tmp_path):
     (tmp_path / "coverage.png").unlink()
     _coverage_plot(tmp_path, summary, "actual.igps_field", [1.0, 2.0], plt)
     assert (tmp_path / "coverage.png").stat().st_size > 1000
+
+
+def _sign_off_report(excess_mm: float, joints_in: int, no_pose: bool) -> dict:
+    joint = {"fork": 2, "worst_coaxiality_mm": 0.087, "margins": {"coaxiality_mm": -0.067}}
+    return {"sign_off": {"joints": 3, "joints_in": joints_in, "worst_joint": joint,
+                         "believed": {"joints_in": 0, "worst_coaxiality_mm": 0.076, "worst_coaxiality_bound_95_mm": 0.147},
+                         "kc": {"worst": "P_E7", "worst_mm": 0.293, "tolerance_mm": 0.2, "in_tolerance": False},
+                         "floor": {"hole_on_hole_kc_worst_mm": 0.621, "best_kcs_kc_worst_mm": None if no_pose else 0.4,
+                                   "no_pose_meets_every_requirement": no_pose, "excess_kc_mm": excess_mm}}}
+
+
+def test_the_headline_says_why_a_docking_beats_its_floor():
+    """A worst KC below the floor is the KCs bought with the joints (the floor keeps every
+    joint in, or every hole on its hole): said so, not printed as a negative share."""
+    from twin.reports.sign_off import lines
+
+    below = lines(_sign_off_report(-0.328, 0, True))[2]
+    assert below.endswith("The worst KC is 0.328 mm closer than that fit leaves it: the docking placed the KCs "
+                          "at the joints' expense (3 of 3 out).")
+    assert "-0." not in below and "own share" not in below
+    assert "closer than that pose leaves it" in lines(_sign_off_report(-0.1, 1, False))[2]
+    above = lines(_sign_off_report(0.208, 0, True))[2]
+    assert above.endswith("The docking's own share of the worst KC: 0.208 mm; the rest is the parts' tolerances.")

@@ -36,9 +36,17 @@ def lines(r: dict) -> list[str]:
     if f:
         best = ("no pose of these parts meets every joint's requirement" if f["no_pose_meets_every_requirement"]
                 else f"the pose that places the KCs best with every joint in leaves {_mm(f['best_kcs_kc_worst_mm'])}")
+        if f["excess_kc_mm"] >= 0.0:
+            share = (f"The docking's own share of the worst KC: {_mm(f['excess_kc_mm'])}; the rest is the parts' "
+                     f"tolerances.")
+        else:   # below the floor: only by leaving joints off their requirement, which the floor does not
+            ref = "that fit" if f["no_pose_meets_every_requirement"] else "that pose"
+            share = (f"The worst KC is {_mm(-f['excess_kc_mm'])} closer than {ref} leaves it: the docking placed "
+                     f"the KCs at the joints' expense"
+                     + (f" ({so['joints'] - so['joints_in']} of {so['joints']} out)." if so["joints_in"] < so["joints"]
+                        else "."))
         out.append(f"Against the best these parts allow: a perfect hole-on-hole fit leaves the worst KC at "
-                   f"{_mm(f['hole_on_hole_kc_worst_mm'])}; {best}. The docking's own share of the worst KC: "
-                   f"{_mm(f['excess_kc_mm'])}; the rest is the parts' tolerances.")
+                   f"{_mm(f['hole_on_hole_kc_worst_mm'])}; {best}. {share}")
     st = r["stages"][-1] if r.get("stages") else None
     if st and st.get("estimated"):
         out.append(f"The loop's residual (its own re-measurement after the last move, which the loop drives to zero; "

@@ -20,7 +20,7 @@ SIGN_OFF_LABELS = {
     "global.kc.true_worst_mm": "worst KC after the global stage, true",
     "floor.hole_on_hole.kc_worst_mm": "worst KC at the hole-on-hole fit (floor)",
     "floor.best_kcs.kc_worst_mm": "worst KC at the best pose with every joint in (floor)",
-    "floor.excess_kc_mm": "the docking's own share: achieved minus floor, worst KC",
+    "floor.excess_kc_mm": "the docking's own share: achieved minus floor, worst KC (below 0: the KCs placed at the joints' expense)",
 }
 
 
