@@ -5,6 +5,7 @@ resume loses and repeats nothing; bad input is one line; one real docking budget
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -77,6 +78,7 @@ def test_oat_recovers_the_shares_of_a_linear_model(synthetic, tmp_path):
         # the floor and the whole: RMS of a 3-D normal is σ√3
         assert b["rms_none"] == pytest.approx(FLOOR * np.sqrt(3), rel=0.1)
         assert b["rms_all"] == pytest.approx(np.sqrt(3 * (total + FLOOR ** 2)), rel=0.1)
+    assert all(res["metrics"][m]["adequate"] for m in CHECKED)
     assert (tmp_path / "budget.png").stat().st_size > 10_000
     lines = (tmp_path / "budget.csv").read_text().splitlines()
     assert len(lines) == 1 + len(METRICS) * len(SOURCES)
@@ -112,6 +114,25 @@ def test_a_sobol_budget_too_small_to_mean_anything_says_so(synthetic, tmp_path, 
     res = budget.run_budget(DOCK, method="sobol", trials=64, seed=5, out=tmp_path / "b", sources=list(STREAMS))
     for b in res["metrics"].values():
         assert b["base_needed_is"] == "about" and 64 < b["base_needed"] <= 1024, b
+
+
+def test_an_oat_budget_too_small_to_mean_anything_says_so(synthetic, tmp_path, capsys):
+    """2 trials give a bootstrap of 3 distinct resamples, not an interval: the budget says so
+    and names the least count with one (8); at 40 it extrapolates from its own widest interval
+    to a count between 40 and the 600 that ranks the sources above."""
+    assert math.comb(2 * 7 - 1, 7) < budget.RESAMPLES <= math.comb(2 * 8 - 1, 8) and budget.OAT_BOOTSTRAP_FROM == 8
+    assert main(["budget", DOCK, "--method", "oat", "--trials", "2", "--sources", ",".join(SOURCES),
+                 "--out", str(tmp_path), "--seed", "3"]) == 0
+    res = json.loads((tmp_path / "budget.json").read_text())
+    for b in res["metrics"].values():
+        assert not b["adequate"] and b["base_needed"] == 8 and b["base_needed_is"] == "at least"
+    out = capsys.readouterr().out
+    assert "too few trials a setting for these intervals to rank anything" in out
+    assert "at least --trials 8 reach ±10 (2 trials give a bootstrap of 3 distinct resamples)" in out
+    res = budget.run_budget(DOCK, method="oat", trials=40, seed=3, out=tmp_path / "b", sources=list(SOURCES))
+    for m in CHECKED:
+        b = res["metrics"][m]
+        assert not b["adequate"] and b["base_needed_is"] == "about" and 40 < b["base_needed"] <= 600, b
 
 
 def test_a_killed_budget_resumes_without_loss_or_duplicates(synthetic, tmp_path):

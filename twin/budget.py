@@ -211,6 +211,8 @@ def _oat(sources, settings, latest, trials, metrics, seed) -> dict:
     for m in metrics:
         values = {st.label: np.array([latest[(p, i)][m] for i in ok]) for p, st in enumerate(settings)}
         per_metric[m] = oat_budget(sources, values, seed) if len(ok) >= 2 else None
+        if per_metric[m] is not None:
+            per_metric[m] |= oat_adequacy(per_metric[m])
     by_setting = {st.label: [latest[(p, i)] for i in range(trials) if (p, i) in latest] for p, st in enumerate(settings)}
     return {"dropped_trials": failed, "paired_trials": len(ok), "metrics": per_metric,
             "settings_outcome": {label: setting_outcome(rows, metrics) for label, rows in by_setting.items()},
@@ -288,6 +290,31 @@ def adequacy(b: dict, n_base: int) -> dict:
         need, how = n_base * (float(np.median(halves)) / SOBOL_HALF_WIDTH) ** 2, "about"
     return {"widest_half_width": float(half), "adequate": bool(half <= SOBOL_HALF_WIDTH),
             "base_needed": int(2 ** math.ceil(math.log2(max(need, 2.0)))), "base_needed_is": how}
+
+
+#: A percentile bootstrap over n paired trial indices has C(2n − 1, n) distinct resamples; with
+#: fewer than RESAMPLES its 2.5 and 97.5 % points are a few repeated values (n = 2: 3 of them),
+#: not an interval. 8 is the least n with RESAMPLES (C(15, 8) = 6435).
+OAT_BOOTSTRAP_FROM = next(n for n in range(2, 100) if math.comb(2 * n - 1, n) >= RESAMPLES)
+
+
+def oat_adequacy(b: dict) -> dict:
+    """Whether an oat budget's intervals rank its sources: the widest half-width against
+    SOBOL_HALF_WIDTH (the same ±10 points), and the trials that would bring the widest one
+    there (the intervals narrow as 1/√n); below OAT_BOOTSTRAP_FROM trials there is no interval
+    to extrapolate from, and that count is the lower bound."""
+    n = b["trials"]
+    halves = np.array([h for r in b["sources"] for h in (r["share_ci"][1] - r["share"],
+                                                        r["total_share_ci"][1] - r["total_share"])], float)
+    if not np.isfinite(halves).any():   # the sources change nothing: no share to rank
+        return {"widest_half_width": None, "adequate": None}
+    half = float(np.nanmax(halves))
+    if n < OAT_BOOTSTRAP_FROM:
+        need, how = float(OAT_BOOTSTRAP_FROM), "at least"
+    else:
+        need, how = n * (half / SOBOL_HALF_WIDTH) ** 2, "about"
+    return {"widest_half_width": half, "adequate": bool(n >= OAT_BOOTSTRAP_FROM and half <= SOBOL_HALF_WIDTH),
+            "base_needed": int(math.ceil(need)), "base_needed_is": how}
 
 
 def write_outputs(out: Path, result: dict) -> None:

@@ -4,6 +4,8 @@ failures they cause, and the metrics over the trials that docked (conditional on
 
 from __future__ import annotations
 
+import math
+
 
 def budget_table(result: dict) -> str:
     oat = result["method"] == "oat"
@@ -30,9 +32,11 @@ def budget_table(result: dict) -> str:
                     "in every setting (conditional on docking)"
         lines += ["", head]
         if b.get("adequate") is False:
-            lines.append(f"  too few base samples for these intervals to rank anything (widest ±"
+            what = "trials a setting" if oat else "base samples"
+            lines.append(f"  too few {what} for these intervals to rank anything (widest ±"
                          f"{b['widest_half_width'] * 100:.0f} points of share): {b['base_needed_is']} --trials {b['base_needed']} "
-                         f"reach ±10")
+                         f"reach ±10" + (f" ({b['trials']} trials give a bootstrap of {math.comb(2 * b['trials'] - 1, b['trials'])} "
+                                         f"distinct resamples)" if oat and b["base_needed_is"] == "at least" else ""))
         lines.append(f"  {'source':<18} {'share %':>8} {'95 % interval':>17} {'total %':>8} {'95 % interval':>17}"
                      + (f" {'p95 alone':>10}" if oat else ""))
         for r in b["sources"]:
