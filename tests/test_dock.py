@@ -202,3 +202,34 @@ def test_the_local_stages_predicted_uncertainty_is_neither_too_small_nor_too_lar
                 assert 0 < p["position_error_1sigma_mm"] < p["position_error_95_mm"]
                 scores.append(e["nees"])
     assert 6.0 / 2.5 < np.mean(scores) < 6.0 * 2.5, scores
+
+
+def test_pose_paths_sample_ruckig_bit_for_bit():
+    """The vectorised sampling of a ruckig trajectory returns what ruckig's own `at_time`
+    returns, to the bit, at every millisecond and at the end (where it holds the final state),
+    for phase-synchronised 6-DOF moves of many sizes; a braking start goes through `at_time`."""
+    from ruckig import InputParameter, Ruckig, Synchronization, Trajectory
+
+    from twin.hexapod.motion import states_at
+
+    rng = np.random.default_rng(7)
+    for _ in range(12):
+        inp = InputParameter(6)
+        start = rng.normal(size=6)
+        inp.current_position = start.tolist()
+        inp.target_position = (start + rng.normal(size=6) * rng.uniform(1e-6, 0.1)).tolist()
+        inp.max_velocity, inp.max_acceleration = rng.uniform(0.01, 1, 6).tolist(), rng.uniform(0.01, 1, 6).tolist()
+        inp.max_jerk = rng.uniform(0.1, 5, 6).tolist()
+        inp.synchronization = Synchronization.Phase
+        traj = Trajectory(6)
+        Ruckig(6).calculate(inp, traj)
+        t = np.clip(np.append(np.arange(0.0, traj.duration + 1e-3, 1e-3), traj.duration), 0.0, traj.duration)
+        ref = np.array([traj.at_time(x)[:2] for x in t.tolist()])
+        pos, vel = states_at(traj, t)
+        assert np.array_equal(pos, ref[:, 0]) and np.array_equal(vel, ref[:, 1])
+    inp.current_velocity = (10 * np.array(inp.max_velocity)).tolist()   # beyond its limit: ruckig brakes first
+    Ruckig(6).calculate(inp, traj)
+    assert traj.profiles[0][0].brake.duration > 0
+    t = np.linspace(0.0, traj.duration, 500)
+    pos, vel = states_at(traj, t)
+    assert np.array_equal(pos, np.array([traj.at_time(x)[0] for x in t.tolist()]))

@@ -113,10 +113,34 @@ class RuckigPosePath:
     def sample(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         line = _Line(self.T0, self.T1, np.asarray(self.pivot, float))
         t = np.clip(np.asarray(times, dtype=float), 0.0, self.duration)
-        at = self.trajectory.at_time
-        state = np.array([at(ti)[:2] for ti in t.tolist()]).reshape(len(t), 2, 6)   # one conversion
-        pos, vel = state[:, 0], state[:, 1]
+        pos, vel = states_at(self.trajectory, t)
         return line.poses(pos[:, :3], pos[:, 3:], vel[:, :3], vel[:, 3:])
+
+
+def states_at(trajectory: Trajectory, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Positions and velocities (N, dofs) of a ruckig trajectory at times `t`: what
+    `Trajectory.at_time` returns, bit for bit, evaluated for all N at once from its profiles'
+    phases (one Python call per sample was 0.2 s a docking trial). A trajectory with a braking
+    pre-phase or several sections (not made here: every path starts and ends at rest) goes
+    through `at_time` itself."""
+    sections = trajectory.profiles
+    if len(sections) != 1 or any(p.brake.duration != 0.0 for p in sections[0]):
+        state = np.array([trajectory.at_time(ti)[:2] for ti in t.tolist()]).reshape(len(t), 2, -1)
+        return state[:, 0], state[:, 1]
+    pos, vel = np.empty((len(t), len(sections[0]))), np.empty((len(t), len(sections[0])))
+    for d, p in enumerate(sections[0]):
+        t_sum = np.cumsum(p.t)   # ruckig's own partial sums, in its order
+        ps, vs, acc, jerk = (np.asarray(x, float) for x in (p.p, p.v, p.a, p.j))
+        k = np.minimum(np.searchsorted(t_sum, t, side="right"), len(t_sum) - 1)   # the phase t falls in
+        tau = t - np.where(k > 0, t_sum[np.maximum(k - 1, 0)], 0.0)
+        # at or past the end: from the final state, its acceleration held, no jerk (as at_time)
+        end = (t >= trajectory.duration) | (t >= t_sum[-1])
+        tau = np.where(end, t - t_sum[-1], tau)
+        p0, v0, a0 = (np.where(end, x[-1], x[k]) for x in (ps, vs, acc))
+        j = np.where(end, 0.0, jerk[k])
+        pos[:, d] = p0 + tau * (v0 + tau * (a0 / 2 + tau * j / 6))   # ruckig's integrate(), its operation order
+        vel[:, d] = v0 + tau * (a0 + tau * j / 2)
+    return pos, vel
 
 
 def ruckig_path(geometry: HexapodGeometry, T0: np.ndarray, T1: np.ndarray, *,
