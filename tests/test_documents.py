@@ -40,6 +40,14 @@ def test_the_docking_run_report(ideal_runs):
     assert text.startswith("# Fork-lug docking run\n\n## What the docking achieved\n\n- Will the pins go in? 3 of 3")
     assert "Key characteristics: the worst" in text and "The loop's residual" in text
     assert "0.058" in text and "0.0046" in text   # the paper's local figure and Table 2 beside the run's
+    # every figure at its unit's resolution (0.1 µm, 1e-5°), the paper's as it prints them
+    stages = text.split("## Stages")[1].split("\n\n")[1].splitlines()
+    header = [h.strip() for h in stages[0].strip("|").split(" | ")]
+    for line in stages[2:]:
+        for h, v in zip(header[1:], [c.strip() for c in line.strip("|").split(" | ")][1:]):
+            assert v == "—" or re.fullmatch(r"\d+\.\d{4}" if h.endswith("mm") else r"\d+\.\d{5}", v), (h, v)
+    fork = next(line for line in text.splitlines() if line.startswith("| fork 1 Δa mm |")).strip("|").split(" | ")
+    assert all(re.fullmatch(r"\d+\.\d{4}", c.strip()) for c in fork[1:4]) and fork[5].strip() == "0.026"
 
 
 def test_the_inspection_run_report(inspect_runs):

@@ -14,11 +14,37 @@ from twin.reports import adjustment
 from twin.reports.study import ESTIMATOR_FIGURES
 
 
+#: A figure at the resolution it means, the smallest step any report prints (SPEC §8, issue
+#: 22): 0.1 µm, 1e-5°; a share to 0.01 %. Anything else at 4 significant digits.
+RESOLUTION = {"mm": ".4f", "µm": ".1f", "°": ".5f", "%": ".2f"}
+
+
+def _unit(label: str) -> str | None:
+    """The unit a header or a row label names ("true ΔP mm", "fork 1 α °", a key "…_deg")."""
+    words = label.replace("_mm", " mm").replace("_um", " µm").replace("_deg", " °").split()
+    return next((u for u in RESOLUTION if u in words), None)
+
+
+def _num(v, unit: str | None) -> str:
+    if isinstance(v, str):
+        return v
+    return "—" if v is None else format(v, RESOLUTION.get(unit, ".4g"))
+
+
 def _table(header: list[str], rows: list[list]) -> list[str]:
-    """A Markdown table; a "|" inside a cell (|θ|) is escaped."""
-    cell = lambda v: (v if isinstance(v, str) else ("—" if v is None else f"{v:.4g}")).replace("|", "\\|")  # noqa: E731
-    return (["| " + " | ".join(cell(h) for h in header) + " |", "|" + "|".join(" --- " for _ in header) + "|"]
-            + ["| " + " | ".join(cell(v) for v in row) + " |" for row in rows] + [""])
+    """A Markdown table, each number at its unit's resolution: the column's (from its header),
+    else the row's (from its label); the paper's columns as the paper prints them. A "|"
+    inside a cell (|θ|) is escaped."""
+    esc = lambda v: v.replace("|", "\\|")  # noqa: E731
+    units = [_unit(h) for h in header]
+
+    def cell(v, k: int, row_unit: str | None) -> str:
+        if header[k].startswith("paper") and isinstance(v, (int, float)):
+            return f"{v:g}"
+        return _num(v, units[k] or row_unit)
+    body = [[esc(cell(v, k, _unit(str(row[0])))) for k, v in enumerate(row)] for row in rows]
+    return (["| " + " | ".join(esc(h) for h in header) + " |", "|" + "|".join(" --- " for _ in header) + "|"]
+            + ["| " + " | ".join(row) + " |" for row in body] + [""])
 
 
 def _head(title: str, r: dict) -> list[str]:
@@ -252,8 +278,9 @@ def study(summary: dict, out: Path) -> Path:
         for key, st in e.items():
             if isinstance(st, dict) and "p95" in st:
                 ci = st["p95_ci95"]
+                u = _unit(key)
                 rows.append([key, st["mean"], st["p50"], st["p95"],
-                             f"[{ci[0]:.4g}, {ci[1]:.4g}]" if ci else "n too small", st["p99"]])
+                             f"[{_num(ci[0], u)}, {_num(ci[1], u)}]" if ci else "n too small", st["p99"]])
         lines += _table(["metric", "mean", "p50", "p95", "p95 95 % interval", "p99"], rows)
         u = e.get("uncertainty") or {}
         for stage, c in u.get("stages", {}).items():
