@@ -7,9 +7,10 @@ trial) and prints the median wall time per trial, then, from a profile of one tr
 share of the main consumers: the physics steps, the cameras (render, read-back, lens,
 noise), the hole fits, the predicted uncertainties (reporting only), the collision watch.
 
-`--baseline REV` first times the same trials with the code of git revision REV (a
-worktree, in a subprocess, the scenario file of that revision) and prints the ratio: the
-cost before a change against after, measured in one run on one machine. Both sides run
+`--baseline REV` times the same trials with the code of git revision REV (a worktree, in a
+warmed subprocess, the scenario file of that revision), one trial of each in turn, and prints
+the ratio: the cost before a change against after, measured in one run on one machine, each
+pair of trials close enough in time that the host's drift falls on both. Both sides run
 their own scenario file, so what the change set in the scenario (the cameras' AOI) counts.
 """
 
@@ -42,34 +43,49 @@ PARTS = (("physics steps (mj_step)", "mj_step", "~"),
          ("collision watch (_monitor)", "_monitor", "run.py"))
 
 
-def timed(scenario: str, trials: int) -> float:
-    """Median wall time of `trials` docking trials in this process, after one warm-up."""
+def serve(scenario: str) -> None:
+    """One warm-up trial, then a trial for each index read from stdin, its wall time printed:
+    the baseline's side of `main`, in a process of its own with the baseline's code."""
     sc = load_scenario(scenario)
     dock.trial(sc, trial_seed(1, 0))  # warm-up: imports, renderer, caches
-    walls = []
-    for i in range(trials):
+    print("READY", flush=True)
+    for line in sys.stdin:
         t = time.perf_counter()
-        row = dock.trial(sc, trial_seed(1, i))
-        walls.append(time.perf_counter() - t)
-        print(f"trial {i}: {walls[-1]:.2f} s ({row['status']})", flush=True)
-    return statistics.median(walls)
+        dock.trial(sc, trial_seed(1, int(line)))
+        print(f"WALL {time.perf_counter() - t}", flush=True)
 
 
-def baseline(rev: str, scenario: str, trials: int) -> float:
-    """`timed` with the code and scenario file of git revision `rev`, in a subprocess."""
-    rel = Path(scenario).resolve().relative_to(ROOT)
-    with tempfile.TemporaryDirectory() as tmp:
-        tree = Path(tmp) / "tree"
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "-q", "--detach", str(tree), rev], check=True)
-        try:
-            code = ("import sys; sys.argv = ['trial_cost']; import runpy; "
-                    f"m = runpy.run_path({str(Path(__file__).resolve())!r}, run_name='baseline'); "
-                    f"print('MEDIAN', m['timed']({str(tree / rel)!r}, {trials}))")
-            out = subprocess.run([sys.executable, "-c", code], cwd=tree, env={**os.environ, "PYTHONPATH": str(tree)},
-                                 capture_output=True, text=True, check=True).stdout
-        finally:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)], check=True)
-    return float(out.split("MEDIAN")[-1])
+class Baseline:
+    """Git revision `rev`'s code and scenario file in a worktree and a warmed process of its
+    own, running one trial at a time when asked."""
+
+    def __init__(self, rev: str, scenario: str):
+        rel = Path(scenario).resolve().relative_to(ROOT)
+        self.tmp = tempfile.TemporaryDirectory()
+        self.tree = Path(self.tmp.name) / "tree"
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "-q", "--detach", str(self.tree), rev], check=True)
+        code = ("import sys; sys.argv = ['trial_cost']; import runpy; "
+                f"runpy.run_path({str(Path(__file__).resolve())!r}, run_name='baseline')['serve']({str(self.tree / rel)!r})")
+        self.proc = subprocess.Popen([sys.executable, "-c", code], cwd=self.tree, stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": str(self.tree)})
+        self._expect("READY")
+
+    def _expect(self, word: str) -> str:
+        for line in self.proc.stdout:
+            if line.startswith(word):
+                return line
+        raise SystemExit(f"benchmarks/trial_cost.py: the baseline's process ended (exit {self.proc.wait()})")
+
+    def trial(self, i: int) -> float:
+        self.proc.stdin.write(f"{i}\n")
+        self.proc.stdin.flush()
+        return float(self._expect("WALL").split()[1])
+
+    def close(self) -> None:
+        self.proc.stdin.close()
+        self.proc.wait()
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(self.tree)], check=True)
+        self.tmp.cleanup()
 
 
 def main() -> None:
@@ -78,16 +94,31 @@ def main() -> None:
     ap.add_argument("--scenario", default=str(ROOT / "scenarios/fork_lug_docking.toml"))
     ap.add_argument("--baseline", metavar="REV", help="also time git revision REV, in the same run")
     args = ap.parse_args()
-    before = None
-    if args.baseline:
-        print(f"baseline {args.baseline} …", flush=True)
-        before = baseline(args.baseline, args.scenario, args.trials)
-        print(f"baseline {args.baseline}: median {before:.2f} s per trial", flush=True)
+    base = Baseline(args.baseline, args.scenario) if args.baseline else None
     sc = load_scenario(args.scenario)
-    now = timed(args.scenario, args.trials)
+    dock.trial(sc, trial_seed(1, 0))  # warm-up: imports, renderer, caches
+    walls, before = [], []
+    try:
+        # trial by trial, the baseline's and this tree's in turn, so that the machine's drift
+        # (these are shared hosts: a trial's cost moves by 1.5x over minutes) falls on both alike
+        for i in range(args.trials):
+            if base is not None:
+                before.append(base.trial(i))
+            t = time.perf_counter()
+            row = dock.trial(sc, trial_seed(1, i))
+            walls.append(time.perf_counter() - t)
+            print(f"trial {i}: {walls[-1]:.2f} s ({row['status']})"
+                  + (f", {args.baseline} {before[-1]:.2f} s" if base is not None else ""), flush=True)
+    finally:
+        if base is not None:
+            base.close()
+    now = statistics.median(walls)
     print(f"median {now:.2f} s per trial on one worker ({args.trials} trials)")
-    if before is not None:
-        print(f"against {args.baseline}: {before:.2f} → {now:.2f} s per trial, {before / now:.2f}× faster")
+    if before:
+        ratios = [b / w for b, w in zip(before, walls)]
+        print(f"against {args.baseline}: {statistics.median(before):.2f} → {now:.2f} s per trial, "
+              f"{statistics.median(before) / now:.2f}× faster (median of the paired ratios "
+              f"{statistics.median(ratios):.2f}×, {min(ratios):.2f}–{max(ratios):.2f})")
     prof = cProfile.Profile()
     t = time.perf_counter()
     prof.runcall(dock.trial, sc, trial_seed(1, 0))
