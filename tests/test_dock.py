@@ -233,3 +233,28 @@ def test_pose_paths_sample_ruckig_bit_for_bit():
     t = np.linspace(0.0, traj.duration, 500)
     pos, vel = states_at(traj, t)
     assert np.array_equal(pos, np.array([traj.at_time(x)[0] for x in t.tolist()]))
+
+
+def test_the_papers_re_measurement_recovers_the_truth_through_a_perfect_igps(docked_run):
+    """The paper's evaluation after the local stage infers the evaluation and reference points
+    (which carry no receivers) from the design model fitted to the part's receivers. With the
+    iGPS perfect and the part as rigid as designed, that inference is the truth itself, to
+    1e-9 mm, though the docking is not (the lugs as machined, the hexapod, the AGV, the
+    plungers and cameras stay on); with the instruments' noise on (the ideal runs) it is not."""
+    from twin.jobs import for_scenario
+    from twin.jobs.dock.run import run_dock
+    from twin.scenario import load_scenario
+
+    sources = {s.name: s for s in for_scenario("dock").budget().SOURCES}
+    off = {k: v for name in ("igps_noise", "igps_field", "igps_calibration", "receiver_nests", "thermal", "bending")
+           for k, v in sources[name].off.items()}
+    r = run_dock(load_scenario(DEFAULT, off), seed=5)
+    assert r.status == "docked", r.reason
+    true, rm = r.stages[-1].true, r.stages[-1].remeasured
+    assert true["position_error_mm"] > 0.05   # a docking with errors of its own
+    for key in ("position_error_mm", "dP_A_mm", "dP_E_mm", "dP_R_mm", "deviation_range_mm"):
+        assert rm[key] == pytest.approx(true[key], abs=1e-9), key
+    assert rm["angle_error_deg"] == pytest.approx(true["angle_error_deg"], abs=1e-9)
+    _, report, _ = docked_run
+    final = report["stages"][-1]
+    assert abs(final["remeasured"]["position_error_mm"] - final["true"]["position_error_mm"]) > 1e-3
