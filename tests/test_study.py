@@ -210,3 +210,28 @@ def test_a_study_runs_the_scenario_it_started_with(tmp_path):
     scenario.write_text(f'base = "{DEFAULT}"\n# the same table, a comment more\n')
     assert run_study(str(scenario), trials=1, seed=11, out=out, workers=1, sweeps=FAST,
                      resume=True)["points"][0]["trials"] == 1
+
+
+def test_the_parquet_table_is_the_one_pyarrow_makes_of_the_rows_without_pandas():
+    """A study's rows as written to trials.parquet: failed rows without the metrics first,
+    nulls, NaN and infinities, flags, texts, integers beside floats in one column — the same
+    schema and values as pyarrow's own conversion of the Python objects, and no pandas."""
+    import subprocess
+    import sys
+
+    import pyarrow as pa
+
+    from twin.study import rows_table
+
+    rows = [{"point": 0, "index": 0, "ok": False, "reason": "collision watch: lug1 …", "sweep.k": 1},
+            {"point": 0, "index": 1, "ok": True, "m_mm": 0.25, "c_mm": float("inf"), "sweep.k": 2.5, "n": None},
+            {"point": 1, "index": 2, "ok": True, "m_mm": float("nan"), "c_mm": 1.0, "sweep.k": 3, "n": 4}]
+    keys = sorted({k for r in rows for k in r})
+    ref = pa.table({k: [r.get(k) for r in rows] for k in keys})
+    table = rows_table(rows)
+    assert table.schema == ref.schema and table.column_names == keys
+    assert table.to_pylist()[0] == ref.to_pylist()[0] and str(table.to_pylist()[2]["m_mm"]) == "nan"
+    assert table.slice(1, 1).equals(ref.slice(1, 1))
+    code = ("import sys, tempfile, pyarrow.parquet as pq; from twin.study import rows_table; "
+            "pq.write_table(rows_table([{'a': 1.0}]), tempfile.mktemp()); sys.exit('pandas' in sys.modules)")
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0

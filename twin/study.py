@@ -17,6 +17,7 @@ Backends (`twin.backends`): `local` (this process and a pool of spawned ones) an
 
 from __future__ import annotations
 
+import io
 import itertools
 import json
 import math
@@ -280,13 +281,25 @@ def summarise(rows, points, job, meta) -> dict:
     return out
 
 
+def rows_table(rows: list[dict]):
+    """The rows as an Arrow table, a column per key (sorted), null where a row lacks it.
+
+    Read from the rows as JSON lines by Arrow's own parser, in one block: the table
+    `pa.table` makes of the same rows (the same schema and values, tested), without the pandas
+    that any conversion from Python objects imports (0.4 s of a study's outputs)."""
+    import pyarrow.json as pj
+
+    if not rows:
+        raise TwinError("a study with no rows has no table to write")
+    text = "\n".join(json.dumps(r) for r in rows).encode()
+    table = pj.read_json(io.BytesIO(text), read_options=pj.ReadOptions(block_size=len(text) + 1))
+    return table.select(sorted({k for r in rows for k in r}))
+
+
 def write_outputs(out: Path, rows, summary, points, job) -> None:
-    import pyarrow as pa
     import pyarrow.parquet as pq
 
-    keys = sorted({k for r in rows for k in r})
-    table = pa.table({k: [r.get(k) for r in rows] for k in keys})
-    pq.write_table(table, out / "trials.parquet")
+    pq.write_table(rows_table(rows), out / "trials.parquet")
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     plots(out, rows, summary, points, job)
     from twin.reports import document
