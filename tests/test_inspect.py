@@ -47,6 +47,18 @@ def test_ideal_inspection_meets_the_paper(default_run):
     assert r["seed"] == 0 and len(r["tours"]) == 2
 
 
+def test_the_papers_table_1_gives_its_printed_statistic_and_the_rms_it_does_not_print():
+    """Table 1's twelve points give its printed mean errors and their norm (theoretical less
+    measured), so the RMS 3-D error the twin's is compared with (0.103 mm) comes from the
+    same rows, not a guess."""
+    from twin import paper
+
+    d = paper.TABLE1_POSITIONING_MM[:, :3] - paper.TABLE1_POSITIONING_MM[:, 3:]
+    np.testing.assert_allclose(d.mean(axis=0), [0.0443, -0.0098, -0.0319], atol=5e-5)
+    assert np.linalg.norm(d.mean(axis=0)) == pytest.approx(paper.POSITIONING_MM, abs=5e-5)
+    assert paper.POSITIONING_RMS_MM == pytest.approx(0.1027, abs=1e-4)
+
+
 def test_points_csv_has_every_point_with_truth(default_run):
     _, r, out = default_run
     rows = list(csv.DictReader(open(out / "points.csv")))

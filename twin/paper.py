@@ -51,5 +51,25 @@ BANDS = (0.0, 0.2e-3, 0.4e-3, 0.6e-3, 0.8e-3, np.inf)
 BAND_SHARES_PERCENT = (19.12, 43.63, 25.98, 7.35, 3.92)
 #: Table 1: SMR positioning accuracy [mm] (the norm of the mean signed error).
 POSITIONING_MM = 0.0555
+#: Table 1's twelve points P1..P12 [mm]: the offset theoretical centre (x, y, z), then the
+#: measured one. Its printed means (0.0443, −0.0098, −0.0319 mm) and their norm are the
+#: theoretical less the measured, over these twelve.
+TABLE1_POSITIONING_MM = np.array([
+    [1599.6086, 12223.1160, 325.4241, 1599.4228, 12223.0621, 325.4039],
+    [1549.3665, 12130.5962, 386.7530, 1549.3746, 12130.5721, 386.8046],
+    [1471.4198, 12097.2049, 430.4361, 1471.3658, 12097.1657, 430.4877],
+    [1478.0346, 12002.0452, 459.1199, 1478.0671, 12002.0698, 459.0899],
+    [1410.9553, 12043.4065, 482.3446, 1410.9637, 12043.4587, 482.3811],
+    [1414.9430, 11980.8546, 511.5199, 1414.9191, 11980.8121, 511.5656],
+    [1360.7014, 12000.3392, 524.0457, 1360.7146, 12000.4538, 524.0779],
+    [1397.9772, 11940.0244, 582.7670, 1397.9358, 11940.1129, 582.8101],
+    [1300.2025, 11924.6758, 636.0514, 1300.0757, 11924.6551, 636.0892],
+    [1302.9640, 11869.2843, 695.4863, 1302.9531, 11869.3239, 695.5303],
+    [1281.1213, 11807.5968, 735.9440, 1281.0491, 11807.6314, 735.9864],
+    [1231.4351, 11824.9692, 788.6270, 1231.3566, 11824.9134, 788.6757]])
+#: The RMS 3-D error of those twelve [mm] (0.103), which the paper does not print: the figure
+#: the twin's RMS compares with (its |mean| shrinks with the number of points as well).
+POSITIONING_RMS_MM = float(np.sqrt(np.mean(np.sum((TABLE1_POSITIONING_MM[:, :3] - TABLE1_POSITIONING_MM[:, 3:]) ** 2,
+                                                 axis=1))))
 #: §4: points measured per minute.
 POINTS_PER_MINUTE = (50, 100)

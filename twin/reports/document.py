@@ -202,9 +202,12 @@ def inspect(r: dict, out: Path) -> Path:
     if r["points_measured"]:
         lines += ["## Beside the paper (Han et al. 2016)", ""]
         lines += _table(["", "paper", "twin"],
-                        [["SMR positioning accuracy mm (|mean error|, Table 1)", paper.POSITIONING_MM,
-                          r["positioning_accuracy_mm"]],
-                         ["SMR positioning RMS mm (against the true SMR)", None, r["positioning_true_rms_mm"]],
+                        [[f"SMR positioning accuracy mm (|mean error|, Table 1: the paper's over "
+                          f"{len(paper.TABLE1_POSITIONING_MM)} points, the twin's over {r['points_measured']})",
+                          paper.POSITIONING_MM, r["positioning_accuracy_mm"]],
+                         ["SMR positioning RMS 3-D mm (the paper's from its Table 1's points; the twin's by the "
+                          "tracker)", f"{paper.POSITIONING_RMS_MM:.4f}", r["positioning_rms_mm"]],
+                         ["SMR positioning RMS 3-D mm (against the true SMR)", None, r["positioning_true_rms_mm"]],
                          ["points per minute", f"{paper.POINTS_PER_MINUTE[0]}–{paper.POINTS_PER_MINUTE[1]}",
                           r["points_per_minute"]]])
         lines += ["## Manufacturing-error bands (Table 2)", ""]

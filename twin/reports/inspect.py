@@ -15,8 +15,10 @@ def print_inspect(r: dict, scenario: str, out, record) -> None:
               f"{r['registration_true_error_mm']:.4f} mm / {r['registration_true_error_deg']:.5f}°"
               + "".join(f"; {f}" for f in r["tooling_faults"]))
     if r["points_measured"]:
-        print(f"SMR positioning: {r['positioning_accuracy_mm']:.4f} mm (the paper's |mean error|; paper "
-              f"{paper.POSITIONING_MM} mm), RMS 3-D {r['positioning_rms_mm']:.4f} mm; against the true SMR "
+        n = len(paper.TABLE1_POSITIONING_MM)
+        print(f"SMR positioning: {r['positioning_accuracy_mm']:.4f} mm (the paper's |mean error|, over "
+              f"{r['points_measured']} points; paper {paper.POSITIONING_MM} mm over its {n}), RMS 3-D "
+              f"{r['positioning_rms_mm']:.4f} mm (paper's {n}: {paper.POSITIONING_RMS_MM:.4f} mm); against the true SMR "
               f"{r['positioning_true_accuracy_mm']:.4f} mm, RMS {r['positioning_true_rms_mm']:.4f} mm")
         print(f"manufacturing error: estimated {r['min_error_mm']:+.3f} … {r['max_error_mm']:+.3f} mm, true "
               f"{r['min_true_error_mm']:+.3f} … {r['max_true_error_mm']:+.3f} mm; RMS(estimated − true) "
