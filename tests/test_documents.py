@@ -123,5 +123,7 @@ def test_the_headline_says_why_a_docking_beats_its_floor():
                           "at the joints' expense (3 of 3 out).")
     assert "-0." not in below and "own share" not in below
     assert "closer than that pose leaves it" in lines(_sign_off_report(-0.1, 1, False))[2]
+    assert lines(_sign_off_report(-0.001, 3, False))[2].endswith(
+        "The docking's own share of the worst KC: none (it lies 0.001 mm closer than that pose, with every joint in).")
     above = lines(_sign_off_report(0.208, 0, True))[2]
     assert above.endswith("The docking's own share of the worst KC: 0.208 mm; the rest is the parts' tolerances.")

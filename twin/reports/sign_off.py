@@ -39,12 +39,13 @@ def lines(r: dict) -> list[str]:
         if f["excess_kc_mm"] >= 0.0:
             share = (f"The docking's own share of the worst KC: {_mm(f['excess_kc_mm'])}; the rest is the parts' "
                      f"tolerances.")
-        else:   # below the floor: only by leaving joints off their requirement, which the floor does not
+        elif so["joints_in"] < so["joints"]:   # below the floor by leaving joints out, which the floor does not
             ref = "that fit" if f["no_pose_meets_every_requirement"] else "that pose"
             share = (f"The worst KC is {_mm(-f['excess_kc_mm'])} closer than {ref} leaves it: the docking placed "
-                     f"the KCs at the joints' expense"
-                     + (f" ({so['joints'] - so['joints_in']} of {so['joints']} out)." if so["joints_in"] < so["joints"]
-                        else "."))
+                     f"the KCs at the joints' expense ({so['joints'] - so['joints_in']} of {so['joints']} out).")
+        else:   # every joint in and below the best-KC pose: that fit stopped short of its optimum
+            share = (f"The docking's own share of the worst KC: none (it lies {_mm(-f['excess_kc_mm'])} closer than "
+                     f"that pose, with every joint in).")
         out.append(f"Against the best these parts allow: a perfect hole-on-hole fit leaves the worst KC at "
                    f"{_mm(f['hole_on_hole_kc_worst_mm'])}; {best}. {share}")
     st = r["stages"][-1] if r.get("stages") else None
