@@ -130,6 +130,42 @@ def test_a_two_worker_study_ends_its_workers_on_sigterm(tmp_path):
     assert 1 <= len(kept) < 6    # what was measured is kept; the study did not run on
 
 
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGHUP])
+def test_a_two_worker_study_ends_cleanly_when_its_whole_group_is_signalled(tmp_path, sig):
+    """Ctrl-C and a closing terminal signal every process of the foreground group, the
+    study's worker too: the command still ends in its one line (no worker's traceback), the
+    trial its worker was running ends and is journaled, and nothing is left behind."""
+    out = tmp_path / "study"
+    proc = subprocess.Popen([sys.executable, "-m", "twin", "montecarlo", str(IDEAL), "--trials", "6", "--workers", "2",
+                             "--out", str(out), "--sweep", "camera.downscale=0.25"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, env=os.environ | {"MUJOCO_GL": "egl"},
+                            start_new_session=True)
+    journal = out / "trials.jsonl"
+    t0 = time.time()
+    while time.time() - t0 < 180 and not (journal.exists() and journal.read_text().count("\n") >= 1):
+        time.sleep(0.2)
+    assert proc.poll() is None, "the study ended before the signal"
+    family = _descendants(proc.pid)
+    assert family, "the study started no worker"
+    os.killpg(proc.pid, sig)   # the group: the command and its worker, as a terminal does
+    try:
+        _, err = proc.communicate(timeout=90)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise AssertionError(f"the study did not end within 90 s of {signal.Signals(sig).name}")
+    t0 = time.time()
+    while _alive(family) and time.time() - t0 < 15:
+        time.sleep(0.2)
+    left = _alive(family)
+    for p in left:
+        os.kill(p, signal.SIGKILL)
+    assert not left, f"worker processes left behind: {left}"
+    assert proc.returncode == 130 and "Traceback" not in err, err
+    assert f"stopped ({signal.Signals(sig).name})" in err, err
+    kept = journal.read_text().splitlines()
+    assert 1 <= len(kept) < 6 and all(line.endswith("}") for line in kept)
+
+
 def test_twin_design_ends_its_validation_workers_on_sigterm(tmp_path):
     """Mid-validation, a design's 2-worker study is the command's: it ends with it, and the
     trials it journaled stay for the next run to resume."""

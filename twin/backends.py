@@ -20,6 +20,7 @@ import dataclasses
 import multiprocessing
 import os
 import queue
+import signal
 import sys
 import threading
 import time
@@ -88,6 +89,17 @@ def _one_render_thread() -> None:
     cv2.setNumThreads(1)
 
 
+def _pool_worker() -> None:
+    """A local pool worker's start: one render thread, and deaf to Ctrl-C and a closing
+    terminal, which signal the whole process group. The command ends its pool itself, once the
+    trial running here has ended and is journaled; SIGTERM ends a worker at once (Python's
+    default, not the command's own handler that a fork inherits)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _one_render_thread()
+
+
 def _ready() -> int:
     return os.getpid()
 
@@ -104,7 +116,7 @@ class LocalBackend:
         self.workers = workers
         self.method = start_method()
         ctx = multiprocessing.get_context(self.method)
-        self.pool = (ProcessPoolExecutor(max_workers=workers - 1, mp_context=ctx, initializer=_one_render_thread)
+        self.pool = (ProcessPoolExecutor(max_workers=workers - 1, mp_context=ctx, initializer=_pool_worker)
                      if workers > 1 else None)
         if self.pool is not None and self.method == "fork":
             # fork every worker now, from this thread alone, before this process renders
@@ -139,7 +151,10 @@ class LocalBackend:
                     return
                 try:
                     done.put(self.pool.submit(run_trial, spec).result())
-                except Exception as exc:  # the pool itself broke (a worker killed): say so here
+                except (Exception, KeyboardInterrupt) as exc:
+                    # the pool broke (a worker killed), or a worker's trial was interrupted (one
+                    # signalled on its own): either ends the study in this process's main
+                    # thread, not as a traceback of this one
                     done.put(exc)
                     return
 
@@ -149,6 +164,8 @@ class LocalBackend:
                     row = done.get_nowait()
                 except queue.Empty:
                     return
+                if isinstance(row, KeyboardInterrupt):
+                    raise row
                 if isinstance(row, Exception):
                     raise TwinError(f"a study worker process failed: {row}")
                 on_row(row)
@@ -168,12 +185,19 @@ class LocalBackend:
                 time.sleep(0.05)
                 drain()
             drain()
-        finally:   # stopped early (an interrupt, a broken pool): the feeders take nothing more
+        finally:   # stopped early (an interrupt, a broken pool): the feeders take nothing more,
+            # and what the workers are running ends and is journaled: nothing measured is lost
             while not todo.empty():
                 try:
                     todo.get_nowait()
                 except queue.Empty:
                     break
+            for t in feeders:
+                t.join()
+            while not done.empty():
+                row = done.get_nowait()
+                if isinstance(row, dict):
+                    on_row(row)
 
     def close(self):
         if self.pool is not None:   # after an interrupt: nothing queued starts, the running trial ends

@@ -19,7 +19,11 @@ class Ended(KeyboardInterrupt):
 
     def __init__(self, signum: int):
         super().__init__(signal.Signals(signum).name)
+        self.signum = int(signum)
         self.signal = signal.Signals(signum).name
+
+    def __reduce__(self):   # a worker's, sent back to the study that started it
+        return Ended, (self.signum,)
 
 
 def _raise(signum, frame):
