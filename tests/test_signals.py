@@ -161,7 +161,7 @@ def test_a_two_worker_study_ends_cleanly_when_its_whole_group_is_signalled(tmp_p
         os.kill(p, signal.SIGKILL)
     assert not left, f"worker processes left behind: {left}"
     assert proc.returncode == 130 and "Traceback" not in err, err
-    assert f"stopped ({signal.Signals(sig).name})" in err, err
+    assert err.rstrip().splitlines()[-1] == f"twin: stopped ({signal.Signals(sig).name}); what was measured is kept"
     kept = journal.read_text().splitlines()
     assert 1 <= len(kept) < 6 and all(line.endswith("}") for line in kept)
 

@@ -11,6 +11,7 @@ exits 3, after writing its report.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import shlex
@@ -144,8 +145,10 @@ def _cmd_tour(args) -> int:
     return 0
 
 
+@contextlib.contextmanager
 def _progress_bar(quiet: bool):
-    """A study's progress callback: a tqdm bar on stderr per batch of trials."""
+    """A study's progress callback: a tqdm bar on stderr per batch of trials, closed when the
+    command's work ends however it ends (so that a stop's one line comes after it)."""
     from tqdm import tqdm
 
     bar = {"bar": None}
@@ -160,7 +163,11 @@ def _progress_bar(quiet: bool):
         bar["bar"].set_postfix(failed=failed)
         if done == bar["bar"].total:
             bar["bar"].close()
-    return progress
+    try:
+        yield progress
+    finally:
+        if bar["bar"] is not None:
+            bar["bar"].close()
 
 
 def _cmd_montecarlo(args) -> int:
@@ -168,10 +175,11 @@ def _cmd_montecarlo(args) -> int:
     from twin.study import run_study
 
     out = Path(args.out) if args.out else Path("runs") / "montecarlo"
-    summary = run_study(args.scenario, trials=args.trials, seed=args.seed, out=out,
-                        workers=args.workers or os.cpu_count() or 1, backend=args.backend,
-                        address=args.address, sweeps=args.sweep, resume=args.resume,
-                        until_stable=args.until_stable, progress=_progress_bar(args.json))
+    with _progress_bar(args.json) as progress:
+        summary = run_study(args.scenario, trials=args.trials, seed=args.seed, out=out,
+                            workers=args.workers or os.cpu_count() or 1, backend=args.backend,
+                            address=args.address, sweeps=args.sweep, resume=args.resume,
+                            until_stable=args.until_stable, progress=progress)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -199,10 +207,11 @@ def _cmd_budget(args) -> int:
     if args.trials is None:
         raise TwinError("twin budget: --trials is required (or --list)")
     out = Path(args.out) if args.out else Path("runs") / "budget"
-    result = run_budget(args.scenario, method=args.method, trials=args.trials, seed=args.seed, out=out,
-                        workers=args.workers or os.cpu_count() or 1, backend=args.backend, address=args.address,
-                        resume=args.resume, sources=args.sources.split(",") if args.sources else None,
-                        progress=_progress_bar(args.json))
+    with _progress_bar(args.json) as progress:
+        result = run_budget(args.scenario, method=args.method, trials=args.trials, seed=args.seed, out=out,
+                            workers=args.workers or os.cpu_count() or 1, backend=args.backend, address=args.address,
+                            resume=args.resume, sources=args.sources.split(",") if args.sources else None,
+                            progress=progress)
     if args.json:
         print(json.dumps(result, indent=2))
     else:
@@ -216,13 +225,13 @@ def _cmd_design(args) -> int:
     from twin.design.search import OBJECTIVES
 
     out = Path(args.out) if args.out else Path("runs") / "design"
-    result = run_design(args.scenario, vary=args.vary, objective=args.objective, evaluations=args.evaluations,
-                        out=out, seed=args.seed, min_transmitters=args.min_transmitters, random=args.random,
-                        validate_trials=args.validate, workers=args.workers or os.cpu_count() or 1,
-                        snapshots=not args.no_snapshots, hold=tuple(args.hold or ()),
-                        save_as=Path(args.save_as) if args.save_as else None,
-                        command="twin " + shlex.join(args.argv),
-                        progress=_progress_bar(args.json))
+    with _progress_bar(args.json) as progress:
+        result = run_design(args.scenario, vary=args.vary, objective=args.objective, evaluations=args.evaluations,
+                            out=out, seed=args.seed, min_transmitters=args.min_transmitters, random=args.random,
+                            validate_trials=args.validate, workers=args.workers or os.cpu_count() or 1,
+                            snapshots=not args.no_snapshots, hold=tuple(args.hold or ()),
+                            save_as=Path(args.save_as) if args.save_as else None,
+                            command="twin " + shlex.join(args.argv), progress=progress)
     if args.json:
         print(json.dumps({k: result[k] for k in ("base", "design", "changed", "random", "validation") if k in result},
                          indent=2, default=float))
