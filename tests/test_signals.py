@@ -5,6 +5,7 @@ worker processes — and say so in one line."""
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import socket
@@ -184,3 +185,37 @@ def test_twin_design_ends_its_validation_workers_on_sigterm(tmp_path):
     assert not left, f"worker processes left behind: {left}"
     assert proc.returncode == 130 and "SIGTERM" in err and "Traceback" not in err
     assert 1 <= sum(len(j.read_text().splitlines()) for j in journals) < 12   # kept, and it did not run on
+
+
+@pytest.mark.parametrize("job, scenario, wait_for", [
+    ("dock", DEFAULT, "stand-off:"),
+    ("inspect", Path(DEFAULT).parent / "aileron_inspection.toml", "station 1:"),
+])
+def test_a_run_told_to_end_reports_what_it_measured(tmp_path, job, scenario, wait_for):
+    """Ctrl-C mid-run (SIGINT to the group, as a terminal sends it): the run's report is
+    written with what it measured until then (the docking's stages with the truth where it
+    stopped; the inspection's points), marked stopped and why, before the command ends in
+    its one line."""
+    out = tmp_path / job
+    proc = subprocess.Popen([sys.executable, "-m", "twin", job, str(scenario), "--out", str(out), "--no-record"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            env=os.environ | {"MUJOCO_GL": "egl", "PYTHONUNBUFFERED": "1"}, start_new_session=True)
+    seen = []
+    for line in proc.stderr:   # its progress: far enough to have measured something
+        seen.append(line)
+        if line.lstrip().startswith(wait_for):
+            break
+    time.sleep(1.0)
+    assert proc.poll() is None, "the run ended before the signal"
+    os.killpg(proc.pid, signal.SIGINT)
+    _, rest = proc.communicate(timeout=60)
+    err = "".join(seen) + rest
+    assert proc.returncode == 130 and "Traceback" not in err, err
+    assert err.rstrip().splitlines()[-1] == "twin: stopped (SIGINT); what was measured is kept"
+    r = json.loads((out / "report.json").read_text())
+    assert r["status"] == "stopped" and r["reason"].startswith("interrupted (SIGINT)")
+    assert (out / "report.md").exists()
+    if job == "dock":
+        assert [s["name"] for s in r["stages"]][:2] == ["initial", "stand-off"] and r["stages"][-1]["name"] == "at stop"
+    else:
+        assert 0 < r["points_measured"] < r["points_planned"]

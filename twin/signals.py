@@ -43,3 +43,9 @@ def ends_like_ctrl_c():
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
+
+
+def interrupted(exc: KeyboardInterrupt) -> str:
+    """A run's stop reason when it was told to end: what its report says before the command
+    ends (Ctrl-C is SIGINT)."""
+    return f"interrupted ({getattr(exc, 'signal', 'SIGINT')}); the report holds what was measured until then"

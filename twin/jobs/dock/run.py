@@ -33,6 +33,7 @@ from twin.jobs.dock.report import (DOCKED, STOPPED, DockReport, Stage, record_fo
                                    sign_off)
 from twin.jobs.dock.safety import ContactWatch, StopRun
 from twin.jobs.dock.truth import Truth
+from twin.signals import interrupted
 from twin.solvers import uncertainty
 from twin.transforms import inv_T, transform_points
 
@@ -287,6 +288,7 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
                            path=record, spawn=spawn, connect=connect)
     walls = {}
     status, reason = STOPPED, None
+    ended = None   # told to end (Ctrl-C, SIGTERM, SIGHUP): the report first, then the command ends
     try:
         if run.rec is not None:
             record_static(run, run.rec)
@@ -303,6 +305,9 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
         if progress:
             progress(f"stopped: {reason}")
         run.add_stage("at stop", {})  # the truth where the run stopped
+    except KeyboardInterrupt as exc:
+        ended, status, reason = exc, STOPPED, interrupted(exc)
+        run.add_stage("at stop", {})
     finally:
         run.close()
         if run.rec is not None:
@@ -325,6 +330,8 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
     if out is not None:
         report.write(out)
         write_document(report, run.frames, out)
+    if ended is not None:
+        raise ended
     return report
 
 

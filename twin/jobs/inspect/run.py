@@ -25,6 +25,7 @@ from twin.errors import SolverError
 from twin.instruments.suite import build_inspection_instruments
 from twin.jobs.inspect import measure, report
 from twin.jobs.inspect.plan import plan_inspection
+from twin.signals import interrupted
 
 #: Simulated time between recorded poses [s].
 RECORD_PERIOD = 0.05
@@ -118,12 +119,15 @@ def run_inspect(scenario, *, seed=None, out: Path | None = None, record: Path | 
                        blueprint=blueprint.inspect, path=record, spawn=spawn, connect=connect)
     run.rec = rec
     status, reason = "inspected", None
+    ended = None   # told to end (Ctrl-C, SIGTERM, SIGHUP): the points measured are reported first
     try:
         if rec is not None:
             report.record_static(run, rec)
         results = run.run()
     except SolverError as exc:
         status, reason, results = "stopped", str(exc), run.results
+    except KeyboardInterrupt as exc:
+        ended, status, reason, results = exc, "stopped", interrupted(exc), run.results
     t = time.perf_counter()
     data = report.post_process(run, results)
     run.phase_wall["post"] = time.perf_counter() - t
@@ -147,4 +151,6 @@ def run_inspect(scenario, *, seed=None, out: Path | None = None, record: Path | 
         from twin.reports import document
 
         document.inspect(data, out)
+    if ended is not None:
+        raise ended
     return data
