@@ -122,3 +122,21 @@ def test_fit_with_sigma_refuses_point_sets_that_do_not_fit_one_transform(tmp_pat
     assert main(["fit", f, g, "--sigma-mm", "0.05", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["consistent_with_sigma"] is True and 0.3 < out["chi2_per_dof"] < 3.0
+
+
+@pytest.mark.parametrize("argv", [
+    ["dock", "{ideal}", "--no-record"], ["inspect", "{inspection}", "--no-record"], ["measure", "{ideal}"],
+    ["montecarlo", "{ideal}", "--trials", "1"], ["budget", "{ideal}", "--trials", "2"],
+    ["design", "{default}", "--vary", "dock.tilt_source=faces,centres"],
+])
+def test_an_output_directory_that_cannot_be_made_is_one_line_before_anything_runs(tmp_path, capsys, argv):
+    """--out under a file: one line naming the directory and why, exit 2 (before the run, not
+    a traceback after it)."""
+    from conftest import DEFAULT, IDEAL, ROOT
+    from twin.cli import main
+
+    (tmp_path / "a_file").write_text("")
+    paths = {"ideal": str(IDEAL), "default": str(DEFAULT), "inspection": str(ROOT / "scenarios/aileron_inspection.toml")}
+    assert main([a.format(**paths) for a in argv] + ["--out", str(tmp_path / "a_file" / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"twin: error: {tmp_path / 'a_file' / 'out'}: cannot make the output directory there (Not a directory)"]

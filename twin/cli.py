@@ -387,6 +387,10 @@ def main(argv: list[str] | None = None) -> int:
     except TwinError as exc:
         print(f"twin: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:   # a file the command reads or writes (a full disk, a permission): the one line
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"twin: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt as exc:   # Ctrl-C, SIGTERM, SIGHUP: every clean-up has run
         print(f"twin: stopped ({getattr(exc, 'signal', 'SIGINT')}); what was measured is kept", file=sys.stderr)
         return 130

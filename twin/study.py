@@ -29,6 +29,7 @@ import numpy as np
 
 from twin.backends import LocalBackend, RayBackend, TrialSpec, run_trial  # noqa: F401
 from twin.errors import TwinError
+from twin.outdir import make_out_dir
 from twin.solvers import quantiles
 
 
@@ -87,7 +88,7 @@ def check_counts(trials, workers, lo: int, hi: int) -> None:
 def open_journal(out: Path, meta: dict, resume: bool, same: tuple[str, ...]) -> list[dict]:
     """Make DIR, check that a --resume continues the same study (the `same` keys of its meta),
     write the meta (DIR/study.json) and return the rows journaled so far."""
-    out.mkdir(parents=True, exist_ok=True)
+    make_out_dir(out)
     journal, meta_path = out / "trials.jsonl", out / "study.json"
     if resume and meta_path.exists():
         old = json.loads(meta_path.read_text())

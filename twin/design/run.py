@@ -17,6 +17,7 @@ from twin.design.search import Objective, optimise, prune, random_layouts
 from twin.design.variables import parse
 from twin.errors import TwinError
 from twin.jobs.dock.predict import predict
+from twin.outdir import make_out_dir
 from twin.scenario import load_scenario
 
 
@@ -39,7 +40,7 @@ def run_design(scenario: str, *, vary: list[str], objective: str = "coaxiality_a
     variables = parse(vary, scenario)
     if evaluations < 1 or random < 0 or validate_trials < 0:
         raise TwinError("twin design: --evaluations must be ≥ 1, --random and --validate ≥ 0")
-    out.mkdir(parents=True, exist_ok=True)
+    make_out_dir(out)
     f = Objective(scenario, variables, objective, min_transmitters, tuple(hold))
     base = f.evaluate({v.key: v.base for v in variables})
     if base.violations:

@@ -7,6 +7,8 @@ import sys
 import time
 from pathlib import Path
 
+from twin.outdir import make_out_dir
+
 
 def add_run_arguments(p, job: str) -> None:
     p.add_argument("--seed", type=int)
@@ -20,7 +22,7 @@ def add_run_arguments(p, job: str) -> None:
 
 def outputs(args, job: str) -> tuple[Path, Path | None]:
     """The run's output directory and recording file (None: no recording or a live viewer)."""
-    out = Path(args.out) if args.out else Path("runs") / f"{job}-{time.strftime('%Y%m%d-%H%M%S')}"
+    out = make_out_dir(Path(args.out) if args.out else Path("runs") / f"{job}-{time.strftime('%Y%m%d-%H%M%S')}")
     record = None
     if not args.no_record and not (args.spawn or args.connect):
         record = Path(args.record) if args.record else out / f"{job}.rrd"

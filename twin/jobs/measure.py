@@ -21,6 +21,7 @@ from twin.jobs.dock.actual import actual
 from twin.errors import TwinError
 from twin.instruments.reading import ReadingLog
 from twin.instruments.suite import build_instruments
+from twin.outdir import make_out_dir
 from twin.solvers.rays import locate_receivers
 
 
@@ -38,6 +39,8 @@ class MeasureReport:
 
 
 def run_measure(scenario, *, seed: int | None = None, out: Path | None = None) -> MeasureReport:
+    if out is not None:
+        make_out_dir(out)   # before anything is read
     cell = build_cell(actual(scenario), seed=seed)   # the instruments read the world as it is
     ins = build_instruments(cell)
     try:
@@ -59,8 +62,6 @@ def run_measure(scenario, *, seed: int | None = None, out: Path | None = None) -
                           "ray_condition": fix.condition}
             receivers.append(entry)
         frames = []
-        if out is not None:
-            out.mkdir(parents=True, exist_ok=True)
         for name, cam in ins.cameras.items():
             f = cam.capture()
             entry = {"camera": name, "time_s": f.time, "shape": list(f.image.shape), "K": f.K.tolist(),
