@@ -219,3 +219,14 @@ def test_a_run_told_to_end_reports_what_it_measured(tmp_path, job, scenario, wai
         assert [s["name"] for s in r["stages"]][:2] == ["initial", "stand-off"] and r["stages"][-1]["name"] == "at stop"
     else:
         assert 0 < r["points_measured"] < r["points_planned"]
+
+
+def test_an_ended_command_crosses_a_process_boundary_as_itself():
+    """`Ended` (SIGTERM, SIGHUP) pickles back to itself, as a worker's exception reaches the
+    command that started it (its signal name is not a signal number)."""
+    import pickle
+
+    from twin.signals import Ended
+
+    e = pickle.loads(pickle.dumps(Ended(signal.SIGHUP)))
+    assert type(e) is Ended and e.signal == "SIGHUP" and isinstance(e, KeyboardInterrupt)
