@@ -187,11 +187,11 @@ def test_twin_design_ends_its_validation_workers_on_sigterm(tmp_path):
     assert 1 <= sum(len(j.read_text().splitlines()) for j in journals) < 12   # kept, and it did not run on
 
 
-@pytest.mark.parametrize("job, scenario, wait_for", [
-    ("dock", DEFAULT, "stand-off:"),
-    ("inspect", Path(DEFAULT).parent / "aileron_inspection.toml", "station 1:"),
+@pytest.mark.parametrize("job, scenario, wait_for, then_s", [
+    ("dock", DEFAULT, "stand-off:", 0.0),   # two stages measured, a few seconds of the run left
+    ("inspect", Path(DEFAULT).parent / "aileron_inspection.toml", "station 1:", 3.0),   # its points begin
 ])
-def test_a_run_told_to_end_reports_what_it_measured(tmp_path, job, scenario, wait_for):
+def test_a_run_told_to_end_reports_what_it_measured(tmp_path, job, scenario, wait_for, then_s):
     """Ctrl-C mid-run (SIGINT to the group, as a terminal sends it): the run's report is
     written with what it measured until then (the docking's stages with the truth where it
     stopped; the inspection's points), marked stopped and why, before the command ends in
@@ -205,7 +205,7 @@ def test_a_run_told_to_end_reports_what_it_measured(tmp_path, job, scenario, wai
         seen.append(line)
         if line.lstrip().startswith(wait_for):
             break
-    time.sleep(1.0)
+    time.sleep(then_s)
     assert proc.poll() is None, "the run ended before the signal"
     os.killpg(proc.pid, signal.SIGINT)
     _, rest = proc.communicate(timeout=60)
