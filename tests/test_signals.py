@@ -59,11 +59,15 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def _ends(proc: subprocess.Popen, sig: int, timeout: float) -> tuple[set[int], str]:
-    """Send `sig` to the command alone; (its descendants still alive after it ended, stderr)."""
+def _ends(proc: subprocess.Popen, sig: int, timeout: float, group: bool = False) -> tuple[set[int], str]:
+    """Send `sig` to the command alone, or to its whole process group (as a terminal sends
+    Ctrl-C and its closing); (its descendants still alive after it ended, stderr)."""
     family = _descendants(proc.pid)
     assert family, "the command started no child to leave behind"
-    proc.send_signal(sig)
+    if group:
+        os.killpg(proc.pid, sig)
+    else:
+        proc.send_signal(sig)
     try:
         _, err = proc.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -113,7 +117,12 @@ def test_twin_view_web_ends_its_viewer_on_a_signal(small_recording, sig):
         assert s.connect_ex(("127.0.0.1", web)) != 0
 
 
-def test_a_two_worker_study_ends_its_workers_on_sigterm(tmp_path):
+@pytest.mark.parametrize("sig, group", [(signal.SIGTERM, False), (signal.SIGINT, True), (signal.SIGHUP, True)])
+def test_a_two_worker_study_ends_its_workers_when_told(tmp_path, sig, group):
+    """`kill` signals the command alone; Ctrl-C and a closing terminal signal every process
+    of the foreground group, the study's worker too. Either way the command ends in its one
+    line (no worker's traceback), what was measured is kept (the trial the worker was running
+    ends and is journaled), and nothing is left behind."""
     out = tmp_path / "study"
     proc = subprocess.Popen([sys.executable, "-m", "twin", "montecarlo", str(IDEAL), "--trials", "6", "--workers", "2",
                              "--out", str(out), "--sweep", "camera.downscale=0.25"], stdout=subprocess.DEVNULL,
@@ -124,47 +133,12 @@ def test_a_two_worker_study_ends_its_workers_on_sigterm(tmp_path):
     while time.time() - t0 < 180 and not (journal.exists() and journal.read_text().count("\n") >= 1):
         time.sleep(0.2)
     assert proc.poll() is None, "the study ended before the signal"
-    left, err = _ends(proc, signal.SIGTERM, timeout=90)
-    assert not left, f"worker processes left behind: {left}"
-    assert proc.returncode == 130 and "SIGTERM" in err and "Traceback" not in err
-    kept = journal.read_text().splitlines()
-    assert 1 <= len(kept) < 6    # what was measured is kept; the study did not run on
-
-
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGHUP])
-def test_a_two_worker_study_ends_cleanly_when_its_whole_group_is_signalled(tmp_path, sig):
-    """Ctrl-C and a closing terminal signal every process of the foreground group, the
-    study's worker too: the command still ends in its one line (no worker's traceback), the
-    trial its worker was running ends and is journaled, and nothing is left behind."""
-    out = tmp_path / "study"
-    proc = subprocess.Popen([sys.executable, "-m", "twin", "montecarlo", str(IDEAL), "--trials", "6", "--workers", "2",
-                             "--out", str(out), "--sweep", "camera.downscale=0.25"], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True, env=os.environ | {"MUJOCO_GL": "egl"},
-                            start_new_session=True)
-    journal = out / "trials.jsonl"
-    t0 = time.time()
-    while time.time() - t0 < 180 and not (journal.exists() and journal.read_text().count("\n") >= 1):
-        time.sleep(0.2)
-    assert proc.poll() is None, "the study ended before the signal"
-    family = _descendants(proc.pid)
-    assert family, "the study started no worker"
-    os.killpg(proc.pid, sig)   # the group: the command and its worker, as a terminal does
-    try:
-        _, err = proc.communicate(timeout=90)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        raise AssertionError(f"the study did not end within 90 s of {signal.Signals(sig).name}")
-    t0 = time.time()
-    while _alive(family) and time.time() - t0 < 15:
-        time.sleep(0.2)
-    left = _alive(family)
-    for p in left:
-        os.kill(p, signal.SIGKILL)
+    left, err = _ends(proc, sig, timeout=90, group=group)
     assert not left, f"worker processes left behind: {left}"
     assert proc.returncode == 130 and "Traceback" not in err, err
     assert err.rstrip().splitlines()[-1] == f"twin: stopped ({signal.Signals(sig).name}); what was measured is kept"
     kept = journal.read_text().splitlines()
-    assert 1 <= len(kept) < 6 and all(line.endswith("}") for line in kept)
+    assert 1 <= len(kept) < 6 and all(line.endswith("}") for line in kept)   # kept; the study did not run on
 
 
 def test_twin_design_ends_its_validation_workers_on_sigterm(tmp_path):
