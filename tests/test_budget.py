@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -128,6 +129,12 @@ def test_an_oat_budget_too_small_to_mean_anything_says_so(synthetic, tmp_path, c
         assert not b["adequate"] and b["base_needed"] == 8 and b["base_needed_is"] == "at least"
     out = capsys.readouterr().out
     assert "too few trials a setting for these intervals to rank anything" in out
+    # each metric's figures at its unit's resolution (0.1 µm, 1e-5°), not to 4 significant digits
+    heads = [line for line in out.splitlines() if ": RMS all on " in line]
+    assert len(heads) == len(METRICS)
+    for line in heads:
+        d = 4 if line.split(":")[0].endswith("_mm") else 5
+        assert re.fullmatch(rf"\S+: RMS all on \d+\.\d{{{d}}}, all off \d+\.\d{{{d}}}; p95 all on \d+\.\d{{{d}}}", line), line
     assert "at least --trials 8 reach ±10 (2 trials give a bootstrap of 3 distinct resamples)" in out
     res = budget.run_budget(DOCK, method="oat", trials=40, seed=3, out=tmp_path / "b", sources=list(SOURCES))
     for m in CHECKED:

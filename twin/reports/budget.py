@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import math
 
+from twin.reports.resolution import figure, unit_of
+
 
 def budget_table(result: dict) -> str:
     oat = result["method"] == "oat"
@@ -22,11 +24,13 @@ def budget_table(result: dict) -> str:
             lines += ["", f"{m}: no shares — no trial index docked in every setting (they need pairs)"]
             if failing:
                 lines += [f"  conditional on docking, {label}: "
-                          + (f"RMS {c['rms']:.4g}, p95 {c['p95']:.4g} over {c['trials']} docked" if c else "none docked")
+                          + (f"RMS {figure(c['rms'], unit_of(m))}, p95 {figure(c['p95'], unit_of(m))} over "
+                             f"{c['trials']} docked" if c else "none docked")
                           for label, o in outcome.items() for c in [o["conditional_on_docking"].get(m)]]
             continue
-        head = (f"{m}: RMS all on {b['rms_all']:.4g}, all off {b['rms_none']:.4g}; p95 all on {b['p95_all']:.4g}"
-                if oat else f"{m}: mean {b['mean']:.4g}, std {b['std']:.4g}")
+        u = unit_of(m)
+        head = (f"{m}: RMS all on {figure(b['rms_all'], u)}, all off {figure(b['rms_none'], u)}; p95 all on "
+                f"{figure(b['p95_all'], u)}" if oat else f"{m}: mean {figure(b['mean'], u)}, std {figure(b['std'], u)}")
         if failing:
             head += f" — over the {b['trials']} {'trial indices' if oat else 'base samples'} that docked " \
                     "in every setting (conditional on docking)"
@@ -43,7 +47,7 @@ def budget_table(result: dict) -> str:
             lines.append(f"  {r['source']:<18} {r['share'] * 100:8.1f} "
                          f"[{r['share_ci'][0] * 100:6.1f}, {r['share_ci'][1] * 100:6.1f}] "
                          f"{r['total_share'] * 100:8.1f} [{r['total_share_ci'][0] * 100:6.1f}, "
-                         f"{r['total_share_ci'][1] * 100:6.1f}]" + (f" {r['p95_only']:10.4g}" if oat else ""))
+                         f"{r['total_share_ci'][1] * 100:6.1f}]" + (f" {figure(r['p95_only'], u):>10}" if oat else ""))
     return "\n".join(lines)
 
 

@@ -11,24 +11,8 @@ import numpy as np
 from twin import paper
 from twin.reports.dock import paper_rows
 from twin.reports import adjustment
+from twin.reports.resolution import figure, unit_of
 from twin.reports.study import ESTIMATOR_FIGURES
-
-
-#: A figure at the resolution it means, the smallest step any report prints (SPEC §8, issue
-#: 22): 0.1 µm, 1e-5°; a share to 0.01 %. Anything else at 4 significant digits.
-RESOLUTION = {"mm": ".4f", "µm": ".1f", "°": ".5f", "%": ".2f"}
-
-
-def _unit(label: str) -> str | None:
-    """The unit a header or a row label names ("true ΔP mm", "fork 1 α °", a key "…_deg")."""
-    words = label.replace("_mm", " mm").replace("_um", " µm").replace("_deg", " °").split()
-    return next((u for u in RESOLUTION if u in words), None)
-
-
-def _num(v, unit: str | None) -> str:
-    if isinstance(v, str):
-        return v
-    return "—" if v is None else format(v, RESOLUTION.get(unit, ".4g"))
 
 
 def _table(header: list[str], rows: list[list]) -> list[str]:
@@ -36,13 +20,13 @@ def _table(header: list[str], rows: list[list]) -> list[str]:
     else the row's (from its label); the paper's columns as the paper prints them. A "|"
     inside a cell (|θ|) is escaped."""
     esc = lambda v: v.replace("|", "\\|")  # noqa: E731
-    units = [_unit(h) for h in header]
+    units = [unit_of(h) for h in header]
 
     def cell(v, k: int, row_unit: str | None) -> str:
         if header[k].startswith("paper") and isinstance(v, (int, float)):
             return f"{v:g}"
-        return _num(v, units[k] or row_unit)
-    body = [[esc(cell(v, k, _unit(str(row[0])))) for k, v in enumerate(row)] for row in rows]
+        return figure(v, units[k] or row_unit)
+    body = [[esc(cell(v, k, unit_of(str(row[0])))) for k, v in enumerate(row)] for row in rows]
     return (["| " + " | ".join(esc(h) for h in header) + " |", "|" + "|".join(" --- " for _ in header) + "|"]
             + ["| " + " | ".join(row) + " |" for row in body] + [""])
 
@@ -281,9 +265,9 @@ def study(summary: dict, out: Path) -> Path:
         for key, st in e.items():
             if isinstance(st, dict) and "p95" in st:
                 ci = st["p95_ci95"]
-                u = _unit(key)
+                u = unit_of(key)
                 rows.append([key, st["mean"], st["p50"], st["p95"],
-                             f"[{_num(ci[0], u)}, {_num(ci[1], u)}]" if ci else "n too small", st["p99"]])
+                             f"[{figure(ci[0], u)}, {figure(ci[1], u)}]" if ci else "n too small", st["p99"]])
         lines += _table(["metric", "mean", "p50", "p95", "p95 95 % interval", "p99"], rows)
         u = e.get("uncertainty") or {}
         for stage, c in u.get("stages", {}).items():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from twin import paper
+from twin.reports.resolution import figure, unit_of
 
 #: The figures each estimator's coverage is given for on the same readings (final stage):
 #: the key's tail (`coverage_95_<what>`) and its label.
@@ -66,9 +67,10 @@ def print_study(summary: dict, scenario: str, seed: int, out, paper_limits: dict
         for key, st in e.items():
             if isinstance(st, dict) and "p95" in st:
                 ci = st["p95_ci95"]
-                ci_text = f"[{ci[0]:.5f}, {ci[1]:.5f}]" if ci else "(too few trials for a 95 % interval)"
-                print(f"    {key:36s} mean {st['mean']:.5f}  p50 {st['p50']:.5f}  p95 {st['p95']:.5f} "
-                      f"{ci_text}  p99 {st['p99']:.5f}")
+                u = unit_of(key)
+                ci_text = f"[{figure(ci[0], u)}, {figure(ci[1], u)}]" if ci else "(too few trials for a 95 % interval)"
+                print(f"    {key:36s} mean {figure(st['mean'], u)}  p50 {figure(st['p50'], u)}  "
+                      f"p95 {figure(st['p95'], u)} {ci_text}  p99 {figure(st['p99'], u)}")
         u = e.get("uncertainty")
         if u:
             for stage, c in u["stages"].items():
