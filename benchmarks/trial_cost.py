@@ -43,11 +43,17 @@ PARTS = (("physics steps (mj_step)", "mj_step", "~"),
          ("collision watch (_monitor)", "_monitor", "run.py"))
 
 
+def warmed(scenario: str):
+    """The scenario, after one trial of it in this process: imports, renderer, caches."""
+    sc = load_scenario(scenario)
+    dock.trial(sc, trial_seed(1, 0))
+    return sc
+
+
 def serve(scenario: str) -> None:
     """One warm-up trial, then a trial for each index read from stdin, its wall time printed:
     the baseline's side of `main`, in a process of its own with the baseline's code."""
-    sc = load_scenario(scenario)
-    dock.trial(sc, trial_seed(1, 0))  # warm-up: imports, renderer, caches
+    sc = warmed(scenario)
     print("READY", flush=True)
     for line in sys.stdin:
         t = time.perf_counter()
@@ -95,8 +101,7 @@ def main() -> None:
     ap.add_argument("--baseline", metavar="REV", help="also time git revision REV, in the same run")
     args = ap.parse_args()
     base = Baseline(args.baseline, args.scenario) if args.baseline else None
-    sc = load_scenario(args.scenario)
-    dock.trial(sc, trial_seed(1, 0))  # warm-up: imports, renderer, caches
+    sc = warmed(args.scenario)
     walls, before = [], []
     try:
         # trial by trial, the baseline's and this tree's in turn, so that the machine's drift

@@ -278,11 +278,17 @@ SOBOL_EXTRAPOLATE_FROM = 64
 SOBOL_RULE_BASE = 512
 
 
+def half_widths(b: dict) -> np.ndarray:
+    """Every share's and total share's 95 % interval half-width (upper side) in a budget."""
+    return np.array([h for r in b["sources"] for h in (r["share_ci"][1] - r["share"],
+                                                      r["total_share_ci"][1] - r["total_share"])], float)
+
+
 def adequacy(b: dict, n_base: int) -> dict:
     """Whether the indices' intervals mean anything: the widest half-width against
     SOBOL_HALF_WIDTH, and the base sample count that would bring the typical one there (the
     intervals narrow as 1/√N), as a power of 2 — at a tiny N, the rule's lower bound."""
-    halves = [h for r in b["sources"] for h in (r["share_ci"][1] - r["share"], r["total_share_ci"][1] - r["total_share"])]
+    halves = half_widths(b)
     half = max(halves)
     if n_base < SOBOL_EXTRAPOLATE_FROM:
         need, how = float(SOBOL_RULE_BASE), "at least"
@@ -304,8 +310,7 @@ def oat_adequacy(b: dict) -> dict:
     there (the intervals narrow as 1/√n); below OAT_BOOTSTRAP_FROM trials there is no interval
     to extrapolate from, and that count is the lower bound."""
     n = b["trials"]
-    halves = np.array([h for r in b["sources"] for h in (r["share_ci"][1] - r["share"],
-                                                        r["total_share_ci"][1] - r["total_share"])], float)
+    halves = half_widths(b)
     if not np.isfinite(halves).any():   # the sources change nothing: no share to rank
         return {"widest_half_width": None, "adequate": None}
     half = float(np.nanmax(halves))

@@ -26,7 +26,7 @@ def _table(header: list[str], rows: list[list]) -> list[str]:
         if header[k].startswith("paper") and isinstance(v, (int, float)):
             return f"{v:g}"
         return figure(v, units[k] or row_unit)
-    body = [[esc(cell(v, k, unit_of(str(row[0])))) for k, v in enumerate(row)] for row in rows]
+    body = [[esc(cell(v, k, u)) for k, v in enumerate(row)] for row in rows for u in [unit_of(str(row[0]))]]
     return (["| " + " | ".join(esc(h) for h in header) + " |", "|" + "|".join(" --- " for _ in header) + "|"]
             + ["| " + " | ".join(row) + " |" for row in body] + [""])
 
