@@ -66,6 +66,19 @@ def _close(r: dict, key: str, truth: float) -> None:
     assert hi - lo < 0.12, (r["source"], key, lo, hi)
 
 
+#: The 95th percentile of the norm of a standard 3-D normal: √(χ²₃ at 0.95) = √7.8147.
+CHI3_P95 = 2.79548
+
+
+def _rms_p95(r: dict, which: str, variance: float) -> None:
+    """The norm of a 3-D normal of this per-axis variance: RMS σ√3, p95 σ·CHI3_P95. Within 10 %
+    (at 600 trials the p95's own standard error is 2.5 %, the RMS's 2 %); the settings differ by
+    ≥ 20 % in σ, so the figure of a wrong setting fails."""
+    sigma = math.sqrt(variance)
+    assert r[f"rms_{which}"] == pytest.approx(sigma * math.sqrt(3), rel=0.1), (r["source"], which)
+    assert r[f"p95_{which}"] == pytest.approx(sigma * CHI3_P95, rel=0.1), (r["source"], which)
+
+
 def test_oat_recovers_the_shares_of_a_linear_model(synthetic, tmp_path):
     res = budget.run_budget(DOCK, method="oat", trials=600, seed=3, out=tmp_path, sources=list(SOURCES))
     total = sum(SIGMA[k] ** 2 for k in SOURCES)
@@ -79,6 +92,9 @@ def test_oat_recovers_the_shares_of_a_linear_model(synthetic, tmp_path):
         # the floor and the whole: RMS of a 3-D normal is σ√3
         assert b["rms_none"] == pytest.approx(FLOOR * np.sqrt(3), rel=0.1)
         assert b["rms_all"] == pytest.approx(np.sqrt(3 * (total + FLOOR ** 2)), rel=0.1)
+        for r in b["sources"]:   # what removing a source leaves, and what it alone gives
+            _rms_p95(r, "without", total - SIGMA[r["source"]] ** 2 + FLOOR ** 2)
+            _rms_p95(r, "only", SIGMA[r["source"]] ** 2 + FLOOR ** 2)
     assert all(res["metrics"][m]["adequate"] for m in CHECKED)
     assert (tmp_path / "budget.png").stat().st_size > 10_000
     lines = (tmp_path / "budget.csv").read_text().splitlines()
@@ -98,6 +114,35 @@ def test_sobol_recovers_the_shares_of_a_linear_model(synthetic, tmp_path):
                 assert hi - lo < 0.15
     assert res["trials"] == 1024 and len((tmp_path / "trials.jsonl").read_text().splitlines()) == 1024 * 5
     assert all(b["adequate"] for b in res["metrics"].values())
+
+
+def test_without_is_the_removal_half_of_oat(synthetic, tmp_path, capsys):
+    """`--method without` runs all on, all off and each source alone off: 2 + k settings, not
+    2 + 2k. Its settings are oat's, so with the same seed its totals, their intervals and what
+    removing each source leaves equal oat's to the bit; it has no share alone, and ranks by
+    the total."""
+    oat = budget.run_budget(DOCK, method="oat", trials=40, seed=3, out=tmp_path / "oat", sources=list(SOURCES))
+    assert main(["budget", DOCK, "--method", "without", "--trials", "40", "--sources", ",".join(SOURCES),
+                 "--out", str(tmp_path / "w"), "--seed", "3"]) == 0
+    res = json.loads((tmp_path / "w" / "budget.json").read_text())
+    assert len((tmp_path / "w" / "trials.jsonl").read_text().splitlines()) == 40 * (2 + len(SOURCES))
+    labels = [s["label"] for s in res["settings"]]
+    assert labels[:2] == ["all", "none"] and sorted(labels[2:]) == sorted(f"without {k}" for k in SOURCES)
+    for m in METRICS:
+        theirs = {r["source"]: r for r in oat["metrics"][m]["sources"]}
+        rows = res["metrics"][m]["sources"]
+        assert [r["total_share"] for r in rows] == sorted((r["total_share"] for r in rows), reverse=True)
+        for r in rows:
+            assert r["share"] is None and r["share_ci"] is None and r["p95_only"] is None
+            for k in ("total_share", "total_share_ci", "rms_without", "p95_without"):
+                assert r[k] == theirs[r["source"]][k], (m, r["source"], k)
+        assert res["metrics"][m]["rms_all"] == oat["metrics"][m]["rms_all"]
+    out = capsys.readouterr().out
+    assert "— without, seed 3, 40 trials per setting, 5 settings" in out
+    assert "p95 without" in out and "share %" not in out and "p95 alone" not in out
+    lines = (tmp_path / "w" / "budget.csv").read_text().splitlines()
+    assert len(lines) == 1 + len(METRICS) * len(SOURCES) and ",,," in lines[1]   # no share alone
+    assert (tmp_path / "w" / "budget.png").stat().st_size > 10_000
 
 
 def test_a_sobol_budget_too_small_to_mean_anything_says_so(synthetic, tmp_path, capsys):

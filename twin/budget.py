@@ -10,7 +10,12 @@ line of description and the scenario keys that switch it off). Two methods:
   up. A source's share "alone" is (MS(only it) − MS(none)) / (MS(all) − MS(none)); its
   share "total" is (MS(all) − MS(all but it)) / (MS(all) − MS(none)), which also holds its
   interactions. The 95 % intervals are percentile bootstraps over the trial indices, paired
-  across the settings as the trials are.
+  across the settings as the trials are. Beside each share stand the RMS and p95 of the
+  metric with only that source on, and without it: what removing it would leave.
+- `without` (the removal half of `oat`): all on, all off and each source alone off, 2 + k
+  settings instead of 2 + 2k. It gives each source's total share and what removing it would
+  leave, the question of what to change, at about half the cost; not the share alone. Its
+  settings are trials of `oat`'s: the same seed gives the same totals to the bit.
 - `sobol`: Saltelli's design and Sobol's first-order and total indices of each metric's
   variance (SALib's `sample.sobol` and `analyze.sobol`, with their bootstrap intervals). The
   factors are the job's random streams (`twin.seeding.Streams`): a design value u ∈ [0, 1)
@@ -39,7 +44,7 @@ from twin.errors import TwinError
 from twin.study import (LocalBackend, RayBackend, TrialSpec, check_counts, open_journal, run_specs, share_ci,
                         trial_seed)
 
-METHODS = ("oat", "sobol")
+METHODS = ("oat", "without", "sobol")
 #: Bootstrap resamples for the `oat` intervals (and SALib's for `sobol`).
 RESAMPLES = 2000
 
@@ -50,20 +55,24 @@ class Setting:
     overrides: tuple[tuple[str, object], ...]
 
 
-def oat_settings(sources) -> list[Setting]:
-    """All on, all off, then each source alone on and alone off."""
+def oat_settings(sources, alone: bool = True) -> list[Setting]:
+    """All on, all off, then each source alone on (unless not `alone`: the `without` method)
+    and alone off."""
     off = lambda chosen: tuple((k, v) for s in chosen for k, v in s.off.items())  # noqa: E731
     out = [Setting("all", ()), Setting("none", off(sources))]
     for s in sources:
-        out.append(Setting(f"only {s.name}", off([o for o in sources if o is not s])))
+        if alone:
+            out.append(Setting(f"only {s.name}", off([o for o in sources if o is not s])))
         out.append(Setting(f"without {s.name}", off([s])))
     return out
 
 
 def oat_budget(sources, values: dict[str, np.ndarray], seed: int, level: float = 0.95) -> dict:
     """Each source's share of the mean square of one metric, from `values[label]`: the metric
-    per trial index (the same indices, in the same order, for every setting)."""
+    per trial index (the same indices, in the same order, for every setting). Without the
+    "only" settings (the `without` method) the shares alone are None."""
     sq = {k: np.asarray(v, float) ** 2 for k, v in values.items()}
+    two_sided = all(f"only {s.name}" in sq for s in sources)
     n = len(sq["all"])
     if n < 2:
         raise TwinError("an oat budget needs at least 2 trials in every setting")
@@ -74,7 +83,7 @@ def oat_budget(sources, values: dict[str, np.ndarray], seed: int, level: float =
         ms = {k: v[idx].mean(axis=-1) for k, v in sq.items()}
         # nothing to share when the sources change nothing (NaN, not a division warning)
         total = np.where(ms["all"] - ms["none"] > 0, ms["all"] - ms["none"], np.nan)
-        alone = {s.name: (ms[f"only {s.name}"] - ms["none"]) / total for s in sources}
+        alone = {s.name: (ms[f"only {s.name}"] - ms["none"]) / total for s in sources} if two_sided else None
         tot = {s.name: (ms["all"] - ms[f"without {s.name}"]) / total for s in sources}
         return ms, alone, tot
 
@@ -83,14 +92,17 @@ def oat_budget(sources, values: dict[str, np.ndarray], seed: int, level: float =
     q = [(1 - level) / 2 * 100, (1 + level) / 2 * 100]
     rows = []
     for s in sources:
-        only = np.sqrt(sq[f"only {s.name}"])
+        without = np.sqrt(sq[f"without {s.name}"])
         rows.append({"source": s.name, "description": s.description,
-                     "share": float(alone[s.name]), "share_ci": [float(x) for x in np.percentile(b_alone[s.name], q)],
+                     "share": float(alone[s.name]) if two_sided else None,
+                     "share_ci": [float(x) for x in np.percentile(b_alone[s.name], q)] if two_sided else None,
                      "total_share": float(tot[s.name]),
                      "total_share_ci": [float(x) for x in np.percentile(b_tot[s.name], q)],
-                     "rms_only": float(math.sqrt(ms[f"only {s.name}"])),
-                     "p95_only": float(np.percentile(only, 95))})
-    rows.sort(key=lambda r: -r["share"])
+                     "rms_only": float(math.sqrt(ms[f"only {s.name}"])) if two_sided else None,
+                     "p95_only": float(np.percentile(np.sqrt(sq[f"only {s.name}"]), 95)) if two_sided else None,
+                     "rms_without": float(math.sqrt(ms[f"without {s.name}"])),
+                     "p95_without": float(np.percentile(without, 95))})
+    rows.sort(key=lambda r: -r["share" if two_sided else "total_share"])
     return {"trials": n, "rms_all": float(math.sqrt(ms["all"])), "rms_none": float(math.sqrt(ms["none"])),
             "p95_all": float(np.percentile(np.sqrt(sq["all"]), 95)),
             "p95_none": float(np.percentile(np.sqrt(sq["none"]), 95)), "sources": rows}
@@ -165,10 +177,10 @@ def run_budget(scenario: str, *, method: str, trials: int, seed: int, out: Path,
     meta = {"kind": "budget", "scenario": str(scenario), "scenario_sha256": fingerprint(scenario), "seed": seed,
             "job": base.job, "method": method, "trials": trials}
     fp = meta["scenario_sha256"]
-    if method == "oat":
+    if method != "sobol":
         if not chosen:
-            raise TwinError("--sources: an oat budget needs at least one source")
-        settings = oat_settings(chosen)
+            raise TwinError(f"--sources: an {method} budget needs at least one source")
+        settings = oat_settings(chosen, alone=method == "oat")
         for st in settings:  # every setting must be a valid scenario: one clear line, before any run
             load_scenario(scenario, dict(st.overrides))
         meta["settings"] = [{"label": st.label, "overrides": dict(st.overrides)} for st in settings]
@@ -187,7 +199,7 @@ def run_budget(scenario: str, *, method: str, trials: int, seed: int, out: Path,
     # an oat budget's trial i is the same whatever N (its seed is trial_seed(seed, i)): a resume
     # may ask for more trials; a sobol design depends on its N
     rows = open_journal(out, meta, resume, ("kind", "scenario", "scenario_sha256", "seed", "method") +
-                        (("settings",) if method == "oat" else ("streams", "trials")))
+                        (("settings",) if method != "sobol" else ("streams", "trials")))
     done = {(r["point"], r["index"]) for r in rows}
     todo = [s for s in specs if (s.point, s.index) not in done]
     be = RayBackend(workers, address) if backend == "ray" else LocalBackend(workers)
@@ -196,7 +208,7 @@ def run_budget(scenario: str, *, method: str, trials: int, seed: int, out: Path,
     finally:
         be.close()
     latest = {(r["point"], r["index"]): r for r in rows}
-    result = (_oat(chosen, settings, latest, trials, mod.METRICS, seed) if method == "oat"
+    result = (_oat(chosen, settings, latest, trials, mod.METRICS, seed) if method != "sobol"
               else _sobol(streams, latest, len(specs), mod.METRICS, seed))
     result = {**meta, **result}
     write_outputs(out, result)
@@ -243,12 +255,14 @@ def setting_outcome(rows: list[dict], metrics) -> dict:
 
 def failure_ranking(sources, by_setting: dict[str, list[dict]]) -> list[dict]:
     """Each source by the failures it causes, as the mean square is shared: alone, the failure
-    rate with only it on less that with none; total, with all on less that without it."""
+    rate with only it on less that with none (None without the "only" settings); total, with
+    all on less that without it."""
     rate = {k: (sum(not r.get("ok") for r in v) / len(v) if v else np.nan) for k, v in by_setting.items()}
-    out = [{"source": s.name, "failure_rate_only": rate[f"only {s.name}"],
-            "failure_share_alone": rate[f"only {s.name}"] - rate["none"],
+    only = lambda s: rate.get(f"only {s.name}")  # noqa: E731
+    out = [{"source": s.name, "failure_rate_only": only(s),
+            "failure_share_alone": None if only(s) is None else only(s) - rate["none"],
             "failure_share_total": rate["all"] - rate[f"without {s.name}"]} for s in sources]
-    return sorted(out, key=lambda r: (-r["failure_share_alone"], -r["failure_share_total"]))
+    return sorted(out, key=lambda r: (-(r["failure_share_alone"] or 0.0), -r["failure_share_total"]))
 
 
 def _sobol(streams, latest, n_rows, metrics, seed) -> dict:
@@ -279,9 +293,10 @@ SOBOL_RULE_BASE = 512
 
 
 def half_widths(b: dict) -> np.ndarray:
-    """Every share's and total share's 95 % interval half-width (upper side) in a budget."""
-    return np.array([h for r in b["sources"] for h in (r["share_ci"][1] - r["share"],
-                                                      r["total_share_ci"][1] - r["total_share"])], float)
+    """Every share's and total share's 95 % interval half-width (upper side) in a budget (the
+    `without` method has no share alone)."""
+    return np.array([r[f"{k}_ci"][1] - r[k] for r in b["sources"] for k in ("share", "total_share")
+                     if r[k] is not None], float)
 
 
 def adequacy(b: dict, n_base: int) -> dict:
@@ -323,49 +338,17 @@ def oat_adequacy(b: dict) -> dict:
 
 
 def write_outputs(out: Path, result: dict) -> None:
+    from twin.reports.budget import plot
+
     (out / "budget.json").write_text(json.dumps(result, indent=1))
+    cols = ["share", "share_lo", "share_hi", "total_share", "total_share_lo", "total_share_hi", "rms_only",
+            "p95_only", "rms_without", "p95_without"]
     with open(out / "budget.csv", "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["metric", "source", "description", "share", "share_lo", "share_hi", "total_share",
-                    "total_share_lo", "total_share_hi", "rms_only", "p95_only"])
+        w.writerow(["metric", "source", "description", *cols])
         for m, b in result["metrics"].items():
             for r in (b or {}).get("sources", []):
-                w.writerow([m, r["source"], r["description"], r["share"], *r["share_ci"], r["total_share"],
-                            *r["total_share_ci"], r.get("rms_only", ""), r.get("p95_only", "")])
+                v = {**r, **{f"{k}_{e}": (r[f"{k}_ci"] or [None, None])[j] for k in ("share", "total_share")
+                             for j, e in enumerate(("lo", "hi"))}}
+                w.writerow([m, r["source"], r["description"], *("" if v.get(c) is None else v[c] for c in cols)])
     plot(out / "budget.png", result)
-
-
-def plot(path: Path, result: dict) -> None:
-    """A ranked bar chart per metric: each source's share with its interval, and the total
-    (with interactions) as an outline."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    metrics = [m for m, b in result["metrics"].items() if b]
-    if not metrics:
-        return
-    n = len(result["metrics"][metrics[0]]["sources"])
-    fig, axes = plt.subplots(1, len(metrics), figsize=(4.2 * len(metrics), 0.35 * n + 1.6), squeeze=False)
-    for ax, m in zip(axes[0], metrics):
-        rows = result["metrics"][m]["sources"][::-1]
-        y = np.arange(len(rows))
-        share = np.array([r["share"] for r in rows]) * 100
-        lo = np.array([r["share_ci"][0] for r in rows]) * 100
-        hi = np.array([r["share_ci"][1] for r in rows]) * 100
-        ax.barh(y, share, color="tab:blue", xerr=[np.maximum(share - lo, 0), np.maximum(hi - share, 0)],
-                label="first order" if result["method"] == "sobol" else "alone")
-        ax.barh(y, [r["total_share"] * 100 for r in rows], fill=False, edgecolor="k", lw=0.8,
-                label="total")
-        ax.set_yticks(y, [r["source"] for r in rows], fontsize=8)
-        ax.set_xlabel("share [%]")
-        ax.set_title(m.replace(".true.", " ").replace("_", " "), fontsize=9)
-        ax.axvline(0, color="k", lw=0.5)
-    axes[0][0].legend(fontsize=7, loc="lower right")
-    size = "trials per setting" if result["method"] == "oat" else "base samples"
-    fig.suptitle(f"{result['method']} budget of {Path(result['scenario']).name} (seed {result['seed']}, "
-                 f"{result['trials']} {size})", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)

@@ -295,18 +295,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_montecarlo)
 
     p = sub.add_parser("budget", help="which error source limits the job: each source's share of the "
-                       "true error, one at a time (oat) or by Sobol indices (sobol)")
+                       "true error, one at a time (oat), only its removal half (without: all on less each "
+                       "source) or by Sobol indices (sobol)")
     p.add_argument("scenario")
     p.add_argument("--trials", type=int,
-                   help="trials per setting (oat) or base samples, a power of 2 (sobol)")
-    p.add_argument("--method", choices=("oat", "sobol"), default="oat")
+                   help="trials per setting (oat, without) or base samples, a power of 2 (sobol)")
+    p.add_argument("--method", choices=("oat", "without", "sobol"), default="oat")
     p.add_argument("--list", action="store_true", help="list the job's sources and random streams, and exit")
     p.add_argument("--workers", type=int, help="parallel workers (default: the core count)")
     p.add_argument("--backend", choices=("local", "ray"), default="local")
     p.add_argument("--address", help="Ray cluster to join (ray backend)")
     p.add_argument("--out", help="budget directory (default runs/budget)")
     p.add_argument("--resume", action="store_true", help="run only the trials missing from --out")
-    p.add_argument("--sources", help="comma-separated subset of the sources (oat) or streams (sobol)")
+    p.add_argument("--sources", help="comma-separated subset of the sources (oat, without) or streams (sobol)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_budget)

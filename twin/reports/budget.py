@@ -1,16 +1,21 @@
-"""The terminal table of `twin budget` (twin.budget): per metric, the sources ranked by share;
-where trials failed, each setting's failure rate and reasons, the sources ranked by the
-failures they cause, and the metrics over the trials that docked (conditional on docking)."""
+"""The terminal table and the figure of `twin budget` (twin.budget): per metric, the sources
+ranked by share, with what only each and what all but each leave; where trials failed, each
+setting's failure rate and reasons, the sources ranked by the failures they cause, and the
+metrics over the trials that docked (conditional on docking)."""
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
+
+import numpy as np
 
 from twin.reports.resolution import figure, unit_of
 
 
 def budget_table(result: dict) -> str:
-    oat = result["method"] == "oat"
+    oat = result["method"] != "sobol"        # oat or its removal half, without: settings of trials
+    alone = result["method"] != "without"    # a share alone (sobol: first order)
     size = (f"{result['trials']} trials per setting, {len(result['settings'])} settings" if oat else
             f"{result['trials']} base samples × {len(result['streams']) + 2} runs")
     lines = [f"twin budget {result['scenario']} — {result['method']}, seed {result['seed']}, {size}"
@@ -41,13 +46,14 @@ def budget_table(result: dict) -> str:
                          f"{b['widest_half_width'] * 100:.0f} points of share): {b['base_needed_is']} --trials {b['base_needed']} "
                          f"reach ±10" + (f" ({b['trials']} trials give a bootstrap of {math.comb(2 * b['trials'] - 1, b['trials'])} "
                                          f"distinct resamples)" if oat and b["base_needed_is"] == "at least" else ""))
-        lines.append(f"  {'source':<18} {'share %':>8} {'95 % interval':>17} {'total %':>8} {'95 % interval':>17}"
-                     + (f" {'p95 alone':>10}" if oat else ""))
+        share = lambda r, k: f"{r[k] * 100:8.1f} [{r[k + '_ci'][0] * 100:6.1f}, {r[k + '_ci'][1] * 100:6.1f}]"  # noqa: E731
+        lines.append(f"  {'source':<18}" + (f" {'share %':>8} {'95 % interval':>17}" if alone else "")
+                     + f" {'total %':>8} {'95 % interval':>17}"
+                     + ((f" {'p95 alone':>10}" if alone else "") + f" {'p95 without':>12}" if oat else ""))
         for r in b["sources"]:
-            lines.append(f"  {r['source']:<18} {r['share'] * 100:8.1f} "
-                         f"[{r['share_ci'][0] * 100:6.1f}, {r['share_ci'][1] * 100:6.1f}] "
-                         f"{r['total_share'] * 100:8.1f} [{r['total_share_ci'][0] * 100:6.1f}, "
-                         f"{r['total_share_ci'][1] * 100:6.1f}]" + (f" {figure(r['p95_only'], u):>10}" if oat else ""))
+            lines.append(f"  {r['source']:<18}" + (f" {share(r, 'share')}" if alone else "") + f" {share(r, 'total_share')}"
+                         + ((f" {figure(r['p95_only'], u):>10}" if alone else "")
+                            + f" {figure(r['p95_without'], u):>12}" if oat else ""))
     return "\n".join(lines)
 
 
@@ -62,6 +68,47 @@ def _failures(result: dict, outcome: dict) -> list[str]:
     if ranking:
         lines += ["sources by the failures they cause (failure rate with only it on, less with none; total: all "
                   "on less without it)"]
-        lines += [f"  {r['source']:<18} alone {r['failure_share_alone'] * 100:+6.1f} %  total "
-                  f"{r['failure_share_total'] * 100:+6.1f} %" for r in ranking]
+        lines += [f"  {r['source']:<18} " + ("" if r["failure_share_alone"] is None else
+                                               f"alone {r['failure_share_alone'] * 100:+6.1f} %  ")
+                  + f"total {r['failure_share_total'] * 100:+6.1f} %" for r in ranking]
     return lines
+
+
+def plot(path: Path, result: dict) -> None:
+    """A ranked bar chart per metric: each source's share with its interval, and the total
+    (with interactions) as an outline; the `without` method's totals, which have no share
+    alone, as the bars."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    metrics = [m for m, b in result["metrics"].items() if b]
+    if not metrics:
+        return
+    alone = result["method"] != "without"
+    n = len(result["metrics"][metrics[0]]["sources"])
+    fig, axes = plt.subplots(1, len(metrics), figsize=(4.2 * len(metrics), 0.35 * n + 1.6), squeeze=False)
+    for ax, m in zip(axes[0], metrics):
+        rows = result["metrics"][m]["sources"][::-1]
+        y = np.arange(len(rows))
+        key = "share" if alone else "total_share"
+        share = np.array([r[key] for r in rows]) * 100
+        lo = np.array([r[f"{key}_ci"][0] for r in rows]) * 100
+        hi = np.array([r[f"{key}_ci"][1] for r in rows]) * 100
+        ax.barh(y, share, color="tab:blue", xerr=[np.maximum(share - lo, 0), np.maximum(hi - share, 0)],
+                label={"sobol": "first order", "oat": "alone"}.get(result["method"], "total"))
+        if alone:
+            ax.barh(y, [r["total_share"] * 100 for r in rows], fill=False, edgecolor="k", lw=0.8,
+                    label="total")
+        ax.set_yticks(y, [r["source"] for r in rows], fontsize=8)
+        ax.set_xlabel("share [%]")
+        ax.set_title(m.replace(".true.", " ").replace("_", " "), fontsize=9)
+        ax.axvline(0, color="k", lw=0.5)
+    axes[0][0].legend(fontsize=7, loc="lower right")
+    size = "base samples" if result["method"] == "sobol" else "trials per setting"
+    fig.suptitle(f"{result['method']} budget of {Path(result['scenario']).name} (seed {result['seed']}, "
+                 f"{result['trials']} {size})", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
