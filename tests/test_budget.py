@@ -4,6 +4,7 @@ resume loses and repeats nothing; bad input is one line; one real docking budget
 
 from __future__ import annotations
 
+import collections
 import json
 import math
 import re
@@ -267,6 +268,21 @@ def test_a_budget_with_a_bad_instrument_reports_its_failures(tmp_path, capsys):
     assert res["paired_trials"] == 0 and all(v is None for v in res["metrics"].values())
     text = capsys.readouterr().out
     assert "failures per setting" in text and "conditional on docking" in text and "no shares" in text
+
+
+def test_the_removal_half_ranks_failures_by_their_total():
+    """Without the "only" settings a source's failure share alone is not known (None, not 0),
+    and the ranking and the table go by the total: all on less without it."""
+    from twin.reports.budget import _failures
+
+    Source = collections.namedtuple("Source", "name")
+    ok, bad = {"ok": True}, {"ok": False, "reason": "the collision watch stopped the run"}
+    by = {"all": [bad, bad], "none": [ok, ok], "without a": [bad, ok], "without b": [ok, ok]}
+    ranking = budget.failure_ranking([Source("a"), Source("b")], by)
+    assert [(r["source"], r["failure_share_alone"], r["failure_share_total"]) for r in ranking] == [
+        ("b", None, 1.0), ("a", None, 0.5)]
+    lines = _failures({"failure_ranking": ranking}, {})
+    assert lines[-2:] == ["  b                  total +100.0 %", "  a                  total  +50.0 %"]
 
 
 def test_with_every_source_off_the_docking_is_exact():
