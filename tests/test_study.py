@@ -66,6 +66,27 @@ def test_a_process_that_has_rendered_spawns_its_workers():
     assert out == ["fork", "spawn"]
 
 
+def test_a_process_that_has_run_opencvs_threads_forks_workers_that_run():
+    """OpenCV's worker threads do not survive a fork: a child's first cv2.setNumThreads used to
+    wait on them for ever (a suite whose earlier test had blurred an image hung here). In a
+    fresh process, lest the hang be this test's: it fails by its timeout, not by hanging."""
+    code = ("import os, numpy as np, cv2; from twin.backends import LocalBackend, _ready; "
+            "cv2.setNumThreads(2); img = np.random.default_rng(0).random((1500, 1500), np.float32); "
+            "[cv2.GaussianBlur(img, (31, 31), 5) for _ in range(3)]; "
+            "be = LocalBackend(2); pid = be.pool.submit(_ready).result(); "
+            "print(be.method, pid != os.getpid(), cv2.getNumThreads()); be.close()")
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        out = p.communicate(timeout=60)[0].split()
+    finally:
+        try:
+            os.killpg(p.pid, signal.SIGKILL)   # a hung worker too, not only the process that made it
+        except ProcessLookupError:
+            pass   # all ended
+        p.wait()
+    assert out == ["fork", "True", "2"]   # forked, ran, and this process keeps its OpenCV threads
+
+
 def test_killed_study_resumes_without_loss_or_duplicates(reference, tmp_path):
     out = tmp_path / "killed"
     cmd = [sys.executable, "-m", "twin", "montecarlo", str(DEFAULT), "--trials", "3", "--workers", "1",

@@ -122,7 +122,16 @@ class LocalBackend:
             # fork every worker now, from this thread alone, before this process renders
             # anything; the pool forks them all at its first task. This process is a worker
             # too: one render thread, like the others (llvmpipe reads it at its first context)
+            cv2 = sys.modules.get("cv2")
+            threads = cv2.getNumThreads() if cv2 else None
+            if cv2:
+                # OpenCV's worker threads, if this process has run them, do not survive a fork:
+                # the child's first cv2.setNumThreads waits on them for ever. One thread joins
+                # them here (measured: without it a forked worker hangs, with it it runs)
+                cv2.setNumThreads(1)
             self.pool.submit(_ready).result()
+            if cv2:
+                cv2.setNumThreads(threads)
             os.environ.setdefault("LP_NUM_THREADS", "1")
 
     def run(self, specs, on_row):
