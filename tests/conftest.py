@@ -5,6 +5,11 @@ import pytest
 
 # Rendering tests run headless: EGL before anything imports MuJoCo's GL.
 os.environ.setdefault("MUJOCO_GL", "egl")
+# The suite runs a process a core (pyproject: -n 2), and OpenBLAS's own threads in each would
+# fight the other's for the cores: the joint estimator's solve took 0.043 s alone, 0.13 s beside
+# another process with both at OpenBLAS's default, 0.043 s with both at one thread. Set before
+# numpy loads OpenBLAS, here and in the workers, which inherit it.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = sorted((ROOT / "scenarios").rglob("*.toml"))

@@ -139,7 +139,7 @@ def test_without_is_the_removal_half_of_oat(synthetic, tmp_path, capsys):
                 assert r[k] == theirs[r["source"]][k], (m, r["source"], k)
         assert res["metrics"][m]["rms_all"] == oat["metrics"][m]["rms_all"]
     out = capsys.readouterr().out
-    assert "— without, seed 3, 40 trials per setting, 5 settings" in out
+    assert "— without (oat's removal half), seed 3, 40 trials per setting, 5 settings" in out
     assert "p95 without" in out and "share %" not in out and "p95 alone" not in out
     lines = (tmp_path / "w" / "budget.csv").read_text().splitlines()
     assert len(lines) == 1 + len(METRICS) * len(SOURCES) and ",,," in lines[1]   # no share alone

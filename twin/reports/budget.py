@@ -13,12 +13,16 @@ import numpy as np
 from twin.reports.resolution import figure, unit_of
 
 
+#: Each method as a table or figure names it.
+METHOD_NAMES = {"oat": "oat", "without": "without (oat's removal half)", "sobol": "sobol"}
+
+
 def budget_table(result: dict) -> str:
     oat = result["method"] != "sobol"        # oat or its removal half, without: settings of trials
     alone = result["method"] != "without"    # a share alone (sobol: first order)
     size = (f"{result['trials']} trials per setting, {len(result['settings'])} settings" if oat else
             f"{result['trials']} base samples × {len(result['streams']) + 2} runs")
-    lines = [f"twin budget {result['scenario']} — {result['method']}, seed {result['seed']}, {size}"
+    lines = [f"twin budget {result['scenario']} — {METHOD_NAMES[result['method']]}, seed {result['seed']}, {size}"
              + (f", {result['dropped_trials']} dropped (a failed run)" if result["dropped_trials"] else "")]
     outcome = result.get("settings_outcome") or {}
     failing = any(o["failed"] for o in outcome.values())
@@ -107,7 +111,7 @@ def plot(path: Path, result: dict) -> None:
         ax.axvline(0, color="k", lw=0.5)
     axes[0][0].legend(fontsize=7, loc="lower right")
     size = "base samples" if result["method"] == "sobol" else "trials per setting"
-    fig.suptitle(f"{result['method']} budget of {Path(result['scenario']).name} (seed {result['seed']}, "
+    fig.suptitle(f"{METHOD_NAMES[result['method']]} budget of {Path(result['scenario']).name} (seed {result['seed']}, "
                  f"{result['trials']} {size})", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
