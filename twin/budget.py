@@ -1,7 +1,7 @@
 """Error budgets (`twin budget`): which error source limits a job's accuracy.
 
 The sources are the job's switchable error sources (`twin.jobs.<job>.sources`: a name, a
-line of description and the scenario keys that switch it off). Two methods:
+line of description and the scenario keys that switch it off). Three methods:
 
 - `oat` (one at a time): every trial index i is run, with the same seed (common random
   numbers), with all sources on, all off, each source alone on and each source alone off.
