@@ -42,13 +42,16 @@ def test_results_identical_for_one_two_workers_and_ray(reference, tmp_path):
     assert len(ref) == 3 and all(r["ok"] for r in ref.values())
     run_study(str(DEFAULT), trials=3, seed=11, out=tmp_path / "two", workers=2, sweeps=FAST)
     assert _rows(tmp_path / "two") == ref
-    # a fresh process, as a user's command: its worker is forked before it renders anything
+    # a fresh process, as a user's command: its worker is forked before it renders anything, and
+    # its BLAS has the threads a user's has (the suite runs it at one: conftest), which a study's
+    # trials do not use (they run at one thread whatever the worker count: twin.backends)
     code = ("import sys; from pathlib import Path; from twin.backends import start_method; "
             "from twin.study import run_study; "
             "assert start_method() == 'fork', start_method(); "
             "run_study(sys.argv[1], trials=3, seed=11, out=Path(sys.argv[2]), workers=2, sweeps=sys.argv[3:])")
+    user = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
     subprocess.run([sys.executable, "-c", code, str(DEFAULT), str(tmp_path / "forked"), *FAST], check=True,
-                   env={**os.environ, "MUJOCO_GL": "egl"}, timeout=300)
+                   env={**user, "MUJOCO_GL": "egl"}, timeout=300)
     assert _rows(tmp_path / "forked") == ref
     pytest.importorskip("ray")
     run_study(str(DEFAULT), trials=3, seed=11, out=tmp_path / "ray", workers=2, backend="ray", sweeps=FAST)
@@ -85,6 +88,41 @@ def test_a_process_that_has_run_opencvs_threads_forks_workers_that_run():
             pass   # all ended
         p.wait()
     assert out == ["fork", "True", "2"]   # forked, ran, and this process keeps its OpenCV threads
+
+
+PROBE = """
+import json, os, time, threadpoolctl
+import numpy, scipy.linalg  # both of their OpenBLAS copies, as a trial loads them
+from twin import backends
+
+def blas():
+    return sorted({i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"})
+
+def probe(spec):   # a trial that reports the BLAS threads it ran with, and where
+    time.sleep(0.3)
+    return {"point": 0, "index": spec.index, "pid": os.getpid(), "blas": blas()}
+
+backends.run_trial = probe
+rows, before = [], blas()
+be = backends.LocalBackend(int(os.environ["WORKERS"]))
+be.run([backends.TrialSpec("x", (), 0, i, i) for i in range(4)], rows.append)
+be.close()
+print(json.dumps({"before": before, "after": blas(), "rows": rows}))
+"""
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_every_trial_of_a_study_runs_at_one_blas_thread(workers):
+    """Whatever the worker count and the user's OpenBLAS setting (here 2): BLAS's thread count
+    moves the last bits of a result (the joint estimator's predicted 1σ: 10 of a trial's 466
+    figures, measured), and 1 against 2 workers must agree to the bit. The command's own BLAS
+    is its own again after the study."""
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "2", "WORKERS": str(workers)}
+    out = json.loads(subprocess.run([sys.executable, "-c", PROBE], check=True, capture_output=True, text=True,
+                                    env=env, timeout=120).stdout)
+    assert out["before"] == [2] and out["after"] == [2]
+    assert len(out["rows"]) == 4 and all(r["blas"] == [1] for r in out["rows"]), out["rows"]
+    assert len({r["pid"] for r in out["rows"]}) == workers   # the pool's worker too, not only this process
 
 
 def test_killed_study_resumes_without_loss_or_duplicates(reference, tmp_path):

@@ -74,30 +74,46 @@ def _ray_trial(spec: TrialSpec) -> tuple[dict, str]:
     are identical whatever the backend)."""
     import ray
 
-    _one_render_thread()
+    _one_thread_each()
     return run_trial(spec), ray.get_runtime_context().get_node_id()
 
 
-def _one_render_thread() -> None:
+def _one_thread_each() -> None:
     """In a worker of a study with several: Mesa's llvmpipe and OpenCV each run as many
     threads as there are cores, so K workers would fight over them; one thread each keeps
-    them apart. A trial's result does not depend on it (both are deterministic either way).
-    llvmpipe reads its setting when the process makes its first GL context."""
+    them apart. A trial's result does not depend on them (both are deterministic either way).
+    llvmpipe reads its setting when the process makes its first GL context. BLAS runs at one
+    thread in every trial of a study (`LocalBackend.run`, and here for its workers)."""
     os.environ.setdefault("LP_NUM_THREADS", "1")
     import cv2
 
     cv2.setNumThreads(1)
+    one_blas_thread()
+
+
+def one_blas_thread():
+    """OpenBLAS at one thread in this process (each copy a trial loads: numpy's, scipy's and
+    OpenCV's, which is loaded first, lest it come later at its default), undone when used as
+    a context manager. Every trial of a study runs so, whatever its worker count: the
+    thread count moves the last bits of a result (the joint estimator's predicted 1σ, measured),
+    and 1 against 2 workers must agree to the bit. It also keeps two workers' BLAS threads from
+    fighting for two cores (an 8-trial study of the joint estimator: 12.6-14.2 s on 2 workers at
+    OpenBLAS's default, 11.0-11.7 s at one thread; 1 worker alike, about 20 s)."""
+    import cv2  # noqa: F401
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(1, user_api="blas")
 
 
 def _pool_worker() -> None:
-    """A local pool worker's start: one render thread, and deaf to Ctrl-C and a closing
-    terminal, which signal the whole process group. The command ends its pool itself, once the
-    trial running here has ended and is journaled; SIGTERM ends a worker at once (Python's
-    default, not the command's own handler that a fork inherits)."""
+    """A local pool worker's start: one thread each for rendering, OpenCV and BLAS, and deaf to
+    Ctrl-C and a closing terminal, which signal the whole process group. The command ends its
+    pool itself, once the trial running here has ended and is journaled; SIGTERM ends a worker
+    at once (Python's default, not the command's own handler that a fork inherits)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGHUP, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    _one_render_thread()
+    _one_thread_each()
 
 
 def _ready() -> int:
@@ -135,16 +151,17 @@ class LocalBackend:
             os.environ.setdefault("LP_NUM_THREADS", "1")
 
     def run(self, specs, on_row):
-        if self.pool is None:
-            return self._run(specs, on_row)
-        import cv2
+        with one_blas_thread():
+            if self.pool is None:
+                return self._run(specs, on_row)
+            import cv2
 
-        threads = cv2.getNumThreads()
-        cv2.setNumThreads(1)   # this process is one of the workers (its GL context may be made already)
-        try:
-            return self._run(specs, on_row)
-        finally:
-            cv2.setNumThreads(threads)
+            threads = cv2.getNumThreads()
+            cv2.setNumThreads(1)   # this process is one of the workers (its GL context may be made already)
+            try:
+                return self._run(specs, on_row)
+            finally:
+                cv2.setNumThreads(threads)
 
     def _run(self, specs, on_row):
         todo: queue.SimpleQueue = queue.SimpleQueue()
