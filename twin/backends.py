@@ -94,11 +94,12 @@ def _one_thread_each() -> None:
 def one_blas_thread():
     """OpenBLAS at one thread in this process (each copy a trial loads: numpy's, scipy's and
     OpenCV's, which is loaded first, lest it come later at its default), undone when used as
-    a context manager. Every trial of a study runs so, whatever its worker count: the
-    thread count moves the last bits of a result (the joint estimator's predicted 1σ, measured),
-    and 1 against 2 workers must agree to the bit. It also keeps two workers' BLAS threads from
-    fighting for two cores (an 8-trial study of the joint estimator: 12.6-14.2 s on 2 workers at
-    OpenBLAS's default, 11.0-11.7 s at one thread; 1 worker alike, about 20 s)."""
+    a context manager. Every trial of a study runs so, whatever its worker count, the user's
+    setting or a Ray node's core count (OpenBLAS's default is a thread a core): the thread count
+    moves the last bits of a result (the joint estimator's predicted 1σ: 10 of a trial's 466
+    figures, measured), and 1 against 2 workers or Ray must agree to the bit. Speed is not the
+    reason: 2-worker studies alternated with and without it were alike (the default's 8 trials
+    21.0 against 21.1 s, the joint estimator's 6 trials 16.2 against 15.9 s, medians)."""
     import cv2  # noqa: F401
     from threadpoolctl import threadpool_limits
 
