@@ -341,14 +341,13 @@ def write_outputs(out: Path, result: dict) -> None:
     from twin.reports.budget import plot
 
     (out / "budget.json").write_text(json.dumps(result, indent=1))
-    cols = ["share", "share_lo", "share_hi", "total_share", "total_share_lo", "total_share_hi", "rms_only",
-            "p95_only", "rms_without", "p95_without"]
     with open(out / "budget.csv", "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["metric", "source", "description", *cols])
+        w.writerow(["metric", "source", "description", "share", "share_lo", "share_hi", "total_share",
+                    "total_share_lo", "total_share_hi", "rms_only", "p95_only", "rms_without", "p95_without"])
         for m, b in result["metrics"].items():
-            for r in (b or {}).get("sources", []):
-                v = {**r, **{f"{k}_{e}": (r[f"{k}_ci"] or [None, None])[j] for k in ("share", "total_share")
-                             for j, e in enumerate(("lo", "hi"))}}
-                w.writerow([m, r["source"], r["description"], *("" if v.get(c) is None else v[c] for c in cols)])
+            for r in (b or {}).get("sources", []):   # blank: no share alone (without), no RMS (sobol)
+                values = [r["share"], *(r["share_ci"] or (None, None)), r["total_share"], *r["total_share_ci"],
+                          *(r.get(k) for k in ("rms_only", "p95_only", "rms_without", "p95_without"))]
+                w.writerow([m, r["source"], r["description"], *("" if v is None else v for v in values)])
     plot(out / "budget.png", result)

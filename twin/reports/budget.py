@@ -50,15 +50,20 @@ def budget_table(result: dict) -> str:
                          f"{b['widest_half_width'] * 100:.0f} points of share): {b['base_needed_is']} --trials {b['base_needed']} "
                          f"reach ±10" + (f" ({b['trials']} trials give a bootstrap of {math.comb(2 * b['trials'] - 1, b['trials'])} "
                                          f"distinct resamples)" if oat and b["base_needed_is"] == "at least" else ""))
-        share = lambda r, k: f"{r[k] * 100:8.1f} [{r[k + '_ci'][0] * 100:6.1f}, {r[k + '_ci'][1] * 100:6.1f}]"  # noqa: E731
-        lines.append(f"  {'source':<18}" + (f" {'share %':>8} {'95 % interval':>17}" if alone else "")
-                     + f" {'total %':>8} {'95 % interval':>17}"
-                     + ((f" {'p95 alone':>10}" if alone else "") + f" {'p95 without':>12}" if oat else ""))
-        for r in b["sources"]:
-            lines.append(f"  {r['source']:<18}" + (f" {share(r, 'share')}" if alone else "") + f" {share(r, 'total_share')}"
-                         + ((f" {figure(r['p95_only'], u):>10}" if alone else "")
-                            + f" {figure(r['p95_without'], u):>12}" if oat else ""))
+        cols = [(f"{'share %':>8} {'95 % interval':>17}", lambda r: _share(r, "share"), alone),
+                (f"{'total %':>8} {'95 % interval':>17}", lambda r: _share(r, "total_share"), True),
+                (f"{'p95 alone':>10}", lambda r: f"{figure(r['p95_only'], u):>10}", oat and alone),
+                (f"{'p95 without':>12}", lambda r: f"{figure(r['p95_without'], u):>12}", oat)]
+        cols = [(head, cell) for head, cell, shown in cols if shown]
+        lines.append(f"  {'source':<18}" + "".join(f" {head}" for head, _ in cols))
+        lines += [f"  {r['source']:<18}" + "".join(f" {cell(r)}" for _, cell in cols) for r in b["sources"]]
     return "\n".join(lines)
+
+
+def _share(r: dict, key: str) -> str:
+    """A share and its 95 % interval, in percent."""
+    lo, hi = r[f"{key}_ci"]
+    return f"{r[key] * 100:8.1f} [{lo * 100:6.1f}, {hi * 100:6.1f}]"
 
 
 def _failures(result: dict, outcome: dict) -> list[str]:
