@@ -14,7 +14,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from twin.study import read_journal, run_study
+from twin.journal import read_journal
+from twin.study import run_study
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -29,7 +29,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from twin.study import read_journal
+from twin.journal import read_journal
 
 ROOT = Path(__file__).resolve().parents[1]
 

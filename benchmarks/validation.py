@@ -33,7 +33,7 @@ import numpy as np
 
 from twin import paper
 from twin.budget import reason_class
-from twin.study import read_journal
+from twin.journal import read_journal
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = {"default": "fork_lug_docking", "paper's cell": "paper_cell"}

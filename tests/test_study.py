@@ -12,7 +12,8 @@ import pytest
 
 from conftest import IDEAL as DEFAULT  # the study's machinery, on the perfect world: every trial docks
 from twin.errors import TwinError
-from twin.study import read_journal, run_study, trial_seed
+from twin.journal import read_journal
+from twin.study import run_study, trial_seed
 
 # the cheap-rendering variant keeps the test short; determinism does not depend on it
 FAST = ["camera.downscale=0.25"]

@@ -42,8 +42,10 @@ class TrialSpec:
     fingerprint: str = ""
 
 
-def run_trial(spec: TrialSpec) -> dict:
-    """One trial, in whatever process runs it; returns its flat row."""
+def run_trial(spec: TrialSpec, out=None, record=None) -> dict:
+    """One trial, in whatever process runs it; returns its flat row. `out`, `record`: the run's
+    report and recording too (a trial run again to be looked at, `twin.replay`); they only read
+    the run, so the row is the same."""
     os.environ.setdefault("MUJOCO_GL", "egl")
     t0 = time.perf_counter()
     row = {"point": spec.point, "index": spec.index, "seed": spec.seed,
@@ -58,7 +60,7 @@ def run_trial(spec: TrialSpec) -> dict:
             raise ScenarioError(f"{spec.scenario}: changed since the study started (the scenario or a "
                                 f"file it names); its trials would mix two scenarios")
         job = for_scenario(scenario.job).impl()
-        row |= job.trial(scenario, spec.seed, dict(spec.redraw)) if spec.redraw else job.trial(scenario, spec.seed)
+        row |= job.trial(scenario, spec.seed, dict(spec.redraw) or None, out=out, record=record)
     except TwinError as exc:
         row |= {"status": "failed", "reason": str(exc), "ok": False}
     except Exception as exc:  # a bug in one trial must not end the study; its row says what

@@ -41,8 +41,8 @@ from pathlib import Path
 import numpy as np
 
 from twin.errors import TwinError
-from twin.study import (LocalBackend, RayBackend, TrialSpec, check_counts, open_journal, run_specs, share_ci,
-                        trial_seed)
+from twin.journal import open_journal, run_specs
+from twin.study import LocalBackend, RayBackend, TrialSpec, check_counts, share_ci, trial_seed
 
 METHODS = ("oat", "without", "sobol")
 #: Bootstrap resamples for the `oat` intervals (and SALib's for `sobol`).

@@ -3,7 +3,7 @@
 The command line is argparse and calls into the jobs, tools and reports, nothing else.
 
 Every registered job (`twin.jobs.JOBS`) is a sub-command; the tools (snapshot, info,
-montecarlo, budget, design, fit, circle, tour, view) follow. Every user error (`TwinError`) is one line on stderr
+montecarlo, trial, budget, design, fit, circle, tour, view) follow. Every user error (`TwinError`) is one line on stderr
 and exit status 2; a bug keeps its traceback. A job run that ends stopped or unconverged
 exits 3, after writing its report.
 """
@@ -11,7 +11,6 @@ exits 3, after writing its report.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import os
 import shlex
@@ -23,6 +22,7 @@ import numpy as np
 
 from twin.errors import TwinError
 from twin.jobs import JOBS
+from twin.progress import progress_bar
 
 
 def _docking_scenario(path: str):
@@ -145,37 +145,12 @@ def _cmd_tour(args) -> int:
     return 0
 
 
-@contextlib.contextmanager
-def _progress_bar(quiet: bool):
-    """A study's progress callback: a tqdm bar on stderr per batch of trials, closed when the
-    command's work ends however it ends (so that a stop's one line comes after it)."""
-    from tqdm import tqdm
-
-    bar = {"bar": None}
-
-    def progress(done, failed, elapsed, total=None):
-        if total is not None:
-            if bar["bar"] is not None:
-                bar["bar"].close()
-            bar["bar"] = tqdm(total=total, unit="trial", file=sys.stderr, disable=quiet)
-            return
-        bar["bar"].update(1)
-        bar["bar"].set_postfix(failed=failed)
-        if done == bar["bar"].total:
-            bar["bar"].close()
-    try:
-        yield progress
-    finally:
-        if bar["bar"] is not None:
-            bar["bar"].close()
-
-
 def _cmd_montecarlo(args) -> int:
     from twin.reports.study import print_study
     from twin.study import run_study
 
     out = Path(args.out) if args.out else Path("runs") / "montecarlo"
-    with _progress_bar(args.json) as progress:
+    with progress_bar(args.json) as progress:
         summary = run_study(args.scenario, trials=args.trials, seed=args.seed, out=out,
                             workers=args.workers or os.cpu_count() or 1, backend=args.backend,
                             address=args.address, sweeps=args.sweep, resume=args.resume,
@@ -185,6 +160,19 @@ def _cmd_montecarlo(args) -> int:
     else:
         print_study(summary, args.scenario, args.seed, out, JOBS[summary['job']].impl().PAPER_LIMITS)
     return 0
+
+
+def _cmd_trial(args) -> int:
+    from twin.replay import replay_trial
+    from twin.reports.study import print_replay
+
+    r = replay_trial(args.study, args.index, args.point, out=Path(args.out) if args.out else None,
+                     record=not args.no_record)
+    if args.json:
+        print(json.dumps(r, indent=2))
+    else:
+        print_replay(r)
+    return 0 if r["ok"] else 3
 
 
 def _cmd_budget(args) -> int:
@@ -207,7 +195,7 @@ def _cmd_budget(args) -> int:
     if args.trials is None:
         raise TwinError("twin budget: --trials is required (or --list)")
     out = Path(args.out) if args.out else Path("runs") / "budget"
-    with _progress_bar(args.json) as progress:
+    with progress_bar(args.json) as progress:
         result = run_budget(args.scenario, method=args.method, trials=args.trials, seed=args.seed, out=out,
                             workers=args.workers or os.cpu_count() or 1, backend=args.backend, address=args.address,
                             resume=args.resume, sources=args.sources.split(",") if args.sources else None,
@@ -225,7 +213,7 @@ def _cmd_design(args) -> int:
     from twin.design.search import OBJECTIVES
 
     out = Path(args.out) if args.out else Path("runs") / "design"
-    with _progress_bar(args.json) as progress:
+    with progress_bar(args.json) as progress:
         result = run_design(args.scenario, vary=args.vary, objective=args.objective, evaluations=args.evaluations,
                             out=out, seed=args.seed, min_transmitters=args.min_transmitters, random=args.random,
                             validate_trials=args.validate, workers=args.workers or os.cpu_count() or 1,
@@ -293,6 +281,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_montecarlo)
+
+    p = sub.add_parser("trial", help="run one trial of a study or budget again, as it ran, with its report "
+                       "and recording, and compare its row with the journal's")
+    p.add_argument("study", metavar="DIR", help="the study's or budget's directory (its study.json and trials.jsonl)")
+    p.add_argument("index", type=int, help="the trial's index (a row's `index`)")
+    p.add_argument("--point", type=int, default=0, help="the sweep point or budget setting (a row's `point`; default 0)")
+    p.add_argument("--out", help="output directory (default DIR/trial-POINT-INDEX)")
+    p.add_argument("--no-record", action="store_true")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_trial)
 
     p = sub.add_parser("budget", help="which error source limits the job: each source's share of the "
                        "true error, one at a time (oat), only its removal half (without: all on less each "

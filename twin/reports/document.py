@@ -252,10 +252,10 @@ def study(summary: dict, out: Path) -> Path:
     if summary.get("scenario_sha256"):   # what the scenario resolved to, its data files included
         lines.append(f"- scenario fingerprint (sha256): `{summary['scenario_sha256'][:16]}…`")
     lines.append("")
-    for e in summary["points"]:
+    for pi, e in enumerate(summary["points"]):
         title = ", ".join(f"{k} = {v}" for k, v in e["sweep"].items()) or "no sweep"
         lines += [f"## {title}", "", f"{e['succeeded']} of {e['trials']} trials succeeded.", ""]
-        from twin.reports.study import sign_off_lines
+        from twin.reports.study import look_again_lines, sign_off_lines
 
         signed = sign_off_lines(e)
         if signed:
@@ -277,6 +277,9 @@ def study(summary: dict, out: Path) -> Path:
         lines += _estimator_table(u.get("by_estimator"))
         for reason in e.get("failures", [])[:5]:
             lines.append(f"- failure: {reason}")
+        head, *items = look_again_lines(e, out, pi, len(summary["points"])) or [None]
+        if head:
+            lines += ["", head[0].upper() + head[1:], ""] + [f"- {line}" for line in items] + [""]
     lines += _coverage_table(summary)
     for png in ("ecdf.png", "sweep_p95.png", "coverage.png"):
         if (out / png).exists():

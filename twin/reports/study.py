@@ -1,4 +1,4 @@
-"""The terminal summary of a `twin montecarlo` study."""
+"""The terminal summary of a `twin montecarlo` study, and of one of its trials run again (`twin trial`)."""
 
 from __future__ import annotations
 
@@ -49,6 +49,30 @@ def sign_off_lines(e: dict) -> list[str]:
     return out
 
 
+#: How the figures whose worst trial a study names read (`twin.replay.look_again`).
+LOOK_AGAIN_LABELS = {**SIGN_OFF_LABELS, "final.true.position_error_mm": "ΔP after the local stage, true (eq. 22)"}
+
+
+def look_again_lines(e: dict, out, point: int, points: int) -> list[str]:
+    """The trials of one sweep point worth opening, each once with what makes it worth it,
+    headed by the command that runs one again with its report and recording (`twin trial`)."""
+    items = e.get("look_again") or []
+    if not items:
+        return []
+    at = f" --point {point}" if points > 1 else ""
+    why: dict[int, list[str]] = {}
+    for it in items:
+        if it["why"] == "failed":
+            why.setdefault(it["index"], []).append(f"failed: {it['reason']}")
+        else:
+            u = unit_of(it["key"])
+            why.setdefault(it["index"], []).append(
+                f"the largest {LOOK_AGAIN_LABELS.get(it['key'], it['key'])}, {figure(it['value'], u)}"
+                + (f" {u}" if u else ""))
+    return ([f"to look at again (`twin trial {out} INDEX{at}` runs one again with its report and recording):"]
+            + [f"trial {i}: " + "; ".join(w) for i, w in why.items()])
+
+
 def _with_unit(key: str, value: float) -> str:
     return f"{value:g} mm" if key.endswith("_mm") else f"{value:g}°" if key.endswith("_deg") else f"{value:g}"
 
@@ -57,7 +81,7 @@ def print_study(summary: dict, scenario: str, seed: int, out, paper_limits: dict
     """`paper_limits`: the job's figure per metric (`JobModule.PAPER_LIMITS`)."""
     within = " / ".join(_with_unit(k, v) for k, v in paper_limits.items())
     print(f"{scenario}: study seed {seed}, job {summary['job']}, results in {out}")
-    for e in summary["points"]:
+    for pi, e in enumerate(summary["points"]):
         sweep = ", ".join(f"{k} = {v:g}" for k, v in e["sweep"].items()) or "no sweep"
         print(f"  {sweep}: {e['succeeded']} of {e['trials']} trials succeeded"
               + (f", {e['share_within_paper'] * 100:.1f} % within the paper's {within}"
@@ -89,3 +113,32 @@ def print_study(summary: dict, scenario: str, seed: int, out, paper_limits: dict
                       + ", ".join(f"{k} {v * 100:.0f} %" for k, v in by.items()))
         for reason in e["failures"][:3]:
             print(f"    failure: {reason}")
+        head, *items = look_again_lines(e, out, pi, len(summary["points"])) or [None]
+        if head:
+            print(f"    {head}")
+            for line in items:
+                print(f"      {line}")
+
+
+#: How many differing figures a replay's summary names (all are in its --json).
+DIFFERING_NAMED = 5
+
+
+def print_replay(r: dict) -> None:
+    """`twin trial`: what ran, how it ended, whether it is the journal's trial, where to look."""
+    at = ", ".join(f"{k} = {v}" for k, v in {**r["overrides"], **r["redraw"]}.items()) or "no overrides"
+    where = f"setting {r['point']}, {r['setting']}" if r.get("setting") else f"point {r['point']}"
+    print(f"trial {r['index']} of {r['study']} ({where}: {at}; seed {r['seed']}): {r['status']}"
+          + (f" — {r['reason']}" if r["reason"] else ""))
+    c = r["comparison"]
+    if not c["differing"]:
+        print(f"  its row equals the journal's: {c['figures']} figures, bit for bit")
+    else:
+        print(f"  its row differs from the journal's in {len(c['differing'])} of {c['figures']} figures (another "
+              f"machine or build than the study's, or the code changed since):")
+        for d in c["differing"][:DIFFERING_NAMED]:
+            print(f"    {d['key']}: journal {d['journal']!r}, now {d['replay']!r}")
+    where = f"report in {r['out']}"
+    if r["recording"]:
+        where += f", recording {r['recording']} (twin view {r['out']})"
+    print(f"  {where}")

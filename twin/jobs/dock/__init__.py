@@ -16,6 +16,9 @@ METRICS = ("final.true.position_error_mm", "final.true.angle_error_deg")
 #: of |θ|, and its NEES.
 CALIBRATION = ("global", "final")
 PAPER_LIMITS = dict(zip(METRICS, LOCAL))
+#: The trials a study names to be looked at again (`twin trial`): the worst for each of the
+#: engineer's questions — will the pins go in, are the KCs in tolerance — and the paper's ΔP.
+LOOK_AGAIN = ("final.joints.true_worst_coaxiality_mm", "final.kc.true_worst_mm", "final.true.position_error_mm")
 #: What the engineer signs off, summarised by a study beside the paper's figures (issue 23):
 #: the worst joint's coaxiality (true, and the cell's own 95 % bound on it), the worst KC
 #: after each stage, the best these parts allow and the docking's share beyond it.
@@ -47,8 +50,8 @@ def run_cli(scenario, args) -> int:
     return 0 if report.status == DOCKED else 3
 
 
-def trial(scenario, seed: int, redraw: dict | None = None) -> dict:
-    r = run_dock(scenario, seed=seed, redraw=redraw)
+def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None) -> dict:
+    r = run_dock(scenario, seed=seed, redraw=redraw, out=out, record=record)
     row = {"status": r.status, "reason": r.reason, "iterations": r.iterations, "sim_time_s": r.sim_time,
            "shop.offset_k": r.shop["offset_k"], "shop.drift_k_per_h": r.shop["drift_k_per_h"]}
     stages = {st.name: st for st in r.stages}
@@ -106,4 +109,4 @@ def trial(scenario, seed: int, redraw: dict | None = None) -> dict:
     return row
 
 
-__all__ = ["CALIBRATION", "METRICS", "PAPER_LIMITS", "SHARES", "SIGN_OFF", "add_arguments", "run_cli", "run_dock", "trial"]
+__all__ = ["CALIBRATION", "LOOK_AGAIN", "METRICS", "PAPER_LIMITS", "SHARES", "SIGN_OFF", "add_arguments", "run_cli", "run_dock", "trial"]

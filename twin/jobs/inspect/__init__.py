@@ -9,6 +9,8 @@ from twin.jobs.inspect.run import run_inspect
 
 #: What a study summarises.
 METRICS = ("positioning_rms_mm", "manufacturing_error_rms_diff_mm")
+#: The trials a study names to be looked at again (`twin trial`): the worst of each metric.
+LOOK_AGAIN = METRICS
 #: The paper gives no figure for these two (its 0.0555 mm is the norm of the mean error).
 PAPER_LIMITS: dict[str, float] = {}
 #: Row keys of a trial, beside status and reason.
@@ -33,8 +35,8 @@ def run_cli(scenario, args) -> int:
     return 0 if r["status"] == "inspected" else 3
 
 
-def trial(scenario, seed: int, redraw: dict | None = None) -> dict:
-    r = run_inspect(scenario, seed=seed, redraw=redraw)
+def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None) -> dict:
+    r = run_inspect(scenario, seed=seed, redraw=redraw, out=out, record=record)
     row = {"status": r["status"], "reason": r["reason"], "sim_time_s": r["sim_time_s"]}
     for k in ROW_KEYS:
         row[k] = r.get(k)
@@ -42,4 +44,4 @@ def trial(scenario, seed: int, redraw: dict | None = None) -> dict:
     return row
 
 
-__all__ = ["METRICS", "PAPER_LIMITS", "add_arguments", "run_cli", "run_inspect", "trial"]
+__all__ = ["LOOK_AGAIN", "METRICS", "PAPER_LIMITS", "add_arguments", "run_cli", "run_inspect", "trial"]
