@@ -268,6 +268,14 @@ def test_a_budget_with_a_bad_instrument_reports_its_failures(tmp_path, capsys):
     assert res["paired_trials"] == 0 and all(v is None for v in res["metrics"].values())
     text = capsys.readouterr().out
     assert "failures per setting" in text and "conditional on docking" in text and "no shares" in text
+    # each reason's first trial, named to be run again: the budget's setting is its --point
+    only = o["only igps_noise"]
+    assert sorted(only["first_failed"]) == sorted(only["reasons"]) and min(only["first_failed"].values()) == 0
+    first = only["first_failed"][next(iter(only["reasons"]))]   # of the reason the table names
+    assert f"(first: trial {first} --point {only['point']})" in text
+    assert main(["trial", str(out), str(first), "--point", str(only["point"]), "--no-record"]) == 3
+    again = capsys.readouterr().out
+    assert "only igps_noise" in again and "collision watch" in again and "bit for bit" in again, again
 
 
 def test_the_removal_half_ranks_failures_by_their_total():

@@ -68,12 +68,15 @@ def test_the_trials_to_look_at_again_are_the_worst_and_the_first_of_each_failure
             {"index": 1, "ok": False, "reason": "collision watch: lug1"},
             {"index": 2, "ok": True, "x_mm": 0.7, "y_mm": 0.5},
             {"index": 3, "ok": False, "reason": "collision watch: lug1"},
+            {"index": 6, "ok": False, "reason": "collision watch: lug1 0.048 mm apart"},
+            {"index": 7, "ok": False, "reason": "collision watch: lug1 0.090 mm apart"},   # the same fault
             {"index": 4, "ok": False, "reason": "no circle found"},
             {"index": 5, "ok": True, "x_mm": 0.1, "y_mm": None}]
     items = look_again(rows, ("x_mm", "y_mm"))
     assert [(it["index"], it["why"], it.get("key")) for it in items] == [
-        (1, "failed", None), (4, "failed", None), (2, "largest", "x_mm"), (0, "largest", "y_mm")]  # a tie: the first
-    assert items[2]["value"] == 0.7
+        (1, "failed", None), (4, "failed", None), (6, "failed", None), (2, "largest", "x_mm"),
+        (0, "largest", "y_mm")]  # a tie: the first
+    assert items[3]["value"] == 0.7
 
 
 def _fake_study(tmp_path, scenario, sha=None, rows=({"point": 0, "index": 0, "seed": 1, "ok": True},)):

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import time
 from pathlib import Path
 
@@ -77,4 +78,9 @@ def run_specs(out: Path, specs, backend, rows: list, progress=None) -> None:
         backend.run(specs, on_row)
 
 
-__all__ = ["open_journal", "read_journal", "run_specs"]
+def reason_class(text: str | None) -> str:
+    """A failure's reason with its numbers out, so that the same fault counts as one."""
+    return re.sub(r"(?<![\w.])[-+]?\d+(\.\d+)?(e[-+]?\d+)?", "…", text or "unknown")
+
+
+__all__ = ["open_journal", "read_journal", "reason_class", "run_specs"]

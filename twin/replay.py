@@ -19,7 +19,7 @@ from pathlib import Path
 
 from twin.backends import TrialSpec, one_blas_thread, run_trial
 from twin.errors import TwinError
-from twin.journal import read_journal
+from twin.journal import read_journal, reason_class
 from twin.outdir import make_out_dir
 
 #: What a row holds that no rerun repeats: how long it took.
@@ -32,15 +32,16 @@ REASON_CHARS = 160
 
 def look_again(rows: list[dict], keys: tuple[str, ...]) -> list[dict]:
     """The trials of one sweep point worth opening: the first to fail for each of the first
-    few reasons, and the worst trial for each of `keys` (the largest value, over the trials
+    few reasons (`journal.reason_class`: its numbers out), and the worst trial for each of `keys` (the largest value, over the trials
     that succeeded)."""
     out, reasons = [], []
     for r in sorted(rows, key=lambda r: r["index"]):
         why = r.get("reason") or r.get("status") or "?"
-        why = why if len(why) <= REASON_CHARS else why[:REASON_CHARS - 1] + "…"
-        if not r.get("ok") and why not in reasons and len(reasons) < FAILURES_NAMED:
-            reasons.append(why)
-            out.append({"index": r["index"], "why": "failed", "reason": why})
+        kind = reason_class(why)   # the same fault at other distances is one reason
+        if not r.get("ok") and kind not in reasons and len(reasons) < FAILURES_NAMED:
+            reasons.append(kind)
+            out.append({"index": r["index"], "why": "failed",
+                        "reason": why if len(why) <= REASON_CHARS else why[:REASON_CHARS - 1] + "…"})
     for key in keys:
         have = [r for r in rows if r.get("ok") and isinstance(r.get(key), (int, float))]
         if have:

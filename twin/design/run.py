@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from twin.budget import reason_class
+from twin.journal import reason_class
 from twin.design import document, validate
 from twin.design.overlay import overlay
 from twin.design.search import Objective, optimise, prune, random_layouts

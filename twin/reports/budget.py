@@ -67,12 +67,15 @@ def _share(r: dict, key: str) -> str:
 
 
 def _failures(result: dict, outcome: dict) -> list[str]:
-    lines = ["", "failures per setting (a figure of its own: the metrics below are over the trials that docked)"]
+    lines = ["", "failures per setting (a figure of its own: the metrics below are over the trials that docked; "
+             "`twin trial DIR INDEX --point P` runs the first of a reason again, with its recording)"]
     for label, o in outcome.items():
         ci = o["failure_rate_ci95"]
         reason = next(iter(o["reasons"]), "")
+        first = (o.get("first_failed") or {}).get(reason)
         lines.append(f"  {label:<28} {o['failed']:>4} of {o['trials']:<4} {o['failure_rate'] * 100:5.1f} % "
-                     f"[{ci[0] * 100:5.1f}, {ci[1] * 100:5.1f}]" + (f"  {reason}" if reason else ""))
+                     f"[{ci[0] * 100:5.1f}, {ci[1] * 100:5.1f}]" + (f"  {reason}" if reason else "")
+                     + (f" (first: trial {first} --point {o['point']})" if first is not None else ""))
     ranking = result.get("failure_ranking")
     if ranking:
         lines += ["sources by the failures they cause (failure rate with only it on, less with none; total: all "
