@@ -141,6 +141,49 @@ def test_a_two_worker_study_ends_its_workers_when_told(tmp_path, sig, group):
     assert 1 <= len(kept) < 6 and all(line.endswith("}") for line in kept)   # kept; the study did not run on
 
 
+def test_told_twice_a_study_ends_its_workers_trials_at_once(tmp_path):
+    """Told once, a study waits for the trials its workers are running (an inspection's is half
+    a minute) and says so; told again, even while the first is still being handled, it ends
+    them, unjournaled, and says that: the command ends in its one line, nothing left behind."""
+    out = tmp_path / "study"
+    proc = subprocess.Popen([sys.executable, "-m", "twin", "montecarlo", str(IDEAL), "--trials", "6", "--workers", "2",
+                             "--out", str(out), "--sweep", "camera.downscale=0.25"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, env=os.environ | {"MUJOCO_GL": "egl"},
+                            start_new_session=True)
+    journal = out / "trials.jsonl"
+    t0 = time.time()
+    # both workers' first trials journaled (they end together), and a moment into their next
+    while time.time() - t0 < 180 and not (journal.exists() and journal.read_text().count("\n") >= 2):
+        time.sleep(0.05)
+    time.sleep(0.3)
+    assert proc.poll() is None, "the study ended before the signal"
+    kept_before = journal.read_text().count("\n")
+    family = _descendants(proc.pid)
+    assert family, "the study started no worker"
+    os.killpg(proc.pid, signal.SIGINT)
+    time.sleep(0.1)
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        _, err = proc.communicate(timeout=90)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise AssertionError("told twice, the study did not end within 90 s")
+    t0 = time.time()
+    while _alive(family) and time.time() - t0 < 15:
+        time.sleep(0.2)
+    left = _alive(family)
+    for p in left:
+        os.kill(p, signal.SIGKILL)
+    assert not left, f"worker processes left behind: {left}"
+    assert proc.returncode == 130 and "Traceback" not in err, err
+    assert "end unjournaled (--resume runs them again)" in err, err
+    assert err.rstrip().splitlines()[-1] == "twin: stopped (SIGINT); what was measured is kept"
+    # the worker's trial ended with the command: no row of it (a trial that ended between the
+    # two signals may still be journaled, whole)
+    kept = journal.read_text().splitlines()
+    assert kept_before <= len(kept) <= kept_before + 1 and all(line.endswith("}") for line in kept)
+
+
 def test_twin_design_ends_its_validation_workers_on_sigterm(tmp_path):
     """Mid-validation, a design's 2-worker study is the command's: it ends with it, and the
     trials it journaled stay for the next run to resume."""

@@ -27,6 +27,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 
 from twin.errors import TwinError
+from twin.signals import times_told
 
 
 @dataclasses.dataclass(frozen=True)
@@ -221,12 +222,33 @@ class LocalBackend:
                     todo.get_nowait()
                 except queue.Empty:
                     break
-            for t in feeders:
-                t.join()
+            running = sum(t.is_alive() for t in feeders)
+            told = isinstance(sys.exc_info()[1], KeyboardInterrupt)
+            if told and running and times_told() >= 2:   # told twice already (while the first was handled)
+                self._end_workers()
+            elif told and running:   # a trial may take a minute: say what the command waits for
+                print(f"\ntwin: ending: the {running} trial(s) running in the workers end and are journaled first; "
+                      f"told again (Ctrl-C), they end now, unjournaled (--resume runs them again)",
+                      file=sys.stderr, flush=True)
+            try:
+                for t in feeders:
+                    t.join()
+            except KeyboardInterrupt:   # told again: end the workers' trials now
+                self._end_workers()
+                raise
             while not done.empty():
                 row = done.get_nowait()
                 if isinstance(row, dict):
                     on_row(row)
+
+    def _end_workers(self) -> None:
+        """SIGTERM to every pool worker (their default: end at once); the pool is broken then,
+        and its feeders' waits end with it."""
+        procs = [p for p in (self.pool._processes or {}).values() if p.is_alive()] if self.pool is not None else []
+        print(f"\ntwin: ending now: the trials running in {len(procs)} worker(s) end unjournaled "
+              f"(--resume runs them again)", file=sys.stderr, flush=True)
+        for proc in procs:
+            proc.terminate()
 
     def close(self):
         if self.pool is not None:   # after an interrupt: nothing queued starts, the running trial ends

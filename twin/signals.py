@@ -26,18 +26,38 @@ class Ended(KeyboardInterrupt):
         return Ended, (self.signum,)
 
 
+#: How many times the command has been told to end (any of Ctrl-C, SIGTERM, SIGHUP): a study
+#: waits on its workers' trials when told once, and ends them when told again.
+_told = [0]
+
+
 def _raise(signum, frame):
+    _told[0] += 1
     raise Ended(signum)
+
+
+def _ctrl_c(signum, frame):
+    _told[0] += 1
+    raise KeyboardInterrupt
+
+
+def times_told() -> int:
+    """How many times the command has been told to end, since `ends_like_ctrl_c` began (a
+    second Ctrl-C may come while the first is still being handled: it counts all the same)."""
+    return _told[0]
 
 
 @contextlib.contextmanager
 def ends_like_ctrl_c():
-    """Within: SIGTERM and SIGHUP raise `Ended` (a KeyboardInterrupt). Outside the main thread,
-    where Python cannot take signals, nothing changes."""
+    """Within: SIGTERM and SIGHUP raise `Ended` (a KeyboardInterrupt), Ctrl-C its own, and each
+    is counted (`times_told`). Outside the main thread, where Python cannot take signals,
+    nothing changes."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    _told[0] = 0
     previous = {s: signal.signal(s, _raise) for s in ENDING}
+    previous[signal.SIGINT] = signal.signal(signal.SIGINT, _ctrl_c)   # Python's own, counted
     try:
         yield
     finally:
