@@ -88,6 +88,9 @@ def print_study(summary: dict, scenario: str, seed: int, out, paper_limits: dict
                  if "share_within_paper" in e else ""))
         for line in sign_off_lines(e):
             print(f"    {line}")
+        if paper_limits and any(isinstance(st, dict) and "p95" in st for st in e.values()):
+            print("    the paper's figures (eq. 22: ΔP and Δθ of the part against the fixture, true; secondary: they "
+                  "mix the parts' tolerances with the docking's error, which the floor above separates):")
         for key, st in e.items():
             if isinstance(st, dict) and "p95" in st:
                 ci = st["p95_ci95"]
