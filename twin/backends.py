@@ -244,6 +244,7 @@ class LocalBackend:
     def _end_workers(self) -> None:
         """SIGTERM to every pool worker (their default: end at once); the pool is broken then,
         and its feeders' waits end with it."""
+        # the pool's own processes: ProcessPoolExecutor names them only privately
         procs = [p for p in (self.pool._processes or {}).values() if p.is_alive()] if self.pool is not None else []
         print(f"\ntwin: ending now: the trials running in {len(procs)} worker(s) end unjournaled "
               f"(--resume runs them again)", file=sys.stderr, flush=True)
