@@ -129,7 +129,8 @@ DIFFERING_NAMED = 5
 
 def print_replay(r: dict) -> None:
     """`twin trial`: what ran, how it ended, whether it is the journal's trial, where to look."""
-    at = ", ".join(f"{k} = {v}" for k, v in {**r["overrides"], **r["redraw"]}.items()) or "no overrides"
+    at = ", ".join([f"{k} = {v}" for k, v in r["overrides"].items()]
+                   + [f"stream {k} seeded {v}" for k, v in r["redraw"].items()]) or "no overrides"
     where = f"setting {r['point']}, {r['setting']}" if r.get("setting") else f"point {r['point']}"
     print(f"trial {r['index']} of {r['study']} ({where}: {at}; seed {r['seed']}): {r['status']}"
           + (f" — {r['reason']}" if r["reason"] else ""))
