@@ -32,8 +32,8 @@ REASON_CHARS = 160
 
 def look_again(rows: list[dict], keys: tuple[str, ...]) -> list[dict]:
     """The trials of one sweep point worth opening: the first to fail for each of the first
-    few reasons (`journal.reason_class`: its numbers out), and the worst trial for each of `keys` (the largest value, over the trials
-    that succeeded)."""
+    few reasons (`journal.reason_class`: a reason with its numbers out), and the worst trial
+    for each of `keys` (the largest value over the trials that succeeded; a tie, the first)."""
     out, reasons = [], []
     for r in sorted(rows, key=lambda r: r["index"]):
         why = r.get("reason") or r.get("status") or "?"
