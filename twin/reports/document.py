@@ -275,8 +275,6 @@ def study(summary: dict, out: Path) -> Path:
                       f"{c['coverage_95_position'] * 100:.1f} % (ΔP), {c['coverage_95_rotation'] * 100:.1f} % (|θ|); "
                       f"mean NEES {c['nees_mean']:.2f} (expected 6).", ""]
         lines += _estimator_table(u.get("by_estimator"))
-        for reason in e.get("failures", [])[:5]:
-            lines.append(f"- failure: {reason}")
         head, *items = look_again_lines(e, out, pi, len(summary["points"])) or [None]
         if head:
             lines += ["", head[0].upper() + head[1:], ""] + [f"- {line}" for line in items] + [""]

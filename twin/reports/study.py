@@ -114,8 +114,7 @@ def print_study(summary: dict, scenario: str, seed: int, out, paper_limits: dict
             if by:
                 print("    per fork, the estimate inside its predicted 95 %: "
                       + ", ".join(f"{k} {v * 100:.0f} %" for k, v in by.items()))
-        for reason in e["failures"][:3]:
-            print(f"    failure: {reason}")
+        # the failures' reasons come with their first trial, among the trials to look at again
         head, *items = look_again_lines(e, out, pi, len(summary["points"])) or [None]
         if head:
             print(f"    {head}")
