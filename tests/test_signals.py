@@ -59,15 +59,19 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def _ends(proc: subprocess.Popen, sig: int, timeout: float, group: bool = False) -> tuple[set[int], str]:
+def _ends(proc: subprocess.Popen, sig: int, timeout: float, group: bool = False,
+          again: float | None = None) -> tuple[set[int], str]:
     """Send `sig` to the command alone, or to its whole process group (as a terminal sends
-    Ctrl-C and its closing); (its descendants still alive after it ended, stderr)."""
+    Ctrl-C and its closing), and once more `again` seconds later if given; (its descendants
+    still alive after it ended, stderr)."""
     family = _descendants(proc.pid)
     assert family, "the command started no child to leave behind"
-    if group:
-        os.killpg(proc.pid, sig)
-    else:
-        proc.send_signal(sig)
+    for k in range(1 if again is None else 2):
+        time.sleep(again if k else 0.0)
+        if group:
+            os.killpg(proc.pid, sig)
+        else:
+            proc.send_signal(sig)
     try:
         _, err = proc.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -117,22 +121,27 @@ def test_twin_view_web_ends_its_viewer_on_a_signal(small_recording, sig):
         assert s.connect_ex(("127.0.0.1", web)) != 0
 
 
-@pytest.mark.parametrize("sig, group", [(signal.SIGTERM, False), (signal.SIGINT, True), (signal.SIGHUP, True)])
-def test_a_two_worker_study_ends_its_workers_when_told(tmp_path, sig, group):
-    """`kill` signals the command alone; Ctrl-C and a closing terminal signal every process
-    of the foreground group, the study's worker too. Either way the command ends in its one
-    line (no worker's traceback), what was measured is kept (the trial the worker was running
-    ends and is journaled), and nothing is left behind."""
-    out = tmp_path / "study"
+def _study_under_way(out: Path, rows: int) -> tuple[subprocess.Popen, Path]:
+    """A 2-worker study of cheap trials in a session of its own, once `rows` are journaled."""
     proc = subprocess.Popen([sys.executable, "-m", "twin", "montecarlo", str(IDEAL), "--trials", "6", "--workers", "2",
                              "--out", str(out), "--sweep", "camera.downscale=0.25"], stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True, env=os.environ | {"MUJOCO_GL": "egl"},
                             start_new_session=True)
     journal = out / "trials.jsonl"
     t0 = time.time()
-    while time.time() - t0 < 180 and not (journal.exists() and journal.read_text().count("\n") >= 1):
-        time.sleep(0.2)
+    while time.time() - t0 < 180 and not (journal.exists() and journal.read_text().count("\n") >= rows):
+        time.sleep(0.05)
     assert proc.poll() is None, "the study ended before the signal"
+    return proc, journal
+
+
+@pytest.mark.parametrize("sig, group", [(signal.SIGTERM, False), (signal.SIGINT, True), (signal.SIGHUP, True)])
+def test_a_two_worker_study_ends_its_workers_when_told(tmp_path, sig, group):
+    """`kill` signals the command alone; Ctrl-C and a closing terminal signal every process
+    of the foreground group, the study's worker too. Either way the command ends in its one
+    line (no worker's traceback), what was measured is kept (the trial the worker was running
+    ends and is journaled), and nothing is left behind."""
+    proc, journal = _study_under_way(tmp_path / "study", rows=1)
     left, err = _ends(proc, sig, timeout=90, group=group)
     assert not left, f"worker processes left behind: {left}"
     assert proc.returncode == 130 and "Traceback" not in err, err
@@ -145,35 +154,11 @@ def test_told_twice_a_study_ends_its_workers_trials_at_once(tmp_path):
     """Told once, a study waits for the trials its workers are running (an inspection's is half
     a minute) and says so; told again, even while the first is still being handled, it ends
     them, unjournaled, and says that: the command ends in its one line, nothing left behind."""
-    out = tmp_path / "study"
-    proc = subprocess.Popen([sys.executable, "-m", "twin", "montecarlo", str(IDEAL), "--trials", "6", "--workers", "2",
-                             "--out", str(out), "--sweep", "camera.downscale=0.25"], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True, env=os.environ | {"MUJOCO_GL": "egl"},
-                            start_new_session=True)
-    journal = out / "trials.jsonl"
-    t0 = time.time()
     # both workers' first trials journaled (they end together), and a moment into their next
-    while time.time() - t0 < 180 and not (journal.exists() and journal.read_text().count("\n") >= 2):
-        time.sleep(0.05)
+    proc, journal = _study_under_way(tmp_path / "study", rows=2)
     time.sleep(0.3)
-    assert proc.poll() is None, "the study ended before the signal"
     kept_before = journal.read_text().count("\n")
-    family = _descendants(proc.pid)
-    assert family, "the study started no worker"
-    os.killpg(proc.pid, signal.SIGINT)
-    time.sleep(0.1)
-    os.killpg(proc.pid, signal.SIGINT)
-    try:
-        _, err = proc.communicate(timeout=90)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        raise AssertionError("told twice, the study did not end within 90 s")
-    t0 = time.time()
-    while _alive(family) and time.time() - t0 < 15:
-        time.sleep(0.2)
-    left = _alive(family)
-    for p in left:
-        os.kill(p, signal.SIGKILL)
+    left, err = _ends(proc, signal.SIGINT, timeout=90, group=True, again=0.1)
     assert not left, f"worker processes left behind: {left}"
     assert proc.returncode == 130 and "Traceback" not in err, err
     assert "end unjournaled (--resume runs them again)" in err, err
