@@ -10,13 +10,13 @@ from pathlib import Path
 
 import numpy as np
 
-from twin.journal import reason_class
 from twin.design import document, validate
 from twin.design.overlay import overlay
 from twin.design.search import Objective, optimise, prune, random_layouts
 from twin.design.variables import parse
 from twin.errors import TwinError
 from twin.jobs.dock.predict import predict
+from twin.journal import reason_class
 from twin.outdir import make_out_dir
 from twin.scenario import load_scenario
 

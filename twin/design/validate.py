@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from twin.scenario import fingerprint
 from twin.journal import read_journal
+from twin.scenario import fingerprint
 from twin.study import percentile_ci, run_study
 
 #: The study's per-trial figures each prediction is checked against [mm].
