@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from twin.errors import TwinError
-from twin.journal import open_journal, reason_class, run_specs
+from twin.journal import first_failures, open_journal, reason_class, run_specs
 from twin.study import LocalBackend, RayBackend, TrialSpec, check_counts, share_ci, trial_seed
 
 METHODS = ("oat", "without", "sobol")
@@ -233,11 +233,9 @@ def _oat(sources, settings, latest, trials, metrics, seed) -> dict:
 def setting_outcome(rows: list[dict], metrics) -> dict:
     """One setting on its own: how often it failed and why, and each metric over its trials
     that docked — conditional on docking (a setting whose every trial fails has none)."""
-    fails = sorted((r for r in rows if not r.get("ok")), key=lambda r: r["index"])
+    fails = [r for r in rows if not r.get("ok")]
     reasons = collections.Counter(reason_class(r.get("reason")) for r in fails)
-    first = {}   # each reason's first trial, to be run again (`twin trial DIR INDEX --point P`)
-    for r in fails:
-        first.setdefault(reason_class(r.get("reason")), r["index"])
+    first = first_failures(rows)   # each reason's first trial, to be run again (`twin trial`)
     cond = {}
     for m in metrics:
         v = np.array([r[m] for r in rows if r.get("ok") and r.get(m) is not None], float)
@@ -247,7 +245,7 @@ def setting_outcome(rows: list[dict], metrics) -> dict:
             "failure_rate": len(fails) / len(rows) if rows else None,
             "failure_rate_ci95": share_ci(len(fails), len(rows)) if rows else None,
             "reasons": dict(reasons.most_common()), "point": rows[0]["point"] if rows else None,
-            "first_failed": {k: first[k] for k in reasons},
+            "first_failed": {k: first[k]["index"] for k in reasons},
             "conditional_on_docking": cond}
 
 

@@ -83,4 +83,14 @@ def reason_class(text: str | None) -> str:
     return re.sub(r"(?<![\w.])[-+]?\d+(\.\d+)?(e[-+]?\d+)?", "…", text or "unknown")
 
 
-__all__ = ["open_journal", "read_journal", "reason_class", "run_specs"]
+def first_failures(rows: list[dict]) -> dict[str, dict]:
+    """Each reason trials failed for (`reason_class`) and the first row, by index, that failed
+    with it, in the order of those first indices: the trial to run again (`twin trial`)."""
+    first: dict[str, dict] = {}
+    for r in sorted(rows, key=lambda r: r["index"]):
+        if not r.get("ok"):
+            first.setdefault(reason_class(r.get("reason")), r)
+    return first
+
+
+__all__ = ["first_failures", "open_journal", "read_journal", "reason_class", "run_specs"]

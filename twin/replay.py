@@ -19,7 +19,7 @@ from pathlib import Path
 
 from twin.backends import TrialSpec, one_blas_thread, run_trial
 from twin.errors import TwinError
-from twin.journal import read_journal, reason_class
+from twin.journal import first_failures, read_journal
 from twin.outdir import make_out_dir
 
 #: What a row holds that no rerun repeats: how long it took.
@@ -34,14 +34,11 @@ def look_again(rows: list[dict], keys: tuple[str, ...]) -> list[dict]:
     """The trials of one sweep point worth opening: the first to fail for each of the first
     few reasons (`journal.reason_class`: a reason with its numbers out), and the worst trial
     for each of `keys` (the largest value over the trials that succeeded; a tie, the first)."""
-    out, reasons = [], []
-    for r in sorted(rows, key=lambda r: r["index"]):
+    out = []
+    for r in list(first_failures(rows).values())[:FAILURES_NAMED]:   # the same fault at other distances is one
         why = r.get("reason") or r.get("status") or "?"
-        kind = reason_class(why)   # the same fault at other distances is one reason
-        if not r.get("ok") and kind not in reasons and len(reasons) < FAILURES_NAMED:
-            reasons.append(kind)
-            out.append({"index": r["index"], "why": "failed",
-                        "reason": why if len(why) <= REASON_CHARS else why[:REASON_CHARS - 1] + "…"})
+        out.append({"index": r["index"], "why": "failed",
+                    "reason": why if len(why) <= REASON_CHARS else why[:REASON_CHARS - 1] + "…"})
     for key in keys:
         have = [r for r in rows if r.get("ok") and isinstance(r.get(key), (int, float))]
         if have:

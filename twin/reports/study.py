@@ -141,7 +141,7 @@ def print_replay(r: dict) -> None:
               f"machine or build than the study's, or the code changed since):")
         for d in c["differing"][:DIFFERING_NAMED]:
             print(f"    {d['key']}: journal {d['journal']!r}, now {d['replay']!r}")
-    where = f"report in {r['out']}"
+    files = f"report in {r['out']}"
     if r["recording"]:
-        where += f", recording {r['recording']} (twin view {r['out']})"
-    print(f"  {where}")
+        files += f", recording {r['recording']} (twin view {r['out']})"
+    print(f"  {files}")
