@@ -73,6 +73,9 @@ TOLERANCE = {
     "nees": 1e-2,     # a squared Mahalanobis distance, printed to 1 place
     "fraction": 1e-9,  # coverage and shares: ratios of counts, exact up to rounding
     "per_minute": 1e-6,  # points per minute of simulated time, printed to 1 place
+    "requirement": 5e-4,  # a share of a joint's requirement: 0.01 µm of the 20 µm coaxiality
+    "k": 1e-6,        # the shop's temperature against 20 °C, drawn per trial [K]
+    "k_per_h": 1e-6,  # and its drift [K/h]: 1e-6 K is a strain of 2e-11, nothing the cell sees
 }
 #: What the cell believes (keys under `estimated` and `estimate_error`) is made from
 #: quantised readings: plunger travels in counts of 0.1 µm, 20 averaged. Where the world
@@ -91,10 +94,11 @@ QUANTISED = TOLERANCE | {
     "nees": 0.1,      # of an error that moves with the estimate
 }
 _UNITS = (("_percent", "percent"), ("_per_minute", "per_minute"), ("_mm", "mm"), ("_um", "um"),
-          ("_deg", "deg"), ("_px", "px"), ("_s", "s"))
+          ("_deg", "deg"), ("_px", "px"), ("_s", "s"), ("_k_per_h", "k_per_h"), ("_k", "k"))
 #: Keys (or key prefixes) that are dimensionless figures, whatever the keys below them say
 #: (`coverage_95_by_metric.alpha_deg` is a share of trials, not an angle).
-_DIMENSIONLESS = (("coverage", "fraction"), ("share_", "fraction"), ("nees", "nees"))
+_DIMENSIONLESS = (("coverage", "fraction"), ("share", "fraction"), ("nees", "nees"),
+                  ("requirement_used", "requirement"))
 _BELIEFS = ("estimated", "estimate_error")
 
 
@@ -159,7 +163,9 @@ def diff(a, b, where="", new_keys_allowed=False, _path=()) -> str | None:
                 continue
             if k not in a or k not in b:
                 return f"{where}.{k}: only in {'golden' if k in a else 'run'}"
-            d = diff(a[k], b[k], f"{where}.{k}", new_keys_allowed, _path + (k,))
+            # a study's trial to look at again names its metric in `key`: the value has its unit
+            named = a.get("key") if k == "value" and isinstance(a.get("key"), str) else k
+            d = diff(a[k], b[k], f"{where}.{k}", new_keys_allowed, _path + (named,))
             if d:
                 return d
         return None

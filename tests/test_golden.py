@@ -26,7 +26,14 @@ each fork's coaxiality by at most 0.074 µm, the 4-trial study's p95 ΔP by 0.09
 count, status, iteration or coverage moved, and the inspection (whose skin already won by
 priority) moved by 5e-11 mm. MuJoCo 4.0.1 and 4.1.0 on these models agree within the
 tolerances (1.3e-9 mm, 9e-9 °). Only wall times, paths and software versions are left out
-(`golden_io.VOLATILE`). Here: the comparison itself, both ways.
+(`golden_io.VOLATILE`). Regenerated once more when each fork's truth came to be read at the
+instant its plungers and camera read, not half a second later after the iGPS sweeps (the part
+still settles from the plungers' preload, and an estimate is judged against what it saw): the
+forks' true α, γ, Δa, Δb, Δc and coaxialities moved by at most 0.74 µm and 2.2e-5 °, the
+4-trial study's Δb coverage from 11 of 24 to 20 of 24 (7 flags in, 1 out); every other figure
+by at most 1.5e-9 mm (this processor's last bits), no count, status or iteration. The fields
+the reports had gained since (the sign-off, the floor, the trials to look at again) are now
+pinned too. Here: the comparison itself, both ways.
 
 A difference means behaviour moved: a stream re-ordered, a solver changed, a contact
 re-tuned. If that is intended, say which numbers moved, by how much and why in the change,
@@ -56,12 +63,14 @@ FINAL_BELIEF = ("stages", -1, "estimated", "position_error_mm")
 STUDY_P95 = ("summary", "points", 0, "final.true.position_error_mm", "p95")
 STUDY_ANGLE = ("summary", "points", 0, "final.true.angle_error_deg", "mean")
 CSV_POSITION = ("points_csv", 7, "measured_z_mm")
+LOOK_AGAIN = ("summary", "points", 0, "look_again", 0, "value")   # in the unit of its `key`
+REQUIREMENT_USED = ("floor", "achieved", "joints", 0, "requirement_used")
 
 
 @pytest.mark.parametrize("name, path", [("dock_seed0", DOCK_POSITION), ("dock_seed0", DOCK_ANGLE),
                                         ("dock_seed0", FORK_ANGLE), ("dock_seed0", FORK_BELIEF),
-                                        ("montecarlo_4", STUDY_P95),
-                                        ("montecarlo_4", STUDY_ANGLE)])
+                                        ("dock_seed0", REQUIREMENT_USED), ("montecarlo_4", STUDY_P95),
+                                        ("montecarlo_4", STUDY_ANGLE), ("montecarlo_4", LOOK_AGAIN)])
 def test_a_one_ulp_change_is_the_same_behaviour(name, path):
     moved = _moved(name, path, lambda v: float(np.nextafter(v, np.inf)))
     assert moved != golden_io.load(name)
@@ -81,6 +90,8 @@ def test_a_one_ulp_change_in_points_csv_is_the_same_behaviour():
     ("montecarlo_4", STUDY_P95, 1e-4),             # the unit comes from the key above `p95`
     ("montecarlo_4", STUDY_ANGLE, 1e-5),
     ("montecarlo_4", ("trials", 1, "final.true.d_alpha_deg"), 1e-5),
+    ("montecarlo_4", LOOK_AGAIN, 1e-4),            # a worst coaxiality [mm], as its key says
+    ("dock_seed0", REQUIREMENT_USED, 5e-3),        # 0.1 µm of the 20 µm coaxiality required
 ])
 def test_a_change_a_report_would_print_is_a_difference(name, path, step):
     moved = _moved(name, path, lambda v: v + step)

@@ -60,15 +60,11 @@ def plunger_travels(run) -> np.ndarray:
         waited += 0.05
 
 
-def local_measure(run) -> dict:
-    """Plungers and cameras (and, for the pitch or the joint estimate, the iGPS) → per-fork α, γ,
-    hole centres → the part's pose against the forks → the correction."""
+def read_forks(run) -> tuple[np.ndarray, list, list]:
+    """The forks' readings, taken together: the plungers' averaged travels (3, 4), each
+    measurement camera's frame and the hole fitted in it."""
     design, dock = run.design, run.design.dock
-    R_wf = design.R_world_fork
     travel = plunger_travels(run)
-    design_world = transform_points(design.T_world_target, design.features.lug_holes)
-    geometries = [lug_in_fork.ForkGeometry(design.plunger_mounts, PLUNGER_AXIS, design.plunger_zero_reach,
-                                           design.lug_half_thickness, R_wf, o) for o in design_world]
     frames, fits = [], []
     for k in range(3):
         frame = run.ins.cameras[f"fixture/fork{k + 1}_measure"].capture()
@@ -92,6 +88,17 @@ def local_measure(run) -> dict:
                           circle=(fit.centre + frame.origin_px, fit.radius))
             for j in range(4):
                 run.rec.scalar(f"plungers/fork{k + 1}_plunger{j + 1}", run.cell.data.time, travel[k, j] * 1e3)
+    return travel, frames, fits
+
+
+def local_measure(run, readings) -> dict:
+    """The forks' readings (and, for the pitch or the joint estimate, the iGPS) → per-fork α, γ,
+    hole centres → the part's pose against the forks → the correction."""
+    design, dock = run.design, run.design.dock
+    travel, frames, fits = readings
+    design_world = transform_points(design.T_world_target, design.features.lug_holes)
+    geometries = [lug_in_fork.ForkGeometry(design.plunger_mounts, PLUNGER_AXIS, design.plunger_zero_reach,
+                                           design.lug_half_thickness, design.R_world_fork, o) for o in design_world]
     centres = np.array([f.centre for f in fits])
     Ks = [f.K for f in frames]
     T_cams = [f.T_world_cam_calibrated for f in frames]
@@ -242,10 +249,14 @@ def local_stage(run) -> tuple[str, str | None]:
     run.wait(0.5, "after the plungers' release", in_position.Legs(run), in_position.Plungers(run))
     T_wb = None
     for it in range(dock.max_iterations + 1):
-        meas = local_measure(run)
+        readings = read_forks(run)
+        # the truth the forks' estimates describe, at the instant they were read: the part still
+        # moves while the iGPS sweeps (0.5 s), by up to a micrometre (the hexapod's servo
+        # settling from the plungers' preload), and an estimate is judged against what it saw
+        true_forks = run.truth.forks()
+        meas = local_measure(run, readings)
         if run.watch is not None:
             run.watch.local_reference(meas["T_corr_world"], run.T_bp_cmd)
-        true_forks = run.truth.forks()
         for e in meas["forks"] + true_forks:   # will each pin go in, as the cell believes and truly
             e["joint"] = run.design.joint(e)
         table = [{"fork": e["fork"], "estimated": e, "true": t} for e, t in zip(meas["forks"], true_forks)]
@@ -312,3 +323,18 @@ def remeasure(run) -> None:
     except StopRun:   # no pose from the receivers now: the docking stands, unevaluated
         return
     run.stages[-1].remeasured = run.design.quality(inv_T(run.target) @ T_est)
+
+
+def moved_since_read(run) -> None:
+    """Reports only: how far each lug's hole centre moved in its fork between the cell's last
+    reading and the run's end [µm] (`forks_after[k]["moved_after_reading_um"]`). The part is
+    still settling when the in-position watch lets the cell read (the hexapod's servo taking up
+    the plungers' preload rings at about 1 Hz): the estimates are judged against the truth at
+    their reading, and this says how much of that truth had changed by the end."""
+    if run.forks_after is None:
+        return
+    for entry, now in zip(run.forks_after, run.truth.forks()):
+        read = entry["true"]
+        entry["moved_after_reading_um"] = 1e3 * float(np.linalg.norm(
+            [now[k] - read[k] for k in ("da_mm", "db_mm", "dc_mm")]))
+

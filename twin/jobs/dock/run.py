@@ -28,7 +28,7 @@ from twin.jobs.dock.clearance import ClearanceWatch
 from twin.jobs.dock.design import dock_design, point_95
 from twin.jobs.dock import in_position
 from twin.jobs.dock.global_stage import global_stage
-from twin.jobs.dock.local_stage import local_stage, remeasure
+from twin.jobs.dock.local_stage import local_stage, moved_since_read, remeasure
 from twin.jobs.dock.report import (DOCKED, STOPPED, DockReport, Stage, record_forks, record_static, requirement,
                                    sign_off)
 from twin.jobs.dock.safety import ContactWatch, StopRun
@@ -298,6 +298,7 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
         t = time.perf_counter()
         status, reason = local_stage(run)
         remeasure(run)
+        moved_since_read(run)
         walls["local"] = time.perf_counter() - t
         run.floor = run.truth.floor(run.design)
     except StopRun as exc:
