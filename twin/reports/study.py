@@ -9,6 +9,9 @@ from twin.reports.resolution import figure, unit_of
 #: the key's tail (`coverage_95_<what>`) and its label.
 ESTIMATOR_FIGURES = (("position", "ΔP"), ("rotation", "|θ|"), ("kc", "worst KC"), ("joint", "worst joint"))
 
+#: The forks' estimates whose coverage a study gives one by one (the paper's Tables 2 and 3).
+FORK_LABELS = {"alpha_deg": "α", "gamma_deg": "γ", "da_mm": "Δa", "db_mm": "Δb", "dc_mm": "Δc"}
+
 #: How the sign-off figures read (issue 23), in the order a person asks them.
 SIGN_OFF_LABELS = {
     "final.joints.true_all_in": "every pin goes in (all 3 joints meet their requirement)",
@@ -112,8 +115,8 @@ def print_study(summary: dict, scenario: str, seed: int, out, paper_limits: dict
                                   if f"coverage_95_{what}" in c))
             by = u.get("coverage_95_by_metric")
             if by:
-                print("    per fork, the estimate inside its predicted 95 %: "
-                      + ", ".join(f"{k} {v * 100:.0f} %" for k, v in by.items()))
+                print("    each fork's estimate (before and after the compensation) inside its predicted 95 %: "
+                      + ", ".join(f"{FORK_LABELS.get(k, k)} {v * 100:.0f} %" for k, v in by.items()))
         # the failures' reasons come with their first trial, among the trials to look at again
         head, *items = look_again_lines(e, out, pi, len(summary["points"])) or [None]
         if head:
