@@ -204,13 +204,12 @@ def test_the_local_stages_predicted_uncertainty_is_neither_too_small_nor_too_lar
     assert 6.0 / 2.5 < np.mean(scores) < 6.0 * 2.5, scores
 
 
-
 def test_each_forks_estimate_is_judged_against_the_truth_it_read(ideal_runs):
     """Each fork's α, γ, Δa, Δb, Δc against the truth at the instant its plungers and camera
     read, in units of its predicted 1σ: over the 5 ideal seeds, before and after (30 a
     component), the mean square lies within 3× of 1 either way. Judged against the truth half a
     second later, after the iGPS sweeps, Δb's was 20 (the part still settles from the
-    plungers' preload by ~0.7 µm, seven of Δb's 1σ here): too large; an estimate that read the
+    plungers' preload by up to 0.7 µm, seven of Δb's 1σ here): too large; an estimate that read the
     truth would be near 0: too small."""
     z2: dict[str, list[float]] = {}
     for seed in range(5):
@@ -223,6 +222,7 @@ def test_each_forks_estimate_is_judged_against_the_truth_it_read(ideal_runs):
     means = {k: float(np.mean(v)) for k, v in z2.items()}
     assert all(len(v) == 30 for v in z2.values())
     assert all(1 / 3 < m < 3 for m in means.values()), means
+
 
 def test_pose_paths_sample_ruckig_bit_for_bit():
     """The vectorised sampling of a ruckig trajectory returns what ruckig's own `at_time`

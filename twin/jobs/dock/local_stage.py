@@ -337,4 +337,3 @@ def moved_since_read(run) -> None:
         read = entry["true"]
         entry["moved_after_reading_um"] = 1e3 * float(np.linalg.norm(
             [now[k] - read[k] for k in ("da_mm", "db_mm", "dc_mm")]))
-
