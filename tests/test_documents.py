@@ -127,3 +127,19 @@ def test_the_headline_says_why_a_docking_beats_its_floor():
         "The docking's own share of the worst KC: none (it lies 0.001 mm closer than that pose, with every joint in).")
     above = lines(_sign_off_report(0.208, 0, True))[2]
     assert above.endswith("The docking's own share of the worst KC: 0.208 mm; the rest is the parts' tolerances.")
+
+
+def test_the_headline_leads_the_cells_kc_belief_with_what_it_can_vouch_for():
+    """The cell's own worst KC comes from the pose its loop drove to the target, near zero by
+    construction (0.011 mm where the truth was 0.829 mm): the sentence gives the 95 % bound
+    first and names the estimate for what it is, never 'the cell believes 0.011 mm'."""
+    from twin.reports.sign_off import lines
+
+    r = _sign_off_report(0.208, 0, True)
+    r["sign_off"]["believed"] |= {"kc_worst_mm": 0.011, "kc_worst_bound_95_mm": 1.149}
+    kc = lines(r)[1]
+    assert kc.endswith("What the cell can vouch for: at most 1.149 mm at 95 % (its own estimate, 0.011 mm, is "
+                       "the pose its loop drove to the target).")
+    del r["sign_off"]["believed"]["kc_worst_bound_95_mm"]
+    assert lines(r)[1].endswith("The cell cannot check it: its own estimate, 0.011 mm, is the pose its loop drove "
+                                "to the target.")

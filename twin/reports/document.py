@@ -179,7 +179,7 @@ def _joint_table(r: dict) -> list[str]:
         rows = [[f"P_E{i + 1}", um(kt["points_mm"], i), um(ke.get("points_mm"), i), um(ke.get("predicted_95_mm"), i),
                  um(hole, i), um(best, i)] for i in range(len(kt["points_mm"]))]
         out += [f"Key characteristics (tolerance {kt['tolerance_mm']:.3f} mm), distance from the design position:", ""]
-        out += _table(["KC", "achieved mm (true)", "believed mm", "predicted 95 % mm", "hole-on-hole fit mm",
+        out += _table(["KC", "achieved mm (true)", "believed mm (the loop's pose)", "predicted 95 % mm", "hole-on-hole fit mm",
                        "best-KC pose mm"], rows)
     return out
 

@@ -29,8 +29,11 @@ def lines(r: dict) -> list[str]:
     line = (f"Key characteristics: the worst, {kc['worst']}, is {_mm(kc['worst_mm'])} from its design position "
             f"against a tolerance of {_mm(kc['tolerance_mm'])}: {'in' if kc['in_tolerance'] else 'out'}.")
     if "kc_worst_mm" in b:
-        line += (f" The cell believes {_mm(b['kc_worst_mm'])}"
-                 + (f" (at most {_mm(b['kc_worst_bound_95_mm'])} at 95 %)." if "kc_worst_bound_95_mm" in b else "."))
+        # the cell's own KC comes from the pose its loop drove to the target: near zero by
+        # construction, so what it can vouch for is the bound, and the estimate is named as such
+        own = f"its own estimate, {_mm(b['kc_worst_mm'])}, is the pose its loop drove to the target"
+        line += (f" What the cell can vouch for: at most {_mm(b['kc_worst_bound_95_mm'])} at 95 % ({own})."
+                 if "kc_worst_bound_95_mm" in b else f" The cell cannot check it: {own}.")
     out.append(line)
     f = so.get("floor")
     if f:
