@@ -143,3 +143,18 @@ def test_the_headline_leads_the_cells_kc_belief_with_what_it_can_vouch_for():
     del r["sign_off"]["believed"]["kc_worst_bound_95_mm"]
     assert lines(r)[1].endswith("The cell cannot check it: its own estimate, 0.011 mm, is the pose its loop drove "
                                 "to the target.")
+
+
+def test_the_headline_says_what_the_cells_readings_prove_and_when_none_could():
+    """ISO 14253-1: a joint is proven in when its reading lies inside the limits by their 95 %
+    uncertainty. Where the coaxiality's 95 % alone exceeds the requirement, the headline says
+    no reading can prove it (the measurement, not the docking, is then what to change)."""
+    from twin.reports.sign_off import lines
+
+    r = _sign_off_report(0.208, 0, True) | {"requirement": {"coaxiality_mm": 0.020}}
+    r["sign_off"]["believed"] |= {"joints_proven_in": 0, "least_coaxiality_95_mm": 0.071}
+    assert lines(r)[0].endswith("(worst 0.076 mm, at most 0.147 mm at 95 %); its readings prove 0 of 3 in (ISO "
+                                "14253-1: inside the limits by their 95 %), and no reading can: its 95 % of "
+                                "coaxiality, 0.071 mm at the best joint, exceeds the 0.020 mm required.")
+    r["sign_off"]["believed"] |= {"joints_proven_in": 2, "least_coaxiality_95_mm": 0.004}
+    assert lines(r)[0].endswith("its readings prove 2 of 3 in (ISO 14253-1: inside the limits by their 95 %).")

@@ -52,6 +52,34 @@ def test_the_requirement_is_met_up_to_its_limit_and_not_beyond(offset, meets):
     assert joints.rate(pushed, REQ, LUG)["meets"] is False
 
 
+@pytest.mark.parametrize("offset, sd, proven", [
+    (5e-6, 2e-6, True),      # 5 µm read, U = 2.45 × 2 µm = 4.9 µm: 9.9 µm ≤ 20 µm
+    (15e-6, 2.1e-6, False),  # in as read (15 µm), but within U (5.1 µm) of the limit
+    (0.0, 8.2e-6, False),    # U alone (20.1 µm) above the limit: no reading can prove it
+])
+def test_a_joint_is_proven_in_only_inside_its_limits_by_their_expanded_uncertainty(offset, sd, proven):
+    """ISO 14253-1's rule for proving conformity: the reading inside the limit by U (95 %).
+    The coaxiality's U is the radial 95 % of its σ per axis (√χ²₂ = 2.448)."""
+    f = joints.figures(np.array([0.0, 0.0, offset]), 0.0, 0.0, LUG)
+    assert joints.rate(f, REQ, LUG)["meets"]
+    u = joints.expanded(np.array([sd, 0.1e-6, sd]), np.zeros(2), LUG)
+    assert u["coaxiality"] == pytest.approx(2.447746830680816 * sd, rel=1e-12)
+    assert joints.proven(f, u, REQ) is proven
+
+
+def test_a_gap_and_a_tilt_are_proven_by_their_own_expanded_uncertainty():
+    """A lug pushed to 5 µm of its ear is in; with Δb's 1σ of 3 µm (U = 5.9 µm) it is not proven,
+    with 2 µm (U = 3.9 µm) it is. A tilt read at 0.05° against 0.0573° is proven only while the
+    tilt's U, 2.448 × its σ per axis, is below the 0.0073° left."""
+    f = joints.figures(np.array([0.0, 0.245e-3, 0.0]), 0.0, 0.0, LUG)   # gaps 0.495 and 0.005 mm
+    assert joints.rate(f, REQ, LUG)["meets"]
+    assert not joints.proven(f, joints.expanded(np.array([0.0, 3e-6, 0.0]), np.zeros(2), LUG), REQ)
+    assert joints.proven(f, joints.expanded(np.array([0.0, 2e-6, 0.0]), np.zeros(2), LUG), REQ)
+    tilted = joints.figures(np.zeros(3), np.radians(0.05), 0.0, LUG)
+    assert joints.proven(tilted, joints.expanded(np.zeros(3), np.radians([0.002, 0.002]), LUG), REQ)
+    assert not joints.proven(tilted, joints.expanded(np.zeros(3), np.radians([0.004, 0.004]), LUG), REQ)
+
+
 # --------------------------------------------------------------------------- the floor
 
 def test_with_no_tolerances_both_floor_poses_are_the_design():

@@ -33,7 +33,9 @@ forks' true α, γ, Δa, Δb, Δc and coaxialities moved by at most 0.74 µm and
 4-trial study's Δb coverage from 11 of 24 to 20 of 24 (7 flags in, 1 out); every other figure
 by at most 1.5e-9 mm (this processor's last bits), no count, status or iteration. The fields
 the reports had gained since (the sign-off, the floor, the trials to look at again) are now
-pinned too. Here: the comparison itself, both ways.
+pinned too. Then again when each joint the cell estimates gained what its readings prove
+(`proven_in`, ISO 14253-1, with the tilt's and the gaps' expanded uncertainties): keys added,
+no value moved. Here: the comparison itself, both ways.
 
 A difference means behaviour moved: a stream re-ordered, a solver changed, a contact
 re-tuned. If that is intended, say which numbers moved, by how much and why in the change,

@@ -11,6 +11,19 @@ def _mm(v: float | None) -> str:
     return "—" if v is None else f"{v:.3f} mm"
 
 
+def _proven(b: dict, joints: int, req: dict) -> str:
+    """What the cell's readings prove (ISO 14253-1: each figure inside its limit by its 95 %
+    uncertainty), and when no reading could: the coaxiality's uncertainty alone above the limit."""
+    if "joints_proven_in" not in b:
+        return ""
+    out = f"; its readings prove {b['joints_proven_in']} of {joints} in (ISO 14253-1: inside the limits by their 95 %)"
+    limit = req.get("coaxiality_mm")
+    if limit is not None and b["least_coaxiality_95_mm"] > limit:
+        out += (f", and no reading can: its 95 % of coaxiality, {_mm(b['least_coaxiality_95_mm'])} at the best "
+                f"joint, exceeds the {_mm(limit)} required")
+    return out
+
+
 def lines(r: dict) -> list[str]:
     """The headline sentences of a docking report (`report.json`'s dict); none if the run
     never reached its local stage."""
@@ -25,7 +38,7 @@ def lines(r: dict) -> list[str]:
            + (f"{_mm(-w['margins']['coaxiality_mm'])} over." if w["margins"]["coaxiality_mm"] < 0
               else f"{_mm(w['margins']['coaxiality_mm'])} to spare.")
            + f" The cell believes {b['joints_in']} of {so['joints']} in (worst {_mm(b['worst_coaxiality_mm'])}, "
-           + f"at most {_mm(b['worst_coaxiality_bound_95_mm'])} at 95 %)."]
+           + f"at most {_mm(b['worst_coaxiality_bound_95_mm'])} at 95 %)" + _proven(b, so["joints"], req) + "."]
     line = (f"Key characteristics: the worst, {kc['worst']}, is {_mm(kc['worst_mm'])} from its design position "
             f"against a tolerance of {_mm(kc['tolerance_mm'])}: {'in' if kc['in_tolerance'] else 'out'}.")
     if "kc_worst_mm" in b:

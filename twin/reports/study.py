@@ -16,6 +16,7 @@ FORK_LABELS = {"alpha_deg": "α", "gamma_deg": "γ", "da_mm": "Δa", "db_mm": "�
 SIGN_OFF_LABELS = {
     "final.joints.true_all_in": "every pin goes in (all 3 joints meet their requirement)",
     "final.joints.believed_all_in": "the cell believes every pin goes in",
+    "final.joints.proven_all_in": "its readings prove every pin goes in (ISO 14253-1: inside the limits by their 95 %)",
     "final.kc.true_in_tolerance": "every KC within its tolerance",
     "floor.no_pose_meets_every_requirement": "no pose of the parts meets every joint",
     "final.joints.true_worst_coaxiality_mm": "worst joint's coaxiality, true",

@@ -10,7 +10,9 @@ axis. From those:
 - axis tilt: the angle between the two hole axes;
 - axial centring: the gap left on each side between a lug face and its ear, the fork's
   clearance shared out by Δb and closed by the tilt over the face's half-width;
-- whether all three meet the requirement, and by what margin.
+- whether all three meet the requirement, and by what margin;
+- for an estimate, whether its readings prove it (`proven`): ISO 14253-1's rule for proving
+  conformity, each figure inside its limit by its expanded uncertainty U (95 %).
 
 Pure geometry: the same function rates the truth (reports) and the estimate (what the cell
 believes, with its predicted 95 %).
@@ -96,3 +98,29 @@ def coaxiality_95(sd_delta: np.ndarray, sd_angles: np.ndarray, lug: LugGeometry)
     lever = lug.thickness / 2.0
     per_axis = np.sqrt((sa ** 2 + sc ** 2 + lever ** 2 * (float(sd_angles[0]) ** 2 + float(sd_angles[1]) ** 2)) / 2.0)
     return float(RADIAL_95 * per_axis)
+
+
+def tilt_95(sd_angles: np.ndarray) -> float:
+    """Predicted 95 % of the axis tilt's error from the estimate's 1σ of (α, γ): the radial
+    error of a 2-D angle at their RMS (independent errors assumed, as `coaxiality_95`)."""
+    return float(RADIAL_95 * np.sqrt((float(sd_angles[0]) ** 2 + float(sd_angles[1]) ** 2) / 2.0))
+
+
+def expanded(sd_delta: np.ndarray, sd_angles: np.ndarray, lug: LugGeometry) -> dict:
+    """Each figure's expanded uncertainty U (95 %) [m, rad] from the estimate's 1σ of (Δa, Δb,
+    Δc) and (α, γ): the coaxiality's (`coaxiality_95`), the tilt's (`tilt_95`), and the
+    gaps': Δb's 1.96σ plus the tilt's U over the face's half-width (added, not combined: a
+    bound)."""
+    sd_delta, sd_angles = np.asarray(sd_delta, float), np.asarray(sd_angles, float)
+    tilt = tilt_95(sd_angles)
+    return {"coaxiality": coaxiality_95(sd_delta[[0, 2]], sd_angles, lug), "tilt": tilt,
+            "gap": 1.96 * float(sd_delta[1]) + lug.face_half_width * np.tan(tilt)}
+
+
+def proven(fig: dict, u: dict, req: Requirement) -> bool:
+    """Whether an estimated joint's readings prove that it meets its requirement, by ISO
+    14253-1's rule for proving conformity: each figure inside its limit by its expanded
+    uncertainty U (`expanded`). A joint that meets its requirement but lies within U of a limit
+    is not proven in; with U above a limit, no reading can prove it."""
+    return bool(max(fig["coaxiality"]) + u["coaxiality"] <= req.coaxiality and fig["tilt"] + u["tilt"] <= req.tilt
+                and min(fig["gaps"]) - u["gap"] >= req.gap)

@@ -26,8 +26,8 @@ SIGN_OFF = ("final.joints.true_worst_coaxiality_mm", "final.joints.believed_boun
             "final.kc.true_worst_mm", "global.kc.true_worst_mm", "floor.hole_on_hole.kc_worst_mm",
             "floor.best_kcs.kc_worst_mm", "floor.excess_kc_mm")
 #: Flags a study gives as the share of trials, with its interval.
-SHARES = ("final.joints.true_all_in", "final.joints.believed_all_in", "final.kc.true_in_tolerance",
-          "floor.no_pose_meets_every_requirement")
+SHARES = ("final.joints.true_all_in", "final.joints.believed_all_in", "final.joints.proven_all_in",
+          "final.kc.true_in_tolerance", "floor.no_pose_meets_every_requirement")
 #: Per fork, what the paper's Tables 2 and 3 give.
 FORK_KEYS = ("alpha_deg", "gamma_deg", "da_mm", "db_mm", "dc_mm")
 
@@ -92,6 +92,7 @@ def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None
                     "final.joints.true_worst_coaxiality_mm": max(f["true"]["joint"]["worst_coaxiality_mm"]
                                                                  for f in r.forks_after),
                     "final.joints.believed_all_in": b["joints_in"] == so["joints"],
+                    "final.joints.proven_all_in": b.get("joints_proven_in") == so["joints"],
                     "final.joints.believed_worst_coaxiality_mm": b["worst_coaxiality_mm"],
                     "final.joints.believed_bound_95_worst_coaxiality_mm": b["worst_coaxiality_bound_95_mm"],
                     "final.kc.true_worst_mm": so["kc"]["worst_mm"], "final.kc.true_in_tolerance": so["kc"]["in_tolerance"],

@@ -105,9 +105,11 @@ class DockDesign:
                "margins": {"coaxiality_mm": r["margins"]["coaxiality"] * 1e3,
                            "tilt_deg": float(np.degrees(r["margins"]["tilt"])), "gap_mm": r["margins"]["gap"] * 1e3}}
         sd = e.get("predicted_1sigma")
-        if sd:
-            out["coaxiality_95_mm"] = 1e3 * joints.coaxiality_95(
-                np.array([sd["da_mm"], sd["dc_mm"]]) * 1e-3, np.radians([sd["alpha_deg"], sd["gamma_deg"]]), self.lug)
+        if sd:   # what the cell can prove of it, by its expanded uncertainty (ISO 14253-1)
+            u = joints.expanded(np.array([sd["da_mm"], sd["db_mm"], sd["dc_mm"]]) * 1e-3,
+                                np.radians([sd["alpha_deg"], sd["gamma_deg"]]), self.lug)
+            out.update({"coaxiality_95_mm": u["coaxiality"] * 1e3, "tilt_95_deg": float(np.degrees(u["tilt"])),
+                        "gap_95_mm": u["gap"] * 1e3, "proven_in": joints.proven(f, u, self.requirement)})
         return out
 
     def kcs(self, T_target_part: np.ndarray, cov: np.ndarray | None = None) -> dict:

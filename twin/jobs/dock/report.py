@@ -148,6 +148,9 @@ def sign_off(forks_after: list[dict] | None, final: Stage | None, floor: dict | 
                                                             for j in est)},
            "kc": {"worst_mm": kc["worst_mm"], "worst": kc["worst"], "tolerance_mm": kc["tolerance_mm"],
                   "in_tolerance": kc["in_tolerance"]}}
+    if all("proven_in" in j for j in est):   # what its readings prove, by ISO 14253-1's rule
+        out["believed"]["joints_proven_in"] = sum(j["proven_in"] for j in est)
+        out["believed"]["least_coaxiality_95_mm"] = min(j["coaxiality_95_mm"] for j in est)
     if kc_est:
         out["believed"]["kc_worst_mm"] = kc_est["worst_mm"]
         if "predicted_95_mm" in kc_est:
