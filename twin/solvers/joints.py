@@ -114,7 +114,7 @@ def expanded(sd_delta: np.ndarray, sd_angles: np.ndarray, lug: LugGeometry) -> d
     sd_delta, sd_angles = np.asarray(sd_delta, float), np.asarray(sd_angles, float)
     tilt = tilt_95(sd_angles)
     return {"coaxiality": coaxiality_95(sd_delta[[0, 2]], sd_angles, lug), "tilt": tilt,
-            "gap": 1.96 * float(sd_delta[1]) + lug.face_half_width * np.tan(tilt)}
+            "gap": float(1.96 * sd_delta[1] + lug.face_half_width * np.tan(tilt))}
 
 
 def proven(fig: dict, u: dict, req: Requirement) -> bool:
