@@ -94,8 +94,9 @@ class DockDesign:
 
     def joint(self, e: dict) -> dict:
         """A fork's joint against its requirement (`solvers.joints`), from its entry of α, γ,
-        Δa, Δb, Δc (true or estimated; with the estimate's `predicted_1sigma`, the predicted
-        95 % of its coaxiality too), in mm and degrees."""
+        Δa, Δb, Δc (true or estimated; with the estimate's `predicted_1sigma`, each figure's
+        expanded uncertainty and whether the readings prove it in, `joints.proven`), in mm and
+        degrees."""
         f = joints.figures(np.array([e["da_mm"], e["db_mm"], e["dc_mm"]]) * 1e-3, np.radians(e["alpha_deg"]),
                            np.radians(e["gamma_deg"]), self.lug)
         r = joints.rate(f, self.requirement, self.lug)

@@ -130,7 +130,8 @@ def requirement(design) -> dict:
 def sign_off(forks_after: list[dict] | None, final: Stage | None, floor: dict | None) -> dict | None:
     """What the engineer reads first: will each pin go in (joints in, the worst one and its
     margin), are the key characteristics in tolerance, how far the docking is from the best
-    these parts allow — true, and as the cell believes it with its predicted 95 %."""
+    these parts allow — true, and as the cell believes it with its predicted 95 % (and, per
+    joint, what its readings prove by ISO 14253-1)."""
     if not forks_after or final is None or not final.kc:
         return None
     true = [f["true"]["joint"] for f in forks_after]
