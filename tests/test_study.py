@@ -295,3 +295,16 @@ def test_the_parquet_table_is_the_one_pyarrow_makes_of_the_rows_without_pandas()
     code = ("import sys, tempfile, pyarrow.parquet as pq; from twin.study import rows_table; "
             "pq.write_table(rows_table([{'a': 1.0}]), tempfile.mktemp()); sys.exit('pandas' in sys.modules)")
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+def test_a_fork_read_once_counts_once_in_the_coverage(tmp_path):
+    """A run docked at its first reading has one table of its forks, before and after the
+    compensation alike: its coverage flags are a study's once, a compensated run's twice."""
+    flags = {}
+    for name, sweeps in (("first", ["dock.tolerance_mm=1.0", "dock.tolerance_deg=0.1"]), ("compensated", [])):
+        run_study(str(DEFAULT), trials=1, seed=5, out=tmp_path / name, workers=1, sweeps=FAST + sweeps)
+        (row,) = read_journal(tmp_path / name / "trials.jsonl")
+        assert row["ok"]
+        flags[name] = (row["iterations"], sorted({k.split(".")[0] for k in row if ".within_95." in k}))
+    assert flags["first"] == (0, ["forks_before"])
+    assert flags["compensated"][0] >= 1 and flags["compensated"][1] == ["forks_after", "forks_before"]

@@ -62,13 +62,15 @@ def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None
         for kind in ("true", "estimated", "predicted", "estimate_error", "remeasured"):
             for k, v in (getattr(st, kind) or {}).items():
                 row[f"{label}.{kind}.{k}"] = v
-    # the paper's Tables 2 and 3: each fork before and after the compensation
+    # the paper's Tables 2 and 3: each fork before and after the compensation. A run docked at
+    # its first reading has one table in both places: its flags count once in a study's coverage
+    once = r.forks_after is r.forks_before
     for label, table in (("before", r.forks_before), ("after", r.forks_after)):
         for entry in table or []:
             for kind in ("true", "estimated"):
                 for k in FORK_KEYS:
                     row[f"forks_{label}.fork{entry['fork']}.{kind}.{k}"] = entry[kind][k]
-            sd = entry["estimated"].get("predicted_1sigma")
+            sd = None if once and label == "after" else entry["estimated"].get("predicted_1sigma")
             for k in FORK_KEYS if sd else ():  # the estimate's error inside its predicted 95 %?
                 row[f"forks_{label}.fork{entry['fork']}.predicted_1sigma.{k}"] = sd[k]
                 row[f"forks_{label}.fork{entry['fork']}.within_95.{k}"] = bool(
