@@ -167,7 +167,8 @@ def _joint_table(r: dict) -> list[str]:
                   "coaxiality at hole-on-hole fit mm", "coaxiality at best-KC pose mm"], rows)
     moved = [f["moved_after_reading_um"] for f in r["forks_after"] if "moved_after_reading_um" in f]
     if moved:
-        span = f"{max(moved):.1f}" if f"{min(moved):.1f}" == f"{max(moved):.1f}" else f"{min(moved):.1f}–{max(moved):.1f}"
+        lo, hi = f"{min(moved):.1f}", f"{max(moved):.1f}"
+        span = hi if lo == hi else f"{lo}–{hi}"
         out += [f"The true columns are each joint when the cell last read it; by the run's end the lugs had moved "
                 f"{span} µm more in their forks (the part still settling).", ""]
     st = r["stages"][-1] if r.get("stages") else None
