@@ -91,23 +91,34 @@ def test_the_inspection_recording_shows_only_inspection_views(inspect_runs):
         assert any(e == origin or e.startswith(origin + "/") for e in rows), origin
 
 
-def _screenshot(rrd: Path, png: Path, extra=(), wait_s: float = 40.0) -> np.ndarray:
-    from twin.view import WebViewer
+def _time_panel(rrd: Path) -> dict[str, list]:
+    """The time panel's settings in the recording's own blueprint (component → values)."""
+    from rerun.chunk import RrdReader
 
-    with WebViewer(rrd, web_port=9191, grpc_port=9977, extra=extra) as viewer, sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=BROWSER, args=["--no-sandbox", "--use-angle=swiftshader",
-                                                                     "--enable-unsafe-swiftshader"])
-        page = browser.new_page(viewport={"width": 1600, "height": 1000})
-        for _ in range(60):  # the server takes a moment to listen
-            try:
-                page.goto(viewer.url)
-                break
-            except Exception:
-                time.sleep(1.0)
-        page.wait_for_timeout(wait_s * 1000)  # the wasm viewer needs real time (FINDINGS)
-        page.screenshot(path=str(png))
-        browser.close()
-    return cv2.cvtColor(cv2.imread(str(png)), cv2.COLOR_BGR2RGB)
+    reader = RrdReader(rrd)
+    out = {}
+    for chunk in reader.stream(store=reader.blueprints()[0]):
+        if str(chunk.entity_path) == "/time_panel":
+            rb = chunk.to_record_batch()
+            out.update({n.split(":")[1]: rb.column(n).to_pylist()[0] for n in rb.schema.names
+                        if n.startswith("TimePanelBlueprint:")})
+    return out
+
+
+def test_every_recording_opens_on_the_simulated_clock(dock_recording, inspect_runs):
+    """rerun stamps every row with its own log_time too; a viewer that opens on it shows "No data
+    available" in every plot of a run (issue 40). Each job's blueprint names sim_time."""
+    _, _, inspect_out = inspect_runs.read(0)
+    for rrd in (dock_recording, inspect_out / "inspect.rrd"):
+        assert _time_panel(rrd).get("timeline") == ["sim_time"], rrd
+
+
+#: How long the browser test waits for the viewer to receive and draw the whole recording. The wasm
+#: viewer on a software rasteriser needs about 50 s on an idle 2-core machine and minutes beside a
+#: docking study (FINDINGS); the test ends as soon as what it checks holds and has stopped changing.
+SETTLE_DEADLINE_S = 600.0
+POLL_S = 3.0
+STABLE_POLLS = 3
 
 
 def scene_share(img: np.ndarray, top: int = 40) -> float:
@@ -119,26 +130,101 @@ def scene_share(img: np.ndarray, top: int = 40) -> float:
     return float(np.mean(np.abs(body - bg).max(axis=1) > 25))
 
 
+def coloured_share(img: np.ndarray) -> float:
+    """The share of saturated pixels: a plot's drawn series (the viewer's frame, grid, text and an
+    empty plot's "No data available" are grey)."""
+    hsv = cv2.cvtColor(np.ascontiguousarray(img), cv2.COLOR_RGB2HSV)
+    return float(np.mean((hsv[..., 1] > 100) & (hsv[..., 2] > 60)))
+
+
+#: The viewer's frame at 1600×1000: its top bar and the collapsed time panel at the bottom [px];
+#: a view's own header [px].
+VIEWPORT, TOP_BAR, TIME_PANEL, VIEW_HEADER = (1600, 1000), 36, 32, 30
+
+
+def dock_panels(img: np.ndarray) -> dict[str, np.ndarray]:
+    """The docking layout's views, cut from a screenshot by the blueprint's own shares."""
+    from twin.record.blueprint import DOCK_COLUMN_SHARES, DOCK_ROW_SHARES
+
+    w, h = VIEWPORT
+    split = int(w * DOCK_COLUMN_SHARES[0] / sum(DOCK_COLUMN_SHARES))
+    bottom = h - TIME_PANEL
+    edges = TOP_BAR + np.cumsum([0, *DOCK_ROW_SHARES]) / sum(DOCK_ROW_SHARES) * (bottom - TOP_BAR)
+    half = (w - split) // 2
+    panels = {"cell": img[TOP_BAR + VIEW_HEADER:bottom, :split - 10]}
+    for row, names in ((2, ("global stage errors", "local stage errors")), (3, ("forks before", "forks after")),
+                       (4, ("leg lengths", "plungers"))):
+        for k, name in enumerate(names):
+            x0 = split + k * half
+            panels[name] = img[int(edges[row]) + VIEW_HEADER:int(edges[row + 1]) - 4, x0 + 6:x0 + half - 6]
+    return panels
+
+
+def dock_figures(img: np.ndarray) -> dict[str, float]:
+    """What the browser test reads off a screenshot: the 3-D scene's share of its view and, for
+    every plot, the share of its area its series cover."""
+    return {name: (scene_share(p, top=0) if name == "cell" else coloured_share(p))
+            for name, p in dock_panels(img).items()}
+
+
+#: What a docking recording's viewer must show at first sight, without a click: the scene fills
+#: a fifth of its view (28 % measured; 2 % while it arrives), every plot has drawn data (1.4–3.0 %
+#: of each plot's area measured, 0 on a timeline without the data).
+DOCK_SHOWS = {"cell": 0.15, **{name: 0.005 for name in ("global stage errors", "local stage errors", "forks before",
+                                                         "forks after", "leg lengths", "plungers")}}
+
+
+def settled_screenshot(rrd: Path, png: Path, figures, wants: dict[str, float], extra=()) -> dict[str, float]:
+    """A screenshot of `rrd` in rerun's web viewer once the viewer has received and drawn the
+    whole recording: each of `figures(image)` at least its share in `wants`, and no figure
+    changed over the last STABLE_POLLS screenshots. A viewer that has not got there by
+    SETTLE_DEADLINE_S fails the test, naming the figures short of their share."""
+    from twin.view import WebViewer
+
+    history: list[dict[str, float]] = []
+    with WebViewer(rrd, web_port=9191, grpc_port=9977, extra=extra) as viewer, sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=BROWSER, args=["--no-sandbox", "--use-angle=swiftshader",
+                                                                     "--enable-unsafe-swiftshader"])
+        page = browser.new_page(viewport={"width": VIEWPORT[0], "height": VIEWPORT[1]})
+        t0 = time.monotonic()
+        while True:   # the server takes a moment to listen
+            try:
+                page.goto(viewer.url)
+                break
+            except Exception:
+                if time.monotonic() - t0 > 60:
+                    raise
+                time.sleep(1.0)
+        while True:
+            page.wait_for_timeout(POLL_S * 1000)
+            page.screenshot(path=str(png))
+            history.append(figures(cv2.cvtColor(cv2.imread(str(png)), cv2.COLOR_BGR2RGB)))
+            last = history[-STABLE_POLLS:]
+            shown = all(last[-1][k] >= v for k, v in wants.items())
+            still = len(last) == STABLE_POLLS and all(abs(f[k] - last[-1][k]) < 1e-3 for f in last for k in f)
+            if shown and still:
+                break
+            if time.monotonic() - t0 > SETTLE_DEADLINE_S:
+                short = {k: round(history[-1][k], 4) for k, v in wants.items() if history[-1][k] < v}
+                pytest.fail(f"the viewer had not drawn the recording after {time.monotonic() - t0:.0f} s "
+                            f"({len(history)} screenshots): short of their share {short} (wanted {wants}); "
+                            f"the last screenshot is {png}")
+        browser.close()
+    print(f"viewer settled after {time.monotonic() - t0:.0f} s ({len(history)} screenshots)")
+    return history[-1]
+
+
 @needs_browser
 def test_the_docking_recording_in_a_real_browser(dock_recording, tmp_path):
-    """The default docking recording in rerun's web viewer: a screenshot of the whole layout,
-    then the recording with its 3-D view alone (a blueprint that replaces the default), whose
-    scene covers ≥ 8 % of the viewer."""
-    import rerun.blueprint as rrb
-
-    full = _screenshot(dock_recording, tmp_path / "dock.png")
-    assert full.std() > 5  # not a blank page
-    rbl = tmp_path / "scene_only.rbl"
-    # the docking blueprint's own 3-D view (its eye where the run's blueprint puts it)
-    from twin.scenario import load_scenario
-    from twin.record.blueprint import cell_view
-
-    rrb.Blueprint(cell_view(load_scenario(DEFAULT).target.position_m), collapse_panels=True).save("twin_dock", str(rbl))
-    share = scene_share(_screenshot(dock_recording, tmp_path / "scene.png", extra=(rbl,)))
-    shutil.copy(tmp_path / "dock.png", Path("/tmp") / "twin_viewer_dock.png")
-    shutil.copy(tmp_path / "scene.png", Path("/tmp") / "twin_viewer_scene.png")
-    print(f"3-D scene covers {share * 100:.1f} % of the viewer")
-    assert share >= 0.08
+    """The default docking recording in rerun's web viewer with its own layout, as a user opens
+    it: once it has arrived, the 3-D scene fills its view and every plot shows data, with no
+    click (issue 40: the viewer on rerun's log_time showed "No data available" in every plot)."""
+    png = tmp_path / "dock.png"
+    shown = settled_screenshot(dock_recording, png, dock_figures, DOCK_SHOWS)
+    shutil.copy(png, Path("/tmp") / "twin_viewer_dock.png")
+    print("viewer: " + ", ".join(f"{k} {v * 100:.1f} %" for k, v in shown.items()))
+    img = cv2.imread(str(png))
+    assert img.std() > 5  # not a blank page
 
 
 def test_view_names_a_missing_or_wrong_recording(tmp_path, capsys):

@@ -17,6 +17,13 @@ DOCK_EYE = (-3.5, -4.5, 2.0)
 DOCK_LOOK_BELOW = 0.4
 
 
+def time_panel(timeline: str = "sim_time") -> rrb.TimePanel:
+    """The simulated clock, its cursor at the run's end: rerun adds its own `log_time` and
+    `log_tick` to every row and may open on one of them, where every plot of a run says "No data
+    available" until the user finds the timeline menu (issue 40)."""
+    return rrb.TimePanel(timeline=timeline, state="collapsed", play_state="following")
+
+
 def cell_view(docked_at=None, eye=DOCK_EYE) -> rrb.Spatial3DView:
     """The cell in 3-D; with `docked_at` (the docked part's origin, world [m]) the eye starts
     `eye` away from just below it."""
@@ -27,7 +34,13 @@ def cell_view(docked_at=None, eye=DOCK_EYE) -> rrb.Spatial3DView:
     return rrb.Spatial3DView(origin="/cell", name="cell", eye_controls=controls)
 
 
-def dock(scene, docked_at=None) -> rrb.Blueprint:
+#: The docking layout's shares: the 3-D view beside a column of rows (text, the fork cameras,
+#: the stage errors, the forks' bars, legs and plungers); the browser test reads its panels by them.
+DOCK_COLUMN_SHARES = (3, 2)
+DOCK_ROW_SHARES = (1, 3, 2, 2, 2)
+
+
+def dock(scene, docked_at=None, timeline: str = "sim_time") -> rrb.Blueprint:
     """What the docking achieved, in words (`reports/sign_off`), above the fork cameras; the
     cell in 3-D beside them; the errors per phase at their own scale (the approach in mm, the
     global and the local stage in µm with the predicted 95 %), the forks before and after, leg
@@ -51,10 +64,11 @@ def dock(scene, docked_at=None) -> rrb.Blueprint:
                     rrb.TimeSeriesView(origin="/legs/length", name="leg lengths (mm)"),
                     rrb.TimeSeriesView(origin="/plungers", name="plungers (mm)"),
                 ),
-                row_shares=[1, 3, 2, 2, 2],
+                row_shares=list(DOCK_ROW_SHARES),
             ),
-            column_shares=[3, 2],
+            column_shares=list(DOCK_COLUMN_SHARES),
         ),
+        time_panel(timeline),
         collapse_panels=True,
     )
 
@@ -77,5 +91,6 @@ def inspect(scene) -> rrb.Blueprint:
             ),
             column_shares=[3, 2],
         ),
+        time_panel(),
         collapse_panels=True,
     )
