@@ -232,3 +232,123 @@ def test_an_ended_command_crosses_a_process_boundary_as_itself():
 
     e = pickle.loads(pickle.dumps(Ended(signal.SIGHUP)))
     assert type(e) is Ended and e.signal == "SIGHUP" and isinstance(e, KeyboardInterrupt)
+
+
+class _DeafViewer:
+    """A port that accepts connections and never reads from them: a viewer that hung."""
+
+    def __init__(self):
+        self.sock = socket.socket()
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.listen(8)
+        self.port = self.sock.getsockname()[1]
+        self.conns = []
+        import threading
+
+        threading.Thread(target=self._accept, daemon=True).start()
+
+    def _accept(self):
+        while True:
+            try:
+                self.conns.append(self.sock.accept())
+            except OSError:
+                return
+
+    def close(self):
+        self.sock.close()
+        for c, _ in self.conns:
+            c.close()
+
+
+def _dock_connected(out: Path, port: int) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "twin", "dock", str(IDEAL), "--out", str(out), "--connect",
+                             f"rerun+http://127.0.0.1:{port}/proxy"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            text=True, env=os.environ | {"MUJOCO_GL": "egl", "PYTHONUNBUFFERED": "1"},
+                            start_new_session=True)
+
+
+def test_a_run_connected_to_no_viewer_warns_and_writes_its_report(tmp_path):
+    """`--connect` to a port nobody listens on (issue 40: the run hung flushing its recording,
+    deaf to SIGTERM, and left its folder empty): one warning line, the run goes on, exit 0."""
+    out = tmp_path / "dock"
+    t0 = time.time()
+    proc = _dock_connected(out, _free_port())
+    try:
+        _, err = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        pytest.fail("a run connected to no viewer did not end within 120 s")
+    warnings = [line for line in err.splitlines() if line.startswith("twin: warning:")]
+    assert proc.returncode == 0 and "Traceback" not in err, err
+    assert len(warnings) == 1 and "no viewer there" in warnings[0], err
+    assert json.loads((out / "report.json").read_text())["status"] == "docked"
+    print(f"connected to no viewer: ended in {time.time() - t0:.0f} s")
+
+
+def test_a_viewer_that_stops_reading_costs_the_run_its_deadline_not_its_end(tmp_path):
+    """A viewer that accepts and never reads: the recording's flush gives up after its deadline
+    with one warning, the report is written and the command ends (rerun's client would wait for
+    that sink for ever at the process's exit)."""
+    from twin.record.recorder import FLUSH_DEADLINE_S
+
+    deaf = _DeafViewer()
+    out = tmp_path / "dock"
+    t0 = time.time()
+    proc = _dock_connected(out, deaf.port)
+    try:
+        _, err = proc.communicate(timeout=FLUSH_DEADLINE_S + 120)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        pytest.fail(f"a run whose viewer stopped reading did not end within {FLUSH_DEADLINE_S + 120:.0f} s")
+    finally:
+        deaf.close()
+    assert proc.returncode == 0 and "Traceback" not in err, err
+    assert sum("recording is incomplete" in line for line in err.splitlines() if line.startswith("twin: warning:")) == 1, err
+    assert json.loads((out / "report.json").read_text())["status"] == "docked"
+    print(f"a deaf viewer: ended in {time.time() - t0:.0f} s (deadline {FLUSH_DEADLINE_S:.0f} s)")
+
+
+def test_sigterm_while_the_recording_waits_for_its_viewer_ends_the_run_with_its_report(tmp_path):
+    """Told to end while the flush waits on a deaf viewer: the command ends within seconds,
+    the report of the run it completed written, in its one line."""
+    deaf = _DeafViewer()
+    out = tmp_path / "dock"
+    proc = _dock_connected(out, deaf.port)
+    try:
+        for line in proc.stderr:   # the run's last stage done: the recording's flush is next
+            if line.lstrip().startswith("local 1:"):
+                break
+        time.sleep(3.0)
+        assert proc.poll() is None, "the run ended before the signal"
+        t0 = time.time()
+        proc.send_signal(signal.SIGTERM)
+        try:
+            _, err = proc.communicate(timeout=15)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            pytest.fail("SIGTERM did not end a run waiting on its viewer within 15 s")
+    finally:
+        deaf.close()
+    assert proc.returncode == 130 and "Traceback" not in err, err
+    assert err.rstrip().splitlines()[-1] == "twin: stopped (SIGTERM); what was measured is kept"
+    assert json.loads((out / "report.json").read_text())["status"] == "docked"
+    print(f"SIGTERM mid-flush: ended in {time.time() - t0:.1f} s")
+
+
+def test_the_native_viewer_listens_on_loopback_only(tmp_path):
+    """`twin view DIR` (no --web) starts rerun's viewer, whose server bound every interface
+    (issue 40). With no screen the viewer cannot open its window, but its server says where it
+    listened first."""
+    import rerun as rr
+
+    rrd = tmp_path / "small.rrd"
+    rec = rr.RecordingStream("twin_native_test")
+    rec.save(str(rrd))
+    rec.log("points", rr.Points3D([[0.0, 0.0, 0.0]]))
+    rec.flush()
+    rec.disconnect()
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET")}
+    run = subprocess.run([sys.executable, "-m", "twin", "view", str(rrd)], capture_output=True, text=True, timeout=60,
+                         env=env, start_new_session=True)
+    listening = [line for line in (run.stdout + run.stderr).splitlines() if "Listening for gRPC connections on" in line]
+    assert listening and all("on 127.0.0.1:" in line for line in listening), run.stdout + run.stderr

@@ -1,3 +1,3 @@
-from twin.cli import main
+from twin.cli import entry
 
-raise SystemExit(main())
+entry()

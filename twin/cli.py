@@ -375,6 +375,20 @@ def _cmd_view(args) -> int:
     return view(args.recording, args.web, args.web_port, args.grpc_port)
 
 
+def entry() -> None:
+    """The `twin` command: `main`, then the process ends. Where a recording sink never took its
+    recording (a viewer that went away), rerun's client would hold the process at its exit for
+    as long as the sink stays open; everything the command writes is written by then, so the
+    process ends without that wait."""
+    code = main()
+    recorder = sys.modules.get("twin.record.recorder")
+    if recorder is not None and recorder.ABANDONED:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    raise SystemExit(code)
+
+
 def main(argv: list[str] | None = None) -> int:
     from twin.signals import ends_like_ctrl_c
 

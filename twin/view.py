@@ -1,5 +1,5 @@
 """`twin view DIR|FILE.rrd`: a recording in rerun's viewer — native, or (`--web`) rerun's web
-viewer served on 127.0.0.1 only, its URL printed.
+viewer, its URL printed; either's server bound to 127.0.0.1 only.
 
 The venv's `rerun` is a Python wrapper that spawns the viewer binary; ending the wrapper alone
 leaves the binary serving (FINDINGS), so the server runs in its own process group and the
@@ -69,10 +69,14 @@ class WebViewer:
                 os.killpg(self.proc.pid, signal.SIGKILL)
 
 
+def native_command(rrd: Path) -> list[str]:
+    return [_rerun(), str(rrd), "--bind", "127.0.0.1"]
+
+
 def view(target: str, web: bool, web_port: int, grpc_port: int) -> int:
     rrd = recording(target)
-    if not web:
-        return subprocess.call([_rerun(), str(rrd)])
+    if not web:   # the native viewer's own server too: rerun binds every interface unless told
+        return subprocess.call(native_command(rrd))
     with WebViewer(rrd, web_port, grpc_port) as viewer:
         print(f"{rrd}: rerun's web viewer on 127.0.0.1 only — open {viewer.url} (Ctrl-C ends it)", flush=True)
         try:

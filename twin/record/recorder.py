@@ -16,6 +16,10 @@ Timeline `sim_time` is the simulation clock. Scalars are buffered and sent as co
 
 from __future__ import annotations
 
+import socket
+import sys
+import time
+import urllib.parse
 from collections import defaultdict
 from pathlib import Path
 
@@ -26,6 +30,7 @@ from scipy.spatial.transform import Rotation
 
 from twin.errors import TwinError
 from twin.record.scene import Scene
+from twin.signals import times_told
 from twin.transforms import quat_xyzw_from_matrix
 
 
@@ -39,6 +44,39 @@ def annotated(image: np.ndarray, circle: tuple | None = None) -> np.ndarray:
         cv2.circle(img, (int(round(u * s)), int(round(v * s))), int(round(r * s)), (255, 40, 40),
                    max(1, img.shape[1] // 400), cv2.LINE_AA, shift=4)
     return img
+
+
+#: How long a run waits for its recording sink to take what it was sent [s]: a viewer that went
+#: away mid-run must not hold the command (issue 40); flushed in slices so that Ctrl-C and
+#: SIGTERM, which Python takes between them, still end it within a second.
+FLUSH_DEADLINE_S = 20.0
+FLUSH_SLICE_S = 0.5
+#: … and once the command has been told to end (a file takes its recording well within it).
+ENDING_FLUSH_S = 2.0
+
+
+#: The sinks that had not taken their recording by the deadline. rerun's client waits for such a
+#: sink without end when its stream is dropped (at the latest when the process exits), so the
+#: command's entry point ends the process without that wait once its outputs are written
+#: (`twin.cli.entry`).
+ABANDONED: list[str] = []
+
+
+def warn(message: str) -> None:
+    print(f"twin: warning: {message}", file=sys.stderr, flush=True)
+
+
+def reachable(address: str, timeout: float = 2.0) -> str | None:
+    """None if a viewer listens at a rerun gRPC address (`rerun+http://HOST:PORT/proxy`), else
+    why not: rerun's own client would retry it for ever, and its flush would never end."""
+    url = urllib.parse.urlparse(address.replace("rerun+", "", 1))
+    if not url.hostname:
+        return "not a rerun address (rerun+http://HOST:PORT/proxy)"
+    try:
+        with socket.create_connection((url.hostname, url.port or 9876), timeout=timeout):
+            return None
+    except OSError as exc:
+        return exc.strerror or str(exc)
 
 
 class Recorder:
@@ -58,10 +96,15 @@ class Recorder:
             elif spawn:
                 self.rec.spawn(default_blueprint=layout)
             elif connect:
-                self.rec.connect_grpc(connect, default_blueprint=layout)
+                why = reachable(connect)
+                if why is None:
+                    self.rec.connect_grpc(connect, default_blueprint=layout)
+                else:   # the run goes on, unrecorded: its report is what matters
+                    warn(f"--connect {connect}: no viewer there ({why}); the run goes on without its recording")
+                    self.rec.memory_recording()
         except Exception as exc:  # rerun raises its own types for sinks
             raise TwinError(f"cannot open the recording sink: {exc}") from None
-        self.path = path
+        self.path, self.sink = path, (str(path) if path is not None else connect or "the spawned viewer")
         self._series: dict[str, tuple[list, list]] = defaultdict(lambda: ([], []))
         self._poses: dict[str, tuple[list, list]] = defaultdict(lambda: ([], []))
         self.rec.log("run", rr.TextDocument(f"seed {seed}"), static=True)
@@ -149,8 +192,22 @@ class Recorder:
         self.rec.log(entity, rr.TextLog(message, level=level))
 
     def close(self) -> None:
+        """Everything logged sent to the sink, for at most FLUSH_DEADLINE_S; a sink that has not
+        taken it by then is a warning, and the run's report is still written."""
         self.flush_series()
         self.scene.flush(self.rec)
-        self.rec.flush()
+        deadline = ENDING_FLUSH_S if times_told() else FLUSH_DEADLINE_S
+        end = time.monotonic() + deadline
+        ABANDONED.append(self.sink)   # until it has taken everything (a signal may end the wait anywhere)
+        while True:
+            try:
+                self.rec.flush(timeout_sec=FLUSH_SLICE_S)
+                break
+            except RuntimeError as exc:   # not all taken within the slice
+                if time.monotonic() >= end:
+                    warn(f"the recording sink {self.sink} had not taken the recording after "
+                         f"{deadline:.0f} s ({str(exc).splitlines()[0]}); the recording is incomplete")
+                    return
+        ABANDONED.remove(self.sink)
         if self.path is not None:
             self.rec.disconnect()

@@ -321,7 +321,10 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
                                   "stages": [st.as_dict() for st in run.stages]}):
                 run.rec.text("sign_off", line)
             run.rec.text("events", f"{status}: {reason or ''}", "INFO" if status == DOCKED else "WARN")
-            run.rec.close()
+            try:
+                run.rec.close()
+            except KeyboardInterrupt as exc:   # told to end while the sink takes the recording: the report first
+                ended = ended or exc
     report = DockReport(scenario.path, run.cell.seed, status, reason, run.stages, run.iterations,
                         time.perf_counter() - t0, float(run.cell.data.time), walls, run.forks_before,
                         run.forks_after, run.gross_errors, str(record) if record else None, run.watch_summary(),

@@ -143,7 +143,10 @@ def run_inspect(scenario, *, seed=None, out: Path | None = None, record: Path | 
             rec.image("deviation_map", dmap[0], quality=95)
         if run.agv_track:  # plan view, x right and y up (the image's v is down)
             rec.track("agv_track", np.array(run.agv_track) * [1.0, -1.0])
-        rec.close()
+        try:
+            rec.close()
+        except KeyboardInterrupt as exc:   # told to end while the sink takes the recording: the report first
+            ended = ended or exc
     if out is not None:
         report.write(out, data)
         if dmap is not None:
