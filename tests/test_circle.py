@@ -59,3 +59,39 @@ def test_no_circle_is_an_error_not_a_guess():
         find_circle(bars)
     with pytest.raises(SolverError, match="radius"):
         find_circle(bars, method="paper")
+
+
+def test_noise_and_shapes_that_are_not_circles_are_refused():
+    """Issue 40: `twin circle` found "radius 230 px, rim covered 352°" in random noise and
+    "radius 100.9 px, 274°" on a filled square. Each is refused now, naming the test it failed."""
+    rng = np.random.default_rng(0)
+    uniform = rng.integers(0, 256, (480, 640)).astype(np.uint8)
+    gauss = np.clip(rng.normal(128, 40, (480, 640)), 0, 255).astype(np.uint8)
+    for img in (uniform, gauss):
+        with pytest.raises(SolverError, match="gradient is radial at only"):
+            find_circle(img)
+    square = np.full((480, 640), 200, np.uint8)
+    square[140:340, 220:420] = 30
+    with pytest.raises(SolverError, match="edge points on only 90° of the rim"):
+        find_circle(square)
+
+
+def test_a_held_radius_that_does_not_fit_is_a_refusal():
+    """A rim of 160 px with the paper's fit told 200 px: an RMS of px, refused (issue 40: 48 px
+    RMS and no warning on a real frame told 315 px)."""
+    img = hole_image(640, 520, (320.3, 260.2), 160.0, rng=np.random.default_rng(1), noise=NOISE)
+    with pytest.raises(SolverError, match="with the radius held at 190 px only to"):
+        find_circle(img, radius_px=190.0, method="paper")
+    assert find_circle(img, radius_px=160.0, method="paper").rms < 0.2
+
+
+@pytest.mark.parametrize("contrast, noise", [(170, 3.0), (20, 3.0), (10, 2.0)])
+def test_low_contrast_rims_are_still_found(contrast, noise):
+    """The acceptance tests refuse noise, not faint edges: a full rim and a 200° arc at 20 and 10
+    grey levels of contrast in sensor noise are found, to a tenth of a pixel."""
+    rng = np.random.default_rng(3)
+    c = np.array([320.3, 260.2])
+    for kw in ({}, {"arc": (0.0, np.radians(200))}):
+        img = hole_image(640, 520, tuple(c), 160.0, rng=rng, noise=noise, plate=30 + contrast, hole=30, **kw)
+        fit = find_circle(img, radius_px=160.0, method="paper")
+        assert np.linalg.norm(fit.centre - c) < 0.1 and fit.aligned > 0.95 and fit.contrast > 3.0

@@ -119,7 +119,9 @@ def _cmd_circle(args) -> int:
         raise type(exc)(f"{args.image}: {exc}") from None
     out = {"image": args.image, "method": fit.method, "centre_u_px": float(fit.centre[0]),
            "centre_v_px": float(fit.centre[1]), "radius_px": fit.radius, "inliers": fit.inliers,
-           "rms_px": fit.rms, "coverage_deg": float(np.degrees(fit.coverage))}
+           "rms_px": fit.rms, "coverage_deg": float(np.degrees(fit.coverage)),
+           "support_deg": float(np.degrees(fit.support)), "radial_gradient_percent": 100.0 * fit.aligned,
+           "edge_contrast_over_noise": fit.contrast}
     if args.json:
         print(json.dumps(out, indent=2))
     else:

@@ -47,7 +47,7 @@ def drive_to(cell, tracker, fix, step, goal_xy: np.ndarray, agv, smr_radius: flo
         vx = np.sign(remaining) * min(v_max, abs(remaining) / agv.feedback_period_s)
         d.ctrl[cell.drive_ctrl] = [vx, vy, 0.0]
         step(period)
-        r = tracker.measure(cell.smr_body, smr_radius, require_still=False)
+        r = tracker.measure(cell.smr_body, smr_radius, "AGV feedback", require_still=False)
         if not r.valid:
             d.ctrl[cell.drive_ctrl] = [0.0, 0.0, 0.0]
             raise SolverError(f"AGV: tracker feedback lost while driving ({r.fault})")

@@ -6,9 +6,16 @@ transverse σ_t = (a_t + b_t ρ)/k applied as angle noise σ_φ = σ_t/ρ and σ
 so that the beam's lateral error has σ_t in both directions. A reading needs line of sight
 from the head to the SMR (`sight.clear`), the range limit, and a still SMR: a real tracker
 averages over its measuring time, and a moving target is refused, not smeared.
+
+Each valid reading's noise is keyed by what is read and how many valid readings of it came
+before (`_noise_of`), not by how many times the tracker was asked: a "target moving" refusal
+draws nothing, so a solver release that settles an SMR one poll later (MuJoCo 4.1 → 4.2,
+issue 40) moves no later reading's noise.
 """
 
 from __future__ import annotations
+
+import zlib
 
 import mujoco
 import numpy as np
@@ -35,7 +42,8 @@ class LaserTracker:
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, config, rng: np.random.Generator,
                  head_site: str = "tracker_head", body: str = "tracker"):
         self.model, self.data, self.config = model, data, config
-        self._noise = rng
+        self._seed = rng.bit_generator.seed_seq   # the tracker's stream: each reading's noise is spawned from it
+        self._valid: dict[str, int] = {}           # valid readings so far, per name
         self.site = model.site(head_site).id
         self.body = model.body(body).id
         mujoco.mj_kinematics(model, data)
@@ -68,7 +76,6 @@ class LaserTracker:
         m, d = self.model, self.data
         local = transform_points(inv_T(self.T_world_head), centre[None])[0]
         true = spherical(local)
-        noise = self._noise.standard_normal(3)  # drawn every call: the stream stays aligned
         if true[0] > self.config.max_range_m:
             return invalid(d.time, "tracker", name, QUANTITIES, true,
                            f"out of range ({true[0]:.2f} m > {self.config.max_range_m:g} m)")
@@ -79,8 +86,17 @@ class LaserTracker:
         if require_still and speed > self.config.still_speed_um_s * 1e-6:
             return invalid(d.time, "tracker", name, QUANTITIES, true,
                            f"target moving ({speed * 1e6:.1f} µm/s > {self.config.still_speed_um_s:g} µm/s)")
-        return Reading(d.time, "tracker", name, QUANTITIES, true + noise * self.sigmas(true[0], true[2]),
+        return Reading(d.time, "tracker", name, QUANTITIES, true + self._noise_of(name) * self.sigmas(true[0], true[2]),
                        true, True)
+
+    def _noise_of(self, name: str) -> np.ndarray:
+        """The standard normal noise of `name`'s next valid reading: its own stream, spawned from
+        the tracker's by (the name, the count of its valid readings before), so that one more or
+        one fewer reading of anything else leaves it as it is."""
+        n = self._valid.get(name, 0)
+        self._valid[name] = n + 1
+        key = (*self._seed.spawn_key, zlib.crc32(name.encode()), n)
+        return np.random.default_rng(np.random.SeedSequence(self._seed.entropy, spawn_key=key)).standard_normal(3)
 
     def to_world(self, rtp: np.ndarray) -> np.ndarray:
         """A measured (ρ, θ, φ) as a point in world (the head pose is the tracker's calibration)."""

@@ -19,6 +19,13 @@ The paper's chain, step by step, each with OpenCV where OpenCV has the tool:
    r_k (eq. 11's constraint); ``method="geometric"`` fits centre and radius freely (the
    geometric fit; better when r_k is uncertain, e.g. from an uncertain working distance).
    Points beyond 4 robust σ of the fit are screened and the fit repeated once.
+7. **Acceptance** (issue 40: a fit found in noise, or on a square, was an answer): the fit is
+   a circle only if its edge is one — the image's intensity gradient at its points is radial
+   (`MIN_ALIGNED` of them within `ALIGN_DEG`; noise gives about a quarter), the points
+   support `MIN_COVERAGE` of the rim in `SUPPORT_BIN_DEG` bins (a square's sides touch its
+   inscribed circle over about 90°), their RMS residual is at most `MAX_RMS_PX` (a held
+   radius that does not fit leaves tens of px) and the edge's step stands `MIN_CONTRAST`
+   times above the image's own noise. Each refusal says which test failed, with its figure.
 
 Pixel convention: OpenCV's, the centre of the top-left pixel is (0, 0), u right, v down.
 RANSAC draws from its own seeded generator, so a result depends only on the image.
@@ -42,6 +49,16 @@ PROFILE_HALF = 3.0
 #: Fewest edge points and smallest arc coverage of an accepted circle.
 MIN_POINTS = 30
 MIN_COVERAGE = np.radians(120.0)
+#: The acceptance tests (step 7), with what they were set against (issue 40, measured on the
+#: docking's 1024 px frames, synthetic rims at contrast 170, 20 and 5 grey levels, uniform and
+#: Gaussian noise, a filled square): real and synthetic rims have every point's gradient radial
+#: and an RMS of 0.06–0.41 px, step/noise 3.4–62; noise 23–27 % radial, RMS 1.1–1.2 px, step/noise
+#: 0.6–0.7; the square RMS 0.72 px and 90° of support; a wrong held radius RMS 48 px.
+ALIGN_DEG = 20.0
+MIN_ALIGNED = 0.9
+SUPPORT_BIN_DEG = 3.0
+MAX_RMS_PX = 0.6
+MIN_CONTRAST = 3.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -53,6 +70,9 @@ class CircleFit:
     coverage: float          # angle of the rim covered by the inliers [rad]
     method: str
     points: np.ndarray       # (n, 2) the inlier edge points [px]
+    support: float = float("nan")     # the rim's share with edge points, in SUPPORT_BIN_DEG bins [rad]
+    aligned: float = float("nan")     # share of the points whose gradient is radial within ALIGN_DEG
+    contrast: float = float("nan")    # the edge's median step over the image's noise σ
 
 
 def to_gray(image: np.ndarray) -> np.ndarray:
@@ -165,6 +185,35 @@ def _coverage(points: np.ndarray, centre: np.ndarray) -> float:
     return float(2 * np.pi - gaps.max())
 
 
+def _noise_sigma(gray: np.ndarray) -> float:
+    """The image's pixel noise σ [grey levels]: the robust spread of what a 2 px blur takes
+    out (edges are too few to move a median); never below a quantisation step's."""
+    hf = gray - cv2.GaussianBlur(gray, (0, 0), 2.0)
+    return max(float(1.4826 * np.median(np.abs(hf - np.median(hf)))), 0.3)
+
+
+def _edge_evidence(gray: np.ndarray, points: np.ndarray, centre: np.ndarray) -> tuple[float, float, float]:
+    """(support [rad], share aligned, contrast) of edge points on a circle about `centre`."""
+    smooth = cv2.GaussianBlur(gray, (0, 0), 1.0)
+    gx = cv2.Sobel(smooth, cv2.CV_32F, 1, 0, ksize=3)
+    gy = cv2.Sobel(smooth, cv2.CV_32F, 0, 1, ksize=3)
+    h, w = gray.shape
+    xi = np.clip(np.round(points[:, 0]).astype(int), 0, w - 1)
+    yi = np.clip(np.round(points[:, 1]).astype(int), 0, h - 1)
+    g = np.column_stack([gx[yi, xi], gy[yi, xi]]).astype(float)
+    n = g / np.maximum(np.hypot(g[:, 0], g[:, 1]), 1e-9)[:, None]
+    radial = points - centre
+    radial /= np.maximum(np.hypot(radial[:, 0], radial[:, 1]), 1e-9)[:, None]
+    aligned = float(np.mean(np.abs(np.sum(n * radial, axis=1)) >= np.cos(np.radians(ALIGN_DEG))))
+    bins = np.floor((np.arctan2(radial[:, 1], radial[:, 0]) + np.pi) / np.radians(SUPPORT_BIN_DEG))
+    support = float(len(np.unique(bins)) * np.radians(SUPPORT_BIN_DEG))
+    across = [cv2.remap(gray, (points[:, 0:1] + t * n[:, 0:1]).astype(np.float32),
+                        (points[:, 1:2] + t * n[:, 1:2]).astype(np.float32), cv2.INTER_LINEAR,
+                        borderMode=cv2.BORDER_REPLICATE).ravel() for t in (-PROFILE_HALF, PROFILE_HALF)]
+    contrast = float(np.median(np.abs(across[1] - across[0]))) / _noise_sigma(gray)
+    return min(support, 2 * np.pi), aligned, contrast
+
+
 def find_circle(image: np.ndarray, radius_px: float | None = None, method: str = "geometric",
                 radius_tolerance: float = 0.15, ransac_iterations: int = 400, undistort=None) -> CircleFit:
     """The hole edge in `image`: centre, radius, inliers, RMS. `SolverError` if none is found.
@@ -222,6 +271,7 @@ def find_circle(image: np.ndarray, radius_px: float | None = None, method: str =
         raise SolverError(f"no circle found: only {len(inl)} edge points agree on one circle")
     sub, ok = _subpixel(gray, inl)
     sub = sub[ok]
+    on_image = sub   # the edge as the image has it: the acceptance tests read the image there
     if undistort is not None:
         sub = undistort(sub)
     if len(sub) < MIN_POINTS:
@@ -237,9 +287,23 @@ def find_circle(image: np.ndarray, radius_px: float | None = None, method: str =
         sub = sub[keep]
         c, r = fit_circle(sub, fixed)
     res = np.hypot(*(sub - c).T) - r
+    rms = float(np.sqrt(np.mean(res ** 2)))
     coverage = _coverage(sub, c)
     if coverage < MIN_COVERAGE:
         raise SolverError(f"no circle found: the edge points cover only {np.degrees(coverage):.0f}° of a rim")
-    return CircleFit(centre=np.asarray(c, float), radius=float(r), inliers=len(sub),
-                     rms=float(np.sqrt(np.mean(res ** 2))), coverage=coverage, method=method,
-                     points=sub)
+    support, aligned, contrast = _edge_evidence(gray, on_image, c if undistort is None else fit_circle(on_image)[0])
+    if aligned < MIN_ALIGNED:
+        raise SolverError(f"no circle found: the image's gradient is radial at only {aligned * 100:.0f} % of the "
+                          f"edge points (a circle's edge: ≥ {MIN_ALIGNED * 100:.0f} %)")
+    if support < MIN_COVERAGE:
+        raise SolverError(f"no circle found: edge points on only {np.degrees(support):.0f}° of the rim "
+                          f"(≥ {np.degrees(MIN_COVERAGE):.0f}° needed)")
+    if rms > MAX_RMS_PX:
+        held = f" with the radius held at {radius_px:g} px" if fixed is not None else ""
+        raise SolverError(f"no circle found: the edge points fit a circle{held} only to {rms:.2f} px RMS "
+                          f"(a circle's edge: ≤ {MAX_RMS_PX:g} px)")
+    if contrast < MIN_CONTRAST:
+        raise SolverError(f"no circle found: the edge stands only {contrast:.1f}× above the image's noise "
+                          f"(≥ {MIN_CONTRAST:g}× needed)")
+    return CircleFit(centre=np.asarray(c, float), radius=float(r), inliers=len(sub), rms=rms, coverage=coverage,
+                     method=method, points=sub, support=support, aligned=aligned, contrast=contrast)

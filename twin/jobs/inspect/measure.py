@@ -18,12 +18,13 @@ REFERENCE_PATTERN = [(0.05, 0.05), (0.95, 0.05), (0.95, 0.95), (0.05, 0.95), (0.
 REFERENCE_SEED = 7
 
 
-def track(run, require_still=True, wait=0.5):
+def track(run, name: str, require_still=True, wait=0.5):
     """A tracker reading of the SMR centre (world) or (None, fault); waits up to `wait`
-    seconds for the SMR to come to rest when a still reading is required."""
+    seconds for the SMR to come to rest when a still reading is required. `name`: what the
+    reading is of (its noise is that name's own)."""
     t_end = run.cell.data.time + wait
     while True:
-        r = run.tracker.measure(run.cell.smr_body, run.r, require_still=require_still)
+        r = run.tracker.measure(run.cell.smr_body, run.r, name, require_still=require_still)
         if r.valid:
             p = run.tracker.to_world(r.measured)
             if run.rec is not None:
@@ -74,10 +75,10 @@ def gantry_frame(run) -> helmert.BursaWolf:
         fz = 0.95 if k % 2 == 0 else 0.75
         refs.append(lo + np.array([fx, fy, fz]) * (hi - lo))
     axes, world = [], []
-    for ref in refs:
+    for k, ref in enumerate(refs):
         run.axes.move(ref, g.fast_speed, g.fast_acceleration)
         run.step(int(run.s.sim.settle_s / run.cell.model.opt.timestep))
-        p, fault = track(run)
+        p, fault = track(run, f"gantry reference {k + 1}")
         if p is None:
             run.faults.append(f"gantry frame reference skipped: {fault}")
             continue
@@ -105,7 +106,7 @@ def measure_point(run, pt, bw: helmert.BursaWolf) -> None:
     P_S = None
     for _ in range(g.loop_iterations):
         run.step(int(0.05 / c.model.opt.timestep))
-        P_S, fault = track(run)
+        P_S, fault = track(run, f"{pt.name} stand-off")
         if P_S is None:
             pt.fault = f"tracker: {fault}"
             return
@@ -135,7 +136,7 @@ def measure_point(run, pt, bw: helmert.BursaWolf) -> None:
     # hold where it touched, read once still
     axes.cmd = encoder_axes(run)
     axes.command(axes.cmd)
-    P, fault = track(run, wait=0.5)
+    P, fault = track(run, pt.name, wait=0.5)
     pt.true_centre = c.data.xpos[c.smr_body].copy()  # truth, for the report
     pt.time = float(c.data.time)
     if P is None:

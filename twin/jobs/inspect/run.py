@@ -82,7 +82,7 @@ class InspectionRun:
         for k, idx in plan.order:
             t = time.perf_counter()
             self.axes.move(HOME.copy(), 0.4, 4.0)
-            drive_to(c, self.tracker, lambda: measure.track(self, require_still=True, wait=1.0), self.step,
+            drive_to(c, self.tracker, lambda: measure.track(self, f"station {k} AGV fix", require_still=True, wait=1.0), self.step,
                      [plan.station_x[k], plan.y_line], s.agv, self.r, c.streams.agv_stop)
             self._timed("drive", t)
             t = time.perf_counter()
