@@ -35,7 +35,10 @@ def test_the_product_is_registered_from_its_tooling_points(as_built_run):
     assert r["registration_true_error_mm"] < 0.1            # … and the tracker takes it out
     assert 0.005 < r["registration_rms_mm"] < 0.1           # 25 µm nests + tracker noise
     assert r["status"] == "inspected" and r["points_measured"] >= 192
-    assert r["manufacturing_error_rms_diff_mm"] <= 0.03
+    # over 8 trials of the default (study seed 0) this figure spread 0.020–0.039 mm before the
+    # tracker's noise was keyed per reading and 0.018–0.042 mm after (means 0.026, 0.027): one
+    # run's draw, bounded on both sides by that spread (issue 40)
+    assert 0.010 <= r["manufacturing_error_rms_diff_mm"] <= 0.045
     # the true positioning error stands beside the tracker's: the tracker's noise is in one,
     # not the other, so they differ, by about that noise (σ ≈ 10–25 µm here)
     assert 0.0 < abs(r["positioning_true_rms_mm"] - r["positioning_rms_mm"]) < 0.05

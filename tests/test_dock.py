@@ -283,3 +283,19 @@ def test_the_papers_re_measurement_recovers_the_truth_through_a_perfect_igps(doc
     _, report, _ = docked_run
     final = report["stages"][-1]
     assert abs(final["remeasured"]["position_error_mm"] - final["true"]["position_error_mm"]) > 1e-3
+
+
+def test_the_first_line_is_the_verdict(dock_runs):
+    """Issue 40: report.md said "status: docked" below its tables while its headline said no pin
+    would go in. Its first line now says both, as the terminal's does, in one short sentence
+    each; the verdict is the truth's (every pin in and every KC in tolerance) and agrees with
+    the report's own figures."""
+    _, r, out = dock_runs.read(0)
+    so = r["sign_off"]
+    md = (out / "report.md").read_text().splitlines()
+    first = md[2].strip("*")
+    accepted = so["joints_in"] == so["joints"] and so["kc"]["in_tolerance"]
+    assert first.startswith("Docked. Sign-off: " + ("accepted" if accepted else "rejected"))
+    assert f"{so['joints_in']} of {so['joints']} pins would go in" in first
+    assert f"worst KC {so['kc']['worst_mm']:.3f} mm" in first
+    assert len(first) <= 160 and first.count(". ") <= 2

@@ -48,7 +48,8 @@ def parse_sweeps(sweeps: list[str]) -> list[tuple[tuple[str, float], ...]]:
             raise TwinError(f"--sweep {s!r}: expected KEY=V1,V2,…")
         key, values = s.split("=", 1)
         try:
-            vals = [float(v) for v in values.split(",") if v.strip()]
+            # an integer as written stays one: integer keys (dock.igps_sweeps) are sweepable
+            vals = [int(v) if v.strip().lstrip("+-").isdigit() else float(v) for v in values.split(",") if v.strip()]
         except ValueError:
             raise TwinError(f"--sweep {s!r}: the values must be numbers") from None
         if not vals:

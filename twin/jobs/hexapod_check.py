@@ -18,6 +18,7 @@ import time
 
 import numpy as np
 
+from twin.arguments import count, natural, positive
 from twin.cell import build_cell
 from twin.jobs.dock.actual import actual
 from twin.hexapod.controller import LegController
@@ -114,14 +115,14 @@ def run_hexapod_check(scenario, *, poses: int = 20, geometry: str | None = None,
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--poses", type=int, default=20)
+    p.add_argument("--poses", type=count, default=20, help="random poses to drive through (default 20)")
     p.add_argument("--geometry", choices=("true", "nominal"),
                    help="geometry the leg controller is given: true (calibrated) or nominal "
                         "(default: the scenario's hexapod.controller_geometry)")
-    p.add_argument("--translation-mm", type=float, default=50.0)
-    p.add_argument("--rotation-deg", type=float, default=2.0)
-    p.add_argument("--seed", type=int)
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--translation-mm", type=positive, default=50.0, help="largest translation of a pose [mm] (default 50)")
+    p.add_argument("--rotation-deg", type=positive, default=2.0, help="largest rotation of a pose [°] (default 2)")
+    p.add_argument("--seed", type=natural, help="the run's seed (default: the scenario's)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON instead of text")
 
 
 def run_cli(scenario, args) -> int:

@@ -21,6 +21,7 @@ from twin.jobs.dock.actual import actual
 from twin.errors import TwinError
 from twin.instruments.reading import ReadingLog
 from twin.instruments.suite import build_instruments
+from twin.arguments import natural
 from twin.outdir import make_out_dir
 from twin.solvers.rays import locate_receivers
 
@@ -84,8 +85,8 @@ def run_measure(scenario, *, seed: int | None = None, out: Path | None = None) -
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", help="directory for readings.json and the camera frames (PNG)")
-    p.add_argument("--seed", type=int)
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--seed", type=natural, help="the run's seed (default: the scenario's)")
+    p.add_argument("--json", action="store_true", help="print the readings as JSON")
 
 
 def run_cli(scenario, args) -> int:

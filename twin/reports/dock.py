@@ -7,7 +7,9 @@ from twin.reports import adjustment, sign_off
 
 
 def print_dock(r: dict, scenario: str, out, record) -> None:
-    print(f"twin dock {scenario} (seed {r['seed']}): {r['status']}" + (f" — {r['reason']}" if r["reason"] else ""))
+    print(f"twin dock {scenario} (seed {r['seed']}): {sign_off.verdict(r)}")
+    if r["reason"] and r["status"] == "docked":
+        print(f"  {r['reason']}")
     for note in r.get("notes", []):
         print(f"  note: {note}")
     for line in sign_off.lines(r):

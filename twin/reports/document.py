@@ -89,7 +89,7 @@ def dock(r: dict, out: Path, frames: list[str] = ()) -> Path:
     files already in `out`)."""
     from twin.reports import sign_off
 
-    lines = ["# Fork-lug docking run", ""]
+    lines = ["# Fork-lug docking run", "", f"**{sign_off.verdict(r)}**", ""]
     headline = sign_off.lines(r)
     if headline:
         lines += ["## What the docking achieved", ""] + [f"- {h}" for h in headline] + [""]

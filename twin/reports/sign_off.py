@@ -24,6 +24,23 @@ def _proven(b: dict, joints: int, req: dict) -> str:
     return out
 
 
+def verdict(r: dict) -> str:
+    """The run's first line: what the procedure did and what the sign-off says of it, one short
+    sentence each (issue 40: "status: docked" below the tables while the headline said no pin
+    would go in). Accepted means every pin in and every KC in tolerance, in the truth; what the
+    cell's own readings prove follows."""
+    done = r["status"].capitalize() + (f" ({r['reason']})" if r.get("reason") and r["status"] != "docked" else "")
+    so = r.get("sign_off")
+    if not so:
+        return f"{done}. No sign-off: the run never reached its local stage."
+    kc = so["kc"]
+    accepted = so["joints_in"] == so["joints"] and kc["in_tolerance"]
+    proven = so["believed"].get("joints_proven_in")
+    return (f"{done}. Sign-off: {'accepted' if accepted else 'rejected'}, {so['joints_in']} of {so['joints']} pins "
+            f"would go in, worst KC {_mm(kc['worst_mm'])} {'≤' if kc['in_tolerance'] else '>'} {_mm(kc['tolerance_mm'])}"
+            + ("" if proven is None else f"; the cell's readings prove {proven} of {so['joints']} in") + ".")
+
+
 def lines(r: dict) -> list[str]:
     """The headline sentences of a docking report (`report.json`'s dict); none if the run
     never reached its local stage."""

@@ -314,11 +314,12 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
         if run.rec is not None:
             if run.forks_after is not None:
                 record_forks(run.rec, "after", run.forks_after)
-            from twin.reports.sign_off import lines as headline
+            from twin.reports.sign_off import lines as headline, verdict
 
             so = sign_off(run.forks_after, run.stages[-1] if run.stages else None, run.floor)
-            for line in headline({"sign_off": so, "requirement": requirement(run.design),
-                                  "stages": [st.as_dict() for st in run.stages]}):
+            said = {"sign_off": so, "requirement": requirement(run.design), "status": status, "reason": reason,
+                    "stages": [st.as_dict() for st in run.stages]}
+            for line in [verdict(said), *headline(said)]:
                 run.rec.text("sign_off", line)
             run.rec.text("events", f"{status}: {reason or ''}", "INFO" if status == DOCKED else "WARN")
             try:
