@@ -37,7 +37,8 @@ def test_the_docking_run_report(ideal_runs):
     text = check_document(out / "report.md", tables=3, images=5)   # 2 figures, 3 camera frames
     assert "seed: 3" in text and "status: **docked**" in text and "mujoco" in text
     # it opens with what an engineer signs off, in words (issue 23)
-    assert text.startswith("# Fork-lug docking run\n\n## What the docking achieved\n\n- Will the pins go in? 3 of 3")
+    assert text.startswith("# Fork-lug docking run\n\n**Docked. Sign-off: accepted, 3 of 3 pins would go in")
+    assert "\n\n## What the docking achieved\n\n- Will the pins go in? 3 of 3" in text
     assert "Key characteristics: the worst" in text and "The loop's residual" in text
     assert "0.058" in text and "0.0046" in text   # the paper's local figure and Table 2 beside the run's
     # every figure at its unit's resolution (0.1 µm, 1e-5°), the paper's as it prints them

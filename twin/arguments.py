@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+import sys
 
 
 def _number(text: str, kind):
@@ -47,3 +49,40 @@ def port(text: str) -> int:
     if not 1 <= value <= 65535:
         raise argparse.ArgumentTypeError(f"{value} is not a port (1–65535)")
     return value
+
+
+EXIT_STATUSES = """exit statuses: 0 the command did what it was asked (a docking docked, whatever its
+sign-off says: the verdict is the first line of its output and report.json's sign_off); 2 a
+user error (a bad argument, scenario or file: one line naming it); 3 a run stopped or did not
+converge (its report is still written); 130 told to end (Ctrl-C, SIGTERM, SIGHUP; what was
+measured is kept)."""
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with the twin's one error line (`twin: error: …`, exit 2) in place of the usage
+    block, and every default shown in the help."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        kwargs.setdefault("epilog", EXIT_STATUSES)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str):
+        command = self.prog.removeprefix("twin").strip()
+        self.exit(2, f"twin: error: {command + ': ' if command else ''}{message} (--help for usage)\n")
+
+
+def version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("twin")
+    except PackageNotFoundError:   # a checkout run without its install
+        return "unknown"
+
+
+def quiet_stdout() -> None:
+    """stdout pointed at /dev/null: Python's own flush of a closed pipe at exit would print
+    "Exception ignored … BrokenPipeError" otherwise."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())

@@ -124,3 +124,18 @@ def plot(path: Path, result: dict) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def print_sources(sources: dict[str, str], streams: dict[str, str], as_json: bool) -> None:
+    """`twin budget --list`: the job's switchable sources (oat) and random streams (sobol)."""
+    if as_json:
+        import json
+
+        print(json.dumps({"sources": sources, "streams": streams}, indent=2))
+        return
+    print("sources (oat):")
+    for name, what in sources.items():
+        print(f"  {name:<18} {what}")
+    print("random streams (sobol):")
+    for name, what in streams.items():
+        print(f"  {name:<18} {what}")
