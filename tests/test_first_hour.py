@@ -33,17 +33,14 @@ def test_every_argument_is_checked_at_the_door(argv, names, capsys):
     """Issue 40: tracebacks (`--poses 0`, `--rotation-deg -2`, `tour --seed -1`), a study of
     100 000 trials (`--until-stable -0.1`), every core for `--workers 0`. Each is one line naming
     the argument, exit 2, in the twin's one error prefix."""
-    with pytest.raises(SystemExit) as exc:
-        main(argv)
+    assert main(argv) == 2
     err = capsys.readouterr().err
-    assert exc.value.code == 2
     assert err.count("\n") == 1 and err.startswith("twin: error: ") and names in err, err
 
 
 def test_a_refused_run_leaves_nothing_and_a_missing_record_directory_is_an_error(tmp_path, capsys):
     out = tmp_path / "refused"
-    with pytest.raises(SystemExit):
-        main(["dock", str(IDEAL), "--seed", "-5", "--out", str(out)])
+    assert main(["dock", str(IDEAL), "--seed", "-5", "--out", str(out)]) == 2
     assert not out.exists()
     missing = tmp_path / "no_such_dir" / "x.rrd"
     assert main(["dock", str(IDEAL), "--record", str(missing), "--out", str(out)]) == 2
@@ -77,9 +74,7 @@ def test_integer_keys_are_sweepable():
 
 
 def test_version_and_the_budgets_list_as_json(capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(["--version"])
-    assert exc.value.code == 0 and re.fullmatch(r"twin \S+\n", capsys.readouterr().out)
+    assert main(["--version"]) == 0 and re.fullmatch(r"twin \S+\n", capsys.readouterr().out)
     assert main(["budget", str(IDEAL), "--list", "--json"]) == 0
     listed = json.loads(capsys.readouterr().out)
     assert "igps_noise" in listed["sources"] and listed["streams"]
@@ -125,7 +120,6 @@ def test_every_argument_has_its_help_and_the_readme_names_it():
 
 
 def test_help_shows_defaults_and_exit_statuses(capsys):
-    with pytest.raises(SystemExit):
-        main(["montecarlo", "--help"])
+    assert main(["montecarlo", "--help"]) == 0
     text = capsys.readouterr().out
     assert "(default: 0)" in text and "exit statuses" in text and "130" in text

@@ -114,7 +114,7 @@ def test_non_finite_numbers_and_bad_seeds_are_one_clear_line(tmp_path, capsys):
     assert "igps.angle_noise_arcsec" in msg and "not a finite number" in msg
     assert main(["info", str(DEFAULT), "--seed", "-1"]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0 and "seed -1 is not valid" in err and "Traceback" not in err
+    assert err.count("\n") == 0 and "--seed: -1 must be 0 or more" in err and "Traceback" not in err
 
 
 def test_a_scenarios_fingerprint_follows_its_content_not_its_place(tmp_path):

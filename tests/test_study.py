@@ -199,7 +199,7 @@ def test_no_trials_or_workers_is_one_clear_error_not_an_empty_study(tmp_path, ca
 
     assert main(["montecarlo", str(DEFAULT), *args, "--out", str(tmp_path / "s")]) == 2
     err = capsys.readouterr().err
-    assert ("--trials" in err or "--workers" in err) and "not valid" in err and "Traceback" not in err
+    assert ("--trials" in err or "--workers" in err) and "must be at least 1" in err and "Traceback" not in err
     assert not (tmp_path / "s").exists()
 
 

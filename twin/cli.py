@@ -322,7 +322,10 @@ def entry() -> None:
 def main(argv: list[str] | None = None) -> int:
     from twin.signals import ends_like_ctrl_c
 
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:   # a bad argument (its one line said), --help, --version: its status
+        return int(exc.code or 0)
     args.argv = list(sys.argv[1:] if argv is None else argv)   # as given: `twin design` records it
     try:
         with ends_like_ctrl_c():

@@ -106,6 +106,28 @@ def _job(job: str):
     return for_scenario(job).impl()
 
 
+#: A figure's axis in words with its unit (issue 40: the axes were raw keys).
+WORDS = {"position_error_mm": "ΔP (eq. 22) [mm]", "angle_error_deg": "Δθ (eq. 20) [°]", "rotation_deg": "|θ| [°]",
+         "positioning_rms_mm": "SMR positioning error, RMS [mm]",
+         "manufacturing_error_rms_diff_mm": "manufacturing error: estimate − truth, RMS [mm]"}
+STAGE_WORDS = {"final": "after the local stage", "global": "after the global stage"}
+
+
+def in_words(key: str) -> str:
+    """`final.true.position_error_mm` → "true ΔP (eq. 22) after the local stage [mm]"; a key
+    without words of its own keeps its name."""
+    parts = key.split(".")
+    what = WORDS.get(parts[-1])
+    if what is None:
+        return key
+    if len(parts) == 1:
+        return what
+    head, unit = what.rsplit(" [", 1)
+    stage = STAGE_WORDS.get(parts[0], parts[0])
+    side = " ".join(parts[1:-1])
+    return f"{side + ' ' if side else ''}{head} {stage} [{unit}"
+
+
 def _metric_keys(job: str) -> tuple[str, ...]:
     return _job(job).METRICS
 
@@ -256,16 +278,16 @@ def plots(out: Path, rows, summary, points, job) -> None:
     fig, axes = plt.subplots(1, len(keys), figsize=(5 * len(keys), 4))
     for ax, key in zip(np.atleast_1d(axes), keys):
         paper = limits.get(key)
-        label = key
+        label = in_words(key)
         for pi, p in enumerate(points):
             v = np.sort([r[key] for r in rows if r["point"] == pi and r.get("ok") and r.get(key) is not None])
             if len(v):
                 ax.step(v, np.arange(1, len(v) + 1) / len(v), where="post",
                         label=", ".join(f"{k}={val:g}" for k, val in p) or "trials")
         if paper is not None:
-            ax.axvline(paper, color="k", ls="--", lw=1, label="paper")
+            ax.axvline(paper, color="k", ls="--", lw=1, label=f"the paper's {paper:g}")
         ax.set_xlabel(label)
-        ax.set_ylabel("ECDF")
+        ax.set_ylabel("share of trials at or below")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.suptitle(f"true final errors, {len(rows)} trials")
@@ -282,12 +304,17 @@ def plots(out: Path, rows, summary, points, job) -> None:
             lo, hi = [c[0] for c in cis], [c[1] for c in cis]
             ax.errorbar(xs, p95, yerr=[np.array(p95) - lo, np.array(hi) - p95], marker="o", capsize=3)
             ax.set_xlabel(key0)
-            ax.set_ylabel(f"p95 of {key}")
+            ax.set_ylabel(f"p95 of {in_words(key)}")
+            ax.ticklabel_format(axis="y", useOffset=False)
             ax.grid(alpha=0.3)
         fig.tight_layout()
         fig.savefig(out / "sweep_p95.png", dpi=110)
         plt.close(fig)
         _coverage_plot(out, summary, key0, xs, plt)
+
+
+#: Line and marker styles of a figure's series, one each.
+MARKS = ("o-", "s--", "^-.", "D:", "v-", "x--")
 
 
 def _coverage_plot(out: Path, summary, key0: str, xs, plt) -> None:
@@ -301,13 +328,15 @@ def _coverage_plot(out: Path, summary, key0: str, xs, plt) -> None:
 
         fig, axes = plt.subplots(1, len(figures), figsize=(4 * len(figures), 3.8), sharey=True)
         for ax, (what, label) in zip(axes, figures):
-            for name in by[0]:
-                ax.plot(xs, [b.get(name, {}).get(f"coverage_95_{what}", np.nan) * 100 for b in by], "o-", label=name)
+            for k, name in enumerate(by[0]):   # distinct marks, so that series on top of each other all show
+                ax.plot(xs, [b.get(name, {}).get(f"coverage_95_{what}", np.nan) * 100 for b in by], MARKS[k % len(MARKS)],
+                        label=name, ms=9 - 2 * (k % 3), mfc="none" if k % 2 else None, alpha=0.85)
             ax.axhline(95, color="k", ls="--", lw=1)
             ax.set_title(f"final {label}", fontsize=9)
             ax.set_xlabel(key0)
             ax.grid(alpha=0.3)
         axes[0].set_ylabel("true error inside its own predicted 95 % [%]")
+        axes[0].set_ylim(min(50.0, axes[0].get_ylim()[0]), 100.5)
         axes[0].legend(fontsize=7)
         fig.tight_layout()
         fig.savefig(out / "coverage.png", dpi=110)
@@ -322,9 +351,11 @@ def _coverage_plot(out: Path, summary, key0: str, xs, plt) -> None:
     if not series or any(len(v) != len(xs) for v in series.values()):
         return
     fig, ax = plt.subplots(figsize=(6, 4))
-    for label, v in series.items():
-        ax.plot(xs, np.array(v) * 100, "o-", label=label)
+    for k, (label, v) in enumerate(series.items()):   # distinct marks: series on top of each other all show
+        ax.plot(xs, np.array(v) * 100, MARKS[k % len(MARKS)], label=label, ms=10 - 2 * k % 8,
+                mfc="none" if k % 2 else None, alpha=0.85)
     ax.axhline(95, color="k", ls="--", lw=1, label="95 % (honest)")
+    ax.set_ylim(min(50.0, ax.get_ylim()[0]), 100.5)
     ax.set_xlabel(key0)
     ax.set_ylabel("true error inside the predicted 95 % [%]")
     ax.grid(alpha=0.3)

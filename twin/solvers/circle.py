@@ -53,11 +53,13 @@ MIN_COVERAGE = np.radians(120.0)
 #: docking's 1024 px frames, synthetic rims at contrast 170, 20 and 5 grey levels, uniform and
 #: Gaussian noise, a filled square): real and synthetic rims have every point's gradient radial
 #: and an RMS of 0.06–0.41 px, step/noise 3.4–62; noise 23–27 % radial, RMS 1.1–1.2 px, step/noise
-#: 0.6–0.7; the square RMS 0.72 px and 90° of support; a wrong held radius RMS 48 px.
+#: 0.6–0.7; the square RMS 0.72 px and 90° of support; a wrong held radius RMS 48 px. A CAD cell's
+#: real frame fits to 0.76 px (tests/test_cad_cell.py): the RMS bound is 1 px, and the square is
+#: refused by its support, noise by its gradients.
 ALIGN_DEG = 20.0
 MIN_ALIGNED = 0.9
 SUPPORT_BIN_DEG = 3.0
-MAX_RMS_PX = 0.6
+MAX_RMS_PX = 1.0
 MIN_CONTRAST = 3.0
 
 
