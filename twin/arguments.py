@@ -58,12 +58,24 @@ converge (its report is still written); 130 told to end (Ctrl-C, SIGTERM, SIGHUP
 measured is kept)."""
 
 
+class _Defaults(argparse.HelpFormatter):
+    """Each argument's default after its help, where there is one to show (argparse's own
+    formatter also prints "(default: None)" and "(default: False)", and a second default where
+    the help names its own)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if "default" in text or any(action.default is v for v in (None, False, argparse.SUPPRESS)) or not action.option_strings:
+            return text
+        return text + " (default: %(default)s)"
+
+
 class Parser(argparse.ArgumentParser):
     """argparse with the twin's one error line (`twin: error: …`, exit 2) in place of the usage
     block, and every default shown in the help."""
 
     def __init__(self, *args, **kwargs):
-        kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        kwargs.setdefault("formatter_class", _Defaults)
         kwargs.setdefault("epilog", EXIT_STATUSES)
         super().__init__(*args, **kwargs)
 

@@ -17,7 +17,6 @@ import shlex
 import sys
 from pathlib import Path
 
-
 from twin.arguments import Parser, count, natural, port, positive, quiet_stdout, version
 from twin.errors import TwinError
 from twin.jobs import JOBS
@@ -199,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run the study at each value of a numeric scenario key (repeatable)")
     p.add_argument("--until-stable", type=positive, metavar="TOL",
                    help="add trials in batches until the p95s are stable to TOL (relative, JCGM 101)")
-    p.add_argument("--seed", type=natural, default=0, help="the study's seed (default 0)")
+    p.add_argument("--seed", type=natural, default=0, help="the study's seed")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=_cmd_montecarlo)
 
@@ -207,7 +206,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "and recording, and compare its row with the journal's")
     p.add_argument("study", metavar="DIR", help="the study's or budget's directory (its study.json and trials.jsonl)")
     p.add_argument("index", type=natural, help="the trial's index (a row's `index`)")
-    p.add_argument("--point", type=natural, default=0, help="the sweep point or budget setting (a row's `point`; default 0)")
+    p.add_argument("--point", type=natural, default=0, help="the sweep point or budget setting (a row's `point`)")
     p.add_argument("--out", help="output directory (default DIR/trial-POINT-INDEX)")
     p.add_argument("--no-record", action="store_true", help="write no recording")
     p.add_argument("--json", action="store_true", help="print the result as JSON instead of text")
@@ -228,7 +227,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="budget directory (default runs/budget)")
     p.add_argument("--resume", action="store_true", help="run only the trials missing from --out")
     p.add_argument("--sources", help="comma-separated subset of the sources (oat, without) or streams (sobol)")
-    p.add_argument("--seed", type=natural, default=0, help="the budget's seed (default 0)")
+    p.add_argument("--seed", type=natural, default=0, help="the budget's seed")
     p.add_argument("--json", action="store_true", help="print the budget (or, with --list, the sources) as JSON")
     p.set_defaults(func=_cmd_budget)
 
@@ -243,14 +242,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the predicted p95 the search lowers")
     p.add_argument("--hold", action="append", choices=("coaxiality_above_floor", "worst_coaxiality", "worst_kc"),
                    help="a figure whose predicted p95 may not rise above the base layout's (repeatable)")
-    p.add_argument("--evaluations", type=count, default=400, help="predictions the search may make (about; default 400)")
-    p.add_argument("--min-transmitters", type=count, default=2, help="each receiver seen by at least this many (default 2)")
-    p.add_argument("--random", type=natural, default=50, help="random feasible layouts to compare with (0: none; default 50)")
+    p.add_argument("--evaluations", type=count, default=400, help="predictions the search may make (about)")
+    p.add_argument("--min-transmitters", type=count, default=2, help="each receiver seen by at least this many")
+    p.add_argument("--random", type=natural, default=50, help="random feasible layouts to compare with (0: none)")
     p.add_argument("--validate", type=natural, default=0, metavar="TRIALS",
                    help="Monte Carlo trials per layout (base, design, best random) on common seeds")
     p.add_argument("--workers", type=count, help="parallel workers for --validate (default: the core count)")
     p.add_argument("--out", help="design directory (default runs/design)")
-    p.add_argument("--seed", type=natural, default=0, help="the search's and the studies' seed (default 0)")
+    p.add_argument("--seed", type=natural, default=0, help="the search's and the studies' seed")
     p.add_argument("--no-snapshots", action="store_true", help="skip the layouts' snapshots")
     p.add_argument("--save-as", metavar="FILE.toml", help="also write the design overlay here (e.g. scenarios/)")
     p.add_argument("--json", action="store_true", help="print the result as JSON instead of text")
@@ -281,16 +280,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("points", metavar="POINTS.csv", help="the points to visit (name,x,y,z in mm)")
     p.add_argument("--method", choices=("ga-aco+ls", "ga-aco", "nn+ls", "nn"), default="ga-aco+ls",
                    help="ga-aco: the gantry paper's genetic–ant-colony hybrid; +ls adds 2-opt/Or-opt local search; "
-                        "nn: nearest neighbour (default ga-aco+ls)")
-    p.add_argument("--seed", type=natural, default=0, help="the search's seed (default 0)")
+                        "nn: nearest neighbour")
+    p.add_argument("--seed", type=natural, default=0, help="the search's seed")
     p.add_argument("--json", action="store_true", help="print the result as JSON instead of text")
     p.set_defaults(func=_cmd_tour)
 
     p = sub.add_parser("view", help="open a run's recording in rerun's viewer (--web: served on 127.0.0.1)")
     p.add_argument("recording", metavar="DIR|FILE.rrd", help="a recording, or a run folder holding one")
     p.add_argument("--web", action="store_true", help="rerun's web viewer, bound to 127.0.0.1; prints the URL")
-    p.add_argument("--web-port", type=port, default=9090, help="the web viewer's port (default 9090)")
-    p.add_argument("--grpc-port", type=port, default=9876, help="the recording server's port (default 9876)")
+    p.add_argument("--web-port", type=port, default=9090, help="the web viewer's port")
+    p.add_argument("--grpc-port", type=port, default=9876, help="the recording server's port")
     p.set_defaults(func=_cmd_view)
     return parser
 
@@ -313,7 +312,6 @@ def entry() -> None:
         quiet_stdout()
     recorder = sys.modules.get("twin.record.recorder")
     if recorder is not None and recorder.ABANDONED:
-        sys.stdout.flush()
         sys.stderr.flush()
         os._exit(code)
     raise SystemExit(code)

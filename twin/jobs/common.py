@@ -32,18 +32,16 @@ def outputs(args, job: str) -> tuple[Path, Path | None]:
     """The run's output directory, cleared of an earlier run's outputs, and its recording file
     (None: no recording or a live viewer). A `--record` into a directory that does not exist is
     a user error, found before anything is made."""
-    record = None
-    if not args.no_record and not (args.spawn or args.connect) and args.record:
-        record = Path(args.record)
-        if not record.parent.is_dir():
-            raise TwinError(f"--record {record}: no directory {record.parent} to write it in")
+    to_file = not args.no_record and not (args.spawn or args.connect)
+    if to_file and args.record and not Path(args.record).parent.is_dir():
+        raise TwinError(f"--record {args.record}: no directory {Path(args.record).parent} to write it in")
     out = make_out_dir(Path(args.out) if args.out else Path("runs") / f"{job}-{time.strftime('%Y%m%d-%H%M%S')}")
     cleared = clear_earlier_run(out)
     if cleared and not args.json:
         print(f"  {out}: removed {cleared} file(s) of an earlier run", file=sys.stderr, flush=True)
-    if not args.no_record and not (args.spawn or args.connect) and record is None:
-        record = out / f"{job}.rrd"
-    return out, record
+    if not to_file:
+        return out, None
+    return out, Path(args.record) if args.record else out / f"{job}.rrd"
 
 
 def clear_earlier_run(out: Path) -> int:

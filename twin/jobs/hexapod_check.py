@@ -115,12 +115,12 @@ def run_hexapod_check(scenario, *, poses: int = 20, geometry: str | None = None,
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--poses", type=count, default=20, help="random poses to drive through (default 20)")
+    p.add_argument("--poses", type=count, default=20, help="random poses to drive through")
     p.add_argument("--geometry", choices=("true", "nominal"),
                    help="geometry the leg controller is given: true (calibrated) or nominal "
                         "(default: the scenario's hexapod.controller_geometry)")
-    p.add_argument("--translation-mm", type=positive, default=50.0, help="largest translation of a pose [mm] (default 50)")
-    p.add_argument("--rotation-deg", type=positive, default=2.0, help="largest rotation of a pose [°] (default 2)")
+    p.add_argument("--translation-mm", type=positive, default=50.0, help="largest translation of a pose [mm]")
+    p.add_argument("--rotation-deg", type=positive, default=2.0, help="largest rotation of a pose [°]")
     p.add_argument("--seed", type=natural, help="the run's seed (default: the scenario's)")
     p.add_argument("--json", action="store_true", help="print the result as JSON instead of text")
 

@@ -150,12 +150,15 @@ def _circles_from_triples(p: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, n
     return centres, radii
 
 
-def _subpixel(gray: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Move integer edge points along the gradient to the mid-level crossing.
-    Returns the refined points and a mask of those where a crossing was found."""
+def _gradients(gray: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The image's intensity gradient (x, y) after a 1 px blur: where its edges face."""
     smooth = cv2.GaussianBlur(gray, (0, 0), 1.0)
-    gx = cv2.Sobel(smooth, cv2.CV_32F, 1, 0, ksize=3)
-    gy = cv2.Sobel(smooth, cv2.CV_32F, 0, 1, ksize=3)
+    return cv2.Sobel(smooth, cv2.CV_32F, 1, 0, ksize=3), cv2.Sobel(smooth, cv2.CV_32F, 0, 1, ksize=3)
+
+
+def _subpixel(gray: np.ndarray, points: np.ndarray, gx: np.ndarray, gy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Move integer edge points along the gradient (`_gradients`) to the mid-level crossing.
+    Returns the refined points and a mask of those where a crossing was found."""
     xi, yi = points[:, 0].astype(int), points[:, 1].astype(int)
     g = np.column_stack([gx[yi, xi], gy[yi, xi]]).astype(float)
     norm = np.hypot(g[:, 0], g[:, 1])
@@ -194,11 +197,9 @@ def _noise_sigma(gray: np.ndarray) -> float:
     return max(float(1.4826 * np.median(np.abs(hf - np.median(hf)))), 0.3)
 
 
-def _edge_evidence(gray: np.ndarray, points: np.ndarray, centre: np.ndarray) -> tuple[float, float, float]:
+def _edge_evidence(gray: np.ndarray, points: np.ndarray, centre: np.ndarray, gx: np.ndarray,
+                   gy: np.ndarray) -> tuple[float, float, float]:
     """(support [rad], share aligned, contrast) of edge points on a circle about `centre`."""
-    smooth = cv2.GaussianBlur(gray, (0, 0), 1.0)
-    gx = cv2.Sobel(smooth, cv2.CV_32F, 1, 0, ksize=3)
-    gy = cv2.Sobel(smooth, cv2.CV_32F, 0, 1, ksize=3)
     h, w = gray.shape
     xi = np.clip(np.round(points[:, 0]).astype(int), 0, w - 1)
     yi = np.clip(np.round(points[:, 1]).astype(int), 0, h - 1)
@@ -271,7 +272,8 @@ def find_circle(image: np.ndarray, radius_px: float | None = None, method: str =
     inl = pts[np.abs(np.hypot(*(pts - c).T) - r) < PIXEL_BAND]
     if len(inl) < MIN_POINTS:
         raise SolverError(f"no circle found: only {len(inl)} edge points agree on one circle")
-    sub, ok = _subpixel(gray, inl)
+    gx, gy = _gradients(gray)
+    sub, ok = _subpixel(gray, inl, gx, gy)
     sub = sub[ok]
     on_image = sub   # the edge as the image has it: the acceptance tests read the image there
     if undistort is not None:
@@ -293,7 +295,7 @@ def find_circle(image: np.ndarray, radius_px: float | None = None, method: str =
     coverage = _coverage(sub, c)
     if coverage < MIN_COVERAGE:
         raise SolverError(f"no circle found: the edge points cover only {np.degrees(coverage):.0f}° of a rim")
-    support, aligned, contrast = _edge_evidence(gray, on_image, c if undistort is None else fit_circle(on_image)[0])
+    support, aligned, contrast = _edge_evidence(gray, on_image, c if undistort is None else fit_circle(on_image)[0], gx, gy)
     if aligned < MIN_ALIGNED:
         raise SolverError(f"no circle found: the image's gradient is radial at only {aligned * 100:.0f} % of the "
                           f"edge points (a circle's edge: ≥ {MIN_ALIGNED * 100:.0f} %)")
