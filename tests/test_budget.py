@@ -222,9 +222,7 @@ def test_bad_input_is_one_line(argv, message, tmp_path, capsys):
 
 
 def test_an_unknown_method_is_refused(tmp_path):
-    with pytest.raises(SystemExit) as e:
-        main(["budget", DOCK, "--trials", "4", "--method", "morris", "--out", str(tmp_path)])
-    assert e.value.code == 2
+    assert main(["budget", DOCK, "--trials", "4", "--method", "morris", "--out", str(tmp_path)]) == 2
 
 
 def test_a_docking_budget_runs_on_the_twin(tmp_path, capsys):
