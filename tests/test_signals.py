@@ -342,3 +342,27 @@ def test_the_native_viewer_listens_on_loopback_only(tmp_path):
 
     cmd = native_command(tmp_path / "x.rrd")
     assert cmd[cmd.index("--bind") + 1] == "127.0.0.1"
+
+
+def test_told_again_after_its_clean_up_the_command_still_ends_with_its_status():
+    """A second Ctrl-C that lands after the command's clean-up, while it writes its last line,
+    only counts: Python's own handler, restored there, would raise where nothing catches it and
+    the process would die by SIGINT (status -2, as CI once saw) instead of ending with 130.
+    Untold, the handlers the command found are given back."""
+    from twin import signals
+
+    every = (signal.SIGINT, *signals.ENDING)
+    found = {s: signal.getsignal(s) for s in every}
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with signals.ends_like_ctrl_c():
+                signal.raise_signal(signal.SIGINT)
+        signal.raise_signal(signal.SIGINT)   # late: must not raise
+        signal.raise_signal(signal.SIGTERM)
+        assert signals.times_told() == 3
+    finally:
+        for s in every:
+            signal.signal(s, found[s])
+    with signals.ends_like_ctrl_c():
+        pass
+    assert all(signal.getsignal(s) is found[s] for s in every)

@@ -41,6 +41,10 @@ def _ctrl_c(signum, frame):
     raise KeyboardInterrupt
 
 
+def _count(signum, frame):
+    _told[0] += 1
+
+
 def times_told() -> int:
     """How many times the command has been told to end, since `ends_like_ctrl_c` began (a
     second Ctrl-C may come while the first is still being handled: it counts all the same)."""
@@ -61,8 +65,11 @@ def ends_like_ctrl_c():
     try:
         yield
     finally:
+        # Once told, the command is ending: told again while it writes its last line, it only
+        # counts. Restored, Python's own handler would raise where nothing catches it, and the
+        # process would die by the signal rather than end with its status (130).
         for s, handler in previous.items():
-            signal.signal(s, handler)
+            signal.signal(s, _count if _told[0] else handler)
 
 
 def interrupted(exc: KeyboardInterrupt) -> str:
