@@ -1,6 +1,7 @@
 """`twin dock` end to end: the default docking, its report and recording, and the safety stops."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -113,7 +114,17 @@ def test_faults_stop_the_run_and_keep_what_was_measured(tmp_path, capsys, scenar
     data = json.loads((tmp_path / "report.json").read_text())
     assert data["status"] == "stopped" and reason in data["reason"]
     assert data["stages"], "the stages measured before the stop are in the report"
+    # its report.md names only figures that were drawn, draws none with nothing to show (the
+    # stages past the first estimate), and keeps the frame a camera found no circle in
+    doc = (tmp_path / "report.md").read_text()
+    named = set(re.findall(r"!\[([^\]]+)\]", doc))
+    assert all((tmp_path / f).is_file() for f in named), named
+    drawn = any(s["estimated"] and s["name"] != "initial" for s in data["stages"])
+    assert ("errors.png" in named) == drawn and (tmp_path / "errors.png").is_file() == drawn
+    failed = {f for f in named if f.endswith("_no_circle.jpg")}
+    assert len(failed) == (scenario == "camera_no_hole.toml"), failed
     if scenario == "lug_into_ear.toml":
+        assert "no true contact" in doc and "0.0 µm" not in doc
         # the real watch (clearance on the estimated pose, 100 ms ahead) stopped the lug before
         # it touched: the truth beside it says so
         w = data["watch"]
@@ -299,3 +310,16 @@ def test_the_first_line_is_the_verdict(dock_runs):
     assert f"{so['joints_in']} of {so['joints']} pins would go in" in first
     assert f"worst KC {so['kc']['worst_mm']:.3f} mm" in first
     assert len(first) <= 160 and first.count(". ") <= 2
+
+
+def test_one_unit_family_for_lengths_and_angles(dock_runs):
+    """Issue 40: units changed from table to figure to command (mm and ° in tables, µm and m°
+    in the figures, µm and µrad in `hexapod-check`) and a zero requirement read "gap ≥ 0.000
+    mm". report.md now gives every length in mm and every angle in degrees (report.json's
+    keys name their own), and a requirement of no contact says so."""
+    _, r, out = dock_runs.read(0)
+    md = (out / "report.md").read_text()
+    for other in ("µm", "µrad", "m°"):
+        assert other not in md, other
+    assert r["requirement"]["gap_mm"] == 0.0 and "gap ≥ 0.000" not in r["requirement"]["text"]
+    assert "clear of its ear" in r["requirement"]["text"]

@@ -130,8 +130,8 @@ def run_cli(scenario, args) -> int:
 
     def progress(i, n, dp, da):
         if not args.json:
-            print(f"  pose {i:3d}/{n}: position error {dp * 1e6:9.3f} µm, "
-                  f"angle error {da * 1e6:9.3f} µrad", file=sys.stderr)
+            print(f"  pose {i:3d}/{n}: position error {dp * 1e3:.5f} mm, "
+                  f"angle error {np.degrees(da):.6f}°", file=sys.stderr)
 
     report = run_hexapod_check(scenario, poses=args.poses, geometry=args.geometry, seed=args.seed,
                                translation=args.translation_mm * 1e-3,

@@ -41,8 +41,11 @@ def annotated(image: np.ndarray, circle: tuple | None = None) -> np.ndarray:
     if circle is not None:
         (u, v), r = circle
         s = 16  # fixed-point sub-pixel drawing
+        width = max(1, img.shape[1] // 400)
         cv2.circle(img, (int(round(u * s)), int(round(v * s))), int(round(r * s)), (255, 40, 40),
-                   max(1, img.shape[1] // 400), cv2.LINE_AA, shift=4)
+                   width, cv2.LINE_AA, shift=4)
+        cv2.drawMarker(img, (int(round(u)), int(round(v))), (255, 40, 40), cv2.MARKER_CROSS,
+                       max(9, int(r // 8)), width)   # the fitted centre
     return img
 
 

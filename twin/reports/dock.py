@@ -53,7 +53,7 @@ def print_dock(r: dict, scenario: str, out, record) -> None:
         fmt = lambda v: "—" if v is None else f"{v:.3f}"  # noqa: E731
         print(f"collision watch (estimated pose): closest {fmt(w['closest_estimated_clearance_mm'])} mm; "
               f"truth: closest {fmt(w['closest_true_clearance_mm'])} mm, at the end "
-              f"{fmt(w['true_clearance_at_end_mm'])} mm, deepest contact {w['deepest_true_contact_um']:.1f} µm")
+              f"{fmt(w['true_clearance_at_end_mm'])} mm, {contact(w)}")
     for line in adjustment.lines(r):
         print(line)
     for key, what in (("igps_gross_errors", "iGPS gross errors (left out of the registration)"),
@@ -62,6 +62,13 @@ def print_dock(r: dict, scenario: str, out, record) -> None:
             print(f"{what}: {', '.join(r[key])}")
     print(f"{r['iterations']} local iteration(s); {r['sim_time_s']:.1f} s simulated in "
           f"{r['wall_time_s']:.1f} s; report {out / 'report.json'}" + (f", recording {record}" if record else ""))
+
+
+def contact(w: dict) -> str:
+    """The deepest true contact the watch saw, in mm as every length of the report: "no
+    contact" where there was none (not "0.0 µm")."""
+    d = w["deepest_true_contact_um"] * 1e-3
+    return "no true contact" if d <= 0 else f"deepest true contact {d:.4f} mm"
 
 
 def paper_rows(r: dict) -> list[tuple]:

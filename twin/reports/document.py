@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from twin import paper
-from twin.reports.dock import paper_rows
+from twin.reports.dock import contact, paper_rows
 from twin.reports import adjustment
 from twin.reports.resolution import figure, unit_of
 from twin.reports.study import ESTIMATOR_FIGURES
@@ -42,46 +42,73 @@ def _head(title: str, r: dict) -> list[str]:
     return out + [""]
 
 
+#: One unit family per quantity in every table, figure and terminal line: lengths in mm, angles
+#: in degrees (report.json's keys name theirs). Log axes carry the small figures.
 def _dock_figures(r: dict, out: Path) -> list[str]:
+    """errors.png (ΔP and |θ| per stage: true, estimated, predicted 95 %, the paper's final
+    figure marked) and forks.png (each joint before and after compensation against its
+    requirement, then the paper's five per-fork figures); a figure with nothing to draw (a
+    run stopped before its first stage) is left out."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    files = []
     stages = [s for s in r["stages"] if s["estimated"] and s["name"] != "initial"]
-    names = [s["name"] for s in stages]
-    x = np.arange(len(stages))
-    fig, ax = plt.subplots(1, 2, figsize=(11, 3.6))
-    for k, (key, scale, unit) in enumerate((("position_error_mm", 1e3, "ΔP [µm]"), ("rotation_deg", 1e3, "|θ| [m°]"))):
-        ax[k].semilogy(x, [s["true"][key] * scale for s in stages], "o-", label="true")
-        ax[k].semilogy(x, [s["estimated"][key] * scale for s in stages], "s--", label="estimated")
-        pkey = "position_error_95_mm" if k == 0 else "rotation_95_deg"
-        pred = [s["predicted"][pkey] * scale if s.get("predicted") else np.nan for s in stages]
-        ax[k].semilogy(x, pred, "v:", label="predicted 95 %")
-        ax[k].set_xticks(x, names, rotation=20)
-        ax[k].set_ylabel(unit)
-        ax[k].grid(True, which="both", alpha=0.3)
-    ax[0].axhline(paper.LOCAL[0] * 1e3, color="grey", lw=0.8)
-    ax[0].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "errors.png", dpi=110)
-    plt.close(fig)
-    files = ["errors.png"]
-    if r.get("forks_before") and r.get("forks_after"):
-        keys = (("alpha_deg", "α [m°]", 1e3), ("gamma_deg", "γ [m°]", 1e3), ("da_mm", "Δa [µm]", 1e3),
-                ("db_mm", "Δb [µm]", 1e3), ("dc_mm", "Δc [µm]", 1e3))
-        fig, ax = plt.subplots(1, len(keys), figsize=(13, 3.2))
-        for i, (key, label, scale) in enumerate(keys):
-            for j, (when, table) in enumerate((("before", r["forks_before"]), ("after", r["forks_after"]))):
-                ax[i].bar(np.arange(3) + 0.4 * j - 0.2, [abs(f["true"][key]) * scale for f in table], 0.4, label=when)
-            ax[i].set_xticks(range(3), ["fork 1", "fork 2", "fork 3"])
-            ax[i].set_title(f"|{label}| true")
-        ax[0].legend(fontsize=8)
+    if stages:
+        x = np.arange(len(stages))
+        fig, ax = plt.subplots(1, 2, figsize=(11, 3.8))
+        for k, (key, pkey, label, final) in enumerate((
+                ("position_error_mm", "position_error_95_mm", "ΔP (eq. 22) [mm]", f"{paper.LOCAL[0]:g} mm"),
+                ("rotation_deg", "rotation_95_deg", "rotation |θ| [°]", f"Δθ {paper.LOCAL[1]:g}°"))):
+            ax[k].semilogy(x, [s["true"][key] for s in stages], "o-", label="true")
+            ax[k].semilogy(x, [s["estimated"][key] for s in stages], "s--", label="estimated by the cell")
+            pred = [s["predicted"][pkey] if s.get("predicted") else np.nan for s in stages]
+            ax[k].semilogy(x, pred, "v:", label="its predicted 95 %")
+            ax[k].axhline(paper.LOCAL[k], color="grey", lw=0.9, ls="-.", label=f"the paper's final ({final})")
+            ax[k].set_xticks(x, [s["name"] for s in stages], rotation=20)
+            ax[k].set_ylabel(label)
+            ax[k].grid(True, which="both", alpha=0.3)
+            ax[k].legend(fontsize=7)
         fig.tight_layout()
-        fig.savefig(out / "forks.png", dpi=110)
+        fig.savefig(out / "errors.png", dpi=110)
         plt.close(fig)
-        files.append("forks.png")
+        files.append("errors.png")
+    if r.get("forks_before") and r.get("forks_after"):
+        files.append(_forks_figure(r, out, plt))
     return files
+
+
+def _forks_figure(r: dict, out: Path, plt) -> str:
+    req = r.get("requirement") or {}
+    fig = plt.figure(figsize=(13, 6.4))
+    grid = fig.add_gridspec(2, 5)
+    when = (("before", r["forks_before"]), ("after", r["forks_after"]))
+    forks = np.arange(len(r["forks_after"]))
+    top = (("worst_coaxiality_mm", "coaxiality, worst face [mm]", "coaxiality_mm"),
+           ("axis_tilt_deg", "axis tilt [°]", "tilt_deg"))
+    for i, (key, label, rkey) in enumerate(top):
+        ax = fig.add_subplot(grid[0, 2 * i:2 * i + 2])
+        for j, (name, table) in enumerate(when):
+            ax.bar(forks + 0.4 * j - 0.2, [f["true"]["joint"][key] for f in table], 0.4, label=f"{name} (true)")
+        if rkey in req:
+            ax.axhline(req[rkey], color="red", lw=1.0, ls="--", label=f"requirement ≤ {req[rkey]:.3g}")
+        ax.set_xticks(forks, [f"fork {k + 1}" for k in forks])
+        ax.set_ylabel(label)
+        ax.legend(fontsize=7)
+    keys = (("alpha_deg", "|α| [°]"), ("gamma_deg", "|γ| [°]"), ("da_mm", "|Δa| [mm]"), ("db_mm", "|Δb| [mm]"),
+            ("dc_mm", "|Δc| [mm]"))
+    for i, (key, label) in enumerate(keys):
+        ax = fig.add_subplot(grid[1, i])
+        for j, (name, table) in enumerate(when):
+            ax.bar(forks + 0.4 * j - 0.2, [abs(f["true"][key]) for f in table], 0.4, label=name)
+        ax.set_xticks(forks, [f"fork {k + 1}" for k in forks])
+        ax.set_title(f"{label}, true (Tables 2, 3)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out / "forks.png", dpi=110)
+    plt.close(fig)
+    return "forks.png"
 
 
 def dock(r: dict, out: Path, frames: list[str] = ()) -> Path:
@@ -131,14 +158,15 @@ def dock(r: dict, out: Path, frames: list[str] = ()) -> Path:
         lines += ["## What the readings say of the datasheets", ""] + [f"- {a.strip()}" for a in adj] + [""]
     lines += ["## Figures", ""] + [f"![{f}]({f})" for f in figures] + [""]
     if frames:
-        lines += ["## The measurement cameras' last frames, fitted circles drawn", ""]
+        lines += ["## The measurement cameras' last frames, fitted circles drawn", "",
+                  "Each cropped about its fitted hole at the sensor's resolution; a frame named `…_no_circle` "
+                  "is the whole frame in which the fit found no circle (the run stopped on it).", ""]
         lines += [" ".join(f"![{f}]({f})" for f in frames), ""]
     if r.get("watch"):
         w = r["watch"]
         fmt = lambda v: "—" if v is None else f"{v:.3f}"  # noqa: E731
         lines += ["## Collision watch", "", f"closest believed clearance {fmt(w['closest_estimated_clearance_mm'])} mm, "
-                  f"closest true {fmt(w['closest_true_clearance_mm'])} mm, deepest true contact "
-                  f"{w['deepest_true_contact_um']:.1f} µm", ""]
+                  f"closest true {fmt(w['closest_true_clearance_mm'])} mm, {contact(w)}", ""]
     path = out / "report.md"
     path.write_text("\n".join(lines))
     return path
@@ -167,10 +195,10 @@ def _joint_table(r: dict) -> list[str]:
                   "coaxiality at hole-on-hole fit mm", "coaxiality at best-KC pose mm"], rows)
     moved = [f["moved_after_reading_um"] for f in r["forks_after"] if "moved_after_reading_um" in f]
     if moved:
-        lo, hi = f"{min(moved):.1f}", f"{max(moved):.1f}"
+        lo, hi = f"{min(moved) * 1e-3:.4f}", f"{max(moved) * 1e-3:.4f}"
         span = hi if lo == hi else f"{lo}–{hi}"
         out += [f"The true columns are each joint when the cell last read it; by the run's end the lugs had moved "
-                f"{span} µm more in their forks (the part still settling).", ""]
+                f"{span} mm more in their forks (the part still settling).", ""]
     st = r["stages"][-1] if r.get("stages") else None
     if st and st.get("kc"):
         kt, ke = st["kc"]["true"], st["kc"].get("estimated") or {}

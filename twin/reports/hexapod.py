@@ -20,9 +20,10 @@ def print_hexapod_check(summary: dict, report, translation_mm: float, rotation_d
     print(f"hexapod check: {summary['poses']} poses within ±{translation_mm:g} mm / "
           f"±{rotation_deg:g}° of home, controller geometry '{report.geometry}', seed {summary['seed']}")
     print(f"{'':28s}{'simulated (truth)':>20s}{'predicted by kinematics':>26s}")
-    print(f"{'max position error':28s}{summary['max_position_error_um']:17.3f} µm"
-          f"{summary['max_predicted_position_error_um']:23.3f} µm")
-    print(f"{'max angle error':28s}{summary['max_angle_error_urad']:15.3f} µrad"
-          f"{max(p.predicted_angle_error for p in report.poses) * 1e6:21.3f} µrad")
-    print(f"max leg-joint constraint residual {summary['max_joint_residual_um']:.3f} µm; "
+    # lengths in mm and angles in degrees, as every table and figure of the twin (JSON keeps µm, µrad)
+    print(f"{'max position error':28s}{summary['max_position_error_um'] * 1e-3:17.5f} mm"
+          f"{summary['max_predicted_position_error_um'] * 1e-3:23.5f} mm")
+    print(f"{'max angle error':28s}{np.degrees(summary['max_angle_error_urad'] * 1e-6):18.6f}°"
+          f"{np.degrees(max(p.predicted_angle_error for p in report.poses)):25.6f}°")
+    print(f"max leg-joint constraint residual {summary['max_joint_residual_um'] * 1e-3:.5f} mm; "
           f"simulated {summary['sim_time_s']:.1f} s in {summary['wall_time_s']:.1f} s wall")

@@ -76,6 +76,7 @@ def read_forks(run) -> tuple[np.ndarray, list, list]:
             fit = find_circle(frame.image, radius_px=r_px, method="paper",
                               radius_tolerance=dock.hole_radius_tolerance, undistort=undistort)
         except SolverError as exc:
+            run.frames[k] = (frame.image, None)   # the frame it failed on, kept for the report
             if run.rec is not None:
                 run.rec.image(run.rec.scene.camera_path(f"fixture/fork{k + 1}_measure"), frame.on_sensor())
             raise StopRun(f"measurement camera of fork {k + 1}: {exc}") from None

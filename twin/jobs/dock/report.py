@@ -123,7 +123,8 @@ def requirement(design) -> dict:
     out = {"coaxiality_mm": q.coaxiality * 1e3, "tilt_deg": float(np.degrees(q.tilt)), "gap_mm": q.gap * 1e3,
            "kc_tolerance_mm": design.kc_tolerance * 1e3}
     out["text"] = (f"coaxiality ≤ {out['coaxiality_mm']:.3f} mm at each lug face, axis tilt ≤ {out['tilt_deg']:.4f}°, "
-                   f"a gap ≥ {out['gap_mm']:.3f} mm between each lug face and its ear")
+                   + (f"a gap ≥ {out['gap_mm']:.3f} mm between each lug face and its ear" if q.gap > 0
+                      else "each lug face clear of its ear (no contact)"))
     return out
 
 

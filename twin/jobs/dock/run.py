@@ -340,18 +340,42 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
     return report
 
 
-def write_document(report: DockReport, frames: dict, out: Path) -> None:
-    """DIR/report.md with its figures and the measurement cameras' last frames (JPEG)."""
+#: The side of a camera frame in report.md [px]: the hole and its fitted rim large enough to see
+#: whether the circle sits on the edge (a whole 1024 px frame shrunk to 256 px did not show it).
+FRAME_PX = 480
+
+
+def _framed(image, circle) -> np.ndarray:
+    """The frame for the report: cropped about the fitted hole (1.5 radii each side) at the
+    sensor's own resolution, or the whole frame where no circle was found, then scaled to
+    FRAME_PX."""
     import cv2
 
     from twin.record.recorder import annotated
+
+    img = annotated(image, circle)
+    if circle is not None:
+        (u, v), r = circle
+        half = int(min(1.5 * r + 8, min(img.shape[:2]) / 2))
+        u0 = int(np.clip(round(u) - half, 0, img.shape[1] - 2 * half))
+        v0 = int(np.clip(round(v) - half, 0, img.shape[0] - 2 * half))
+        img = img[v0:v0 + 2 * half, u0:u0 + 2 * half]
+    scale = FRAME_PX / max(img.shape[:2])
+    return cv2.resize(img, (round(img.shape[1] * scale), round(img.shape[0] * scale)),
+                      interpolation=cv2.INTER_AREA if scale < 1 else cv2.INTER_CUBIC)
+
+
+def write_document(report: DockReport, frames: dict, out: Path) -> None:
+    """DIR/report.md with its figures and the measurement cameras' last frames (JPEG): the
+    fitted hole at the sensor's resolution, or the whole frame in which no circle was found."""
+    import cv2
+
     from twin.reports import document
 
     names = []
     for k, (image, circle) in sorted(frames.items()):
-        name = f"fork{k + 1}_camera.jpg"
-        img = annotated(image, circle)
-        small = cv2.resize(img, (img.shape[1] // 4, img.shape[0] // 4), interpolation=cv2.INTER_AREA)
-        if cv2.imwrite(str(out / name), cv2.cvtColor(small, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 85]):
+        name = f"fork{k + 1}_camera.jpg" if circle is not None else f"fork{k + 1}_camera_no_circle.jpg"
+        img = _framed(image, circle)
+        if cv2.imwrite(str(out / name), cv2.cvtColor(img, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 90]):
             names.append(name)
     document.dock(report.as_dict(), out, names)

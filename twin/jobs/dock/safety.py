@@ -43,5 +43,5 @@ class ContactWatch:
                 if -c.dist > self.depth:
                     what = "unplanned contact" if not self.depth else "collision the watch let through"
                     return (f"{what} between {m.geom(c.geom1).name} and {m.geom(c.geom2).name} "
-                            f"at t = {d.time:.3f} s ({-c.dist * 1e6:.1f} µm deep)")
+                            f"at t = {d.time:.3f} s ({-c.dist * 1e3:.4f} mm deep)")
         return None

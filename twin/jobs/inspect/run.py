@@ -89,7 +89,7 @@ class InspectionRun:
             bw = measure.gantry_frame(self)
             self._timed("frame", t)
             self.progress(f"station {k}: AGV at x = {c.T_world_agv_true()[0, 3]:.4f} m, gantry frame "
-                          f"from {len(bw.residuals)} references, RMS {bw.rms * 1e6:.1f} µm; {len(idx)} points")
+                          f"from {len(bw.residuals)} references, RMS {bw.rms * 1e3:.4f} mm; {len(idx)} points")
             t = time.perf_counter()
             if self.rec is not None:
                 self.rec.static_loop(f"cell/tour/station{k}", plan.targets[idx], (80, 160, 255))
