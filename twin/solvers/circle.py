@@ -292,9 +292,7 @@ def find_circle(image: np.ndarray, radius_px: float | None = None, method: str =
         c, r = fit_circle(sub, fixed)
     res = np.hypot(*(sub - c).T) - r
     rms = float(np.sqrt(np.mean(res ** 2)))
-    coverage = _coverage(sub, c)
-    if coverage < MIN_COVERAGE:
-        raise SolverError(f"no circle found: the edge points cover only {np.degrees(coverage):.0f}° of a rim")
+    coverage = _coverage(sub, c)   # reported; the test of the rim's extent is the binned support's
     support, aligned, contrast = _edge_evidence(gray, on_image, c if undistort is None else fit_circle(on_image)[0], gx, gy)
     if aligned < MIN_ALIGNED:
         raise SolverError(f"no circle found: the image's gradient is radial at only {aligned * 100:.0f} % of the "
