@@ -117,6 +117,10 @@ def test_fit_with_sigma_refuses_point_sets_that_do_not_fit_one_transform(tmp_pat
     out = json.loads(captured.out)
     assert out["consistent_with_sigma"] is False and out["chi2_per_dof"] > 10
     assert "mutually inconsistent" in captured.err and "Traceback" not in captured.err
+    # without σ too: the halves are two motions, named, not five blunders (issue 41's consensus)
+    assert main(["fit", f, t, "--json"]) == 2
+    out = json.loads(capsys.readouterr().out)
+    assert sorted([out["second_motion"], sorted(set(names) - set(out["second_motion"]))]) == [names[:5], names[5:]]
     good = a @ R1.T + rng.normal(0, 0.05, a.shape)
     g = _write(tmp_path / "g.csv", names, good)
     assert main(["fit", f, g, "--sigma-mm", "0.05", "--json"]) == 0
@@ -140,3 +144,26 @@ def test_an_output_directory_that_cannot_be_made_is_one_line_before_anything_run
     assert main([a.format(**paths) for a in argv] + ["--out", str(tmp_path / "a_file" / "out")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"twin: error: {tmp_path / 'a_file' / 'out'}: cannot make the output directory there (Not a directory)"]
+
+
+def test_fit_of_the_papers_table_1_as_printed_names_its_slips(tmp_path, capsys):
+    """Issue 41: the docking paper's Table 1 through `twin fit` as a user would run it (the
+    printed columns, no σ) fitted all six points at 45.5 mm RMS and named no gross error. The
+    project found the slips by hand (scenarios/paper_cell/README.md): P3, P5, P6 agree to 1 µm;
+    P2's assembly z and P4's assembly y lost their minus signs; P1 is explained by no slip."""
+    from twin import paper
+
+    names = [f"P{i}" for i in range(1, 7)]
+    f = _write(tmp_path / "moving.csv", names, paper.TABLE1_MOVING_MM)
+    t = _write(tmp_path / "assembly.csv", names, paper.TABLE1_ASSEMBLY_MM)
+    assert main(["fit", f, t, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["gross_errors"] == ["P1", "P2", "P4"]
+    assert out["without_gross_errors"]["rms_mm"] < 0.002
+    why = {g["name"]: g["agrees_if"] for g in out["slips"]}
+    assert why["P1"] == []
+    assert [(s["side"], s["axis"], s["kind"]) for s in why["P2"][:1]] == [("to", "z", "sign")]
+    assert [(s["side"], s["axis"], s["kind"]) for s in why["P4"][:1]] == [("to", "y", "sign")]
+    assert main(["fit", f, t]) == 0
+    text = capsys.readouterr().out
+    assert "P2: " in text and "reads -32.148 for the printed 32.148 (a lost or added minus sign)" in text

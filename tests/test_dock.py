@@ -142,8 +142,8 @@ def test_the_contact_oracle_stops_a_lug_aimed_into_an_ear_at_the_first_touch(tmp
     assert cli(["dock", str(s), "--out", str(tmp_path / "out"), "--no-record"]) == 3
     data = json.loads((tmp_path / "out" / "report.json").read_text())
     assert "unplanned contact between part/lug" in data["reason"]
-    depth = float(data["reason"].split("(")[-1].split(" µm")[0])
-    assert 0.0 < depth < 100.0
+    depth_mm = float(data["reason"].split("(")[-1].split(" mm deep")[0])
+    assert 0.0 < depth_mm < 0.1
 
 
 def test_ruckig_pose_path_respects_the_leg_limits(default_scenario):

@@ -35,7 +35,8 @@ by at most 1.5e-9 mm (this processor's last bits), no count, status or iteration
 the reports had gained since (the sign-off, the floor, the trials to look at again) are now
 pinned too. Then again when each joint the cell estimates gained what its readings prove
 (`proven_in`, ISO 14253-1, with the tilt's and the gaps' expanded uncertainties): keys added,
-no value moved. Here: the comparison itself, both ways.
+no value moved. The requirement's sentence edited when a zero gap came to read "each lug face clear
+of its ear (no contact)" (issue 40): text only. Here: the comparison itself, both ways.
 
 A difference means behaviour moved: a stream re-ordered, a solver changed, a contact
 re-tuned. If that is intended, say which numbers moved, by how much and why in the change,

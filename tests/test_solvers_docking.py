@@ -372,7 +372,7 @@ def test_plunger_contact_points_lie_on_a_known_face_and_give_its_angles_back():
 
 @pytest.mark.parametrize("axis, ratio", [(0, np.sqrt(2.5)), (1, np.sqrt(5.0)), (2, np.sqrt(2.5))])
 def test_the_papers_angle_error_understates_a_rigid_rotation(axis, ratio):
-    """Δθ (eq. 20) weights five angles equally; a rotation about a principal axis shows in two
+    """Δθ (eq. 22) weights five angles equally; a rotation about a principal axis shows in two
     of them (one, about the chord), so |θ| / Δθ is √(5/2) or √5: the 1.6–2.2× of issue 13."""
     from twin.cell.layout import feature_points
     from twin.scenario import load_scenario
@@ -385,3 +385,67 @@ def test_the_papers_angle_error_understates_a_rigid_rotation(axis, ratio):
     q = docking_metrics.docking_quality(make_T(R), f.attitude, f.evaluation, f.lug_holes, *plane_angles.normal_angles(R))
     assert q.rotation == pytest.approx(np.radians(0.01), rel=1e-9)
     assert q.rotation / q.dtheta == pytest.approx(ratio, rel=1e-3)
+
+
+def test_registration_finds_the_consistent_subset_where_half_the_points_are_wrong():
+    """Issue 41: with no σ, a fit where several of few points are wrong must still find the
+    largest subset that agrees with one motion. Least median of squares broke down at half
+    (the docking paper's Table 1, 3 of 6 wrong, fitted at 45.5 mm with none named). Planted:
+    6–9 points at 1 µm noise, ⌊n/2⌋ − 0 … 1 of them moved 5–200 mm in one coordinate."""
+    rng = np.random.default_rng(41)
+    for case in range(30):
+        n = int(rng.integers(6, 10))
+        a = rng.uniform(-0.6, 0.6, (n, 3))
+        T = _random_T(rng)
+        b = transform_points(T, a) + rng.normal(0, 1e-6, a.shape)
+        bad = rng.choice(n, n // 2 - int(rng.integers(0, 2)), replace=False)
+        for i in bad:
+            b[i, rng.integers(3)] += rng.choice([-1, 1]) * rng.uniform(5e-3, 0.2)
+        result = registration.robust_fit(a, b)
+        assert sorted(result.gross_errors.tolist()) == sorted(bad.tolist()), f"case {case}"
+        dp, _ = pose_error(T, make_T(result.fit.R, result.fit.t))
+        assert dp < 20e-6
+
+
+def test_the_consensus_keeps_every_clean_point_without_a_sigma():
+    """Two-sided: with no σ and no gross error the consensus is every point (it is not a
+    tighter-than-the-noise subset), over 200 clean sets of 5–12 points."""
+    rng = np.random.default_rng(42)
+    dropped = 0
+    for _ in range(200):
+        n = int(rng.integers(5, 13))
+        a = rng.uniform(-2, 2, (n, 3))
+        b = transform_points(_random_T(rng), a) + rng.normal(0, 20e-6, a.shape)
+        dropped += int((~registration.consensus(a, b)).sum())
+    assert dropped == 0
+
+
+def test_slips_name_a_lost_sign_and_a_misread_digit_and_nothing_else():
+    """A gross error explained by one reading of one coordinate: a lost minus sign on the TO
+    side, one digit misread on the FROM side; a point moved off in all three coordinates is
+    explained by none."""
+    from twin.solvers.slips import decimals, find_slips
+
+    rng = np.random.default_rng(43)
+    a_mm = np.round(rng.uniform(-900, 900, (8, 3)), 3)
+    T = _random_T(rng)
+    b_mm = np.round(transform_points(T, a_mm * 1e-3) * 1e3, 3)
+    b_mm[1, 2] = -b_mm[1, 2]                      # the sign lost in print
+    true_digit = a_mm[4, 0]
+    text = f"{abs(true_digit):.3f}"
+    k = next(i for i, c in enumerate(text) if c.isdigit() and c not in "07")   # a misread: 3 → 8 etc.
+    slipped = float(text[:k] + ("7" if text[k] != "7" else "1") + text[k + 1:]) * np.sign(true_digit)
+    a_mm[4, 0] = slipped
+    b_mm[6] += [3.0, -4.0, 5.0]                    # no single slip
+    a, b = a_mm * 1e-3, b_mm * 1e-3
+    result = registration.robust_fit(a, b)
+    assert sorted(result.gross_errors.tolist()) == [1, 4, 6]
+    d_from, d_to = decimals(a_mm), decimals(b_mm)
+    assert (d_from, d_to) == (3, 3)
+    s1 = find_slips(a, b, 1, result.fit, result.threshold, d_from, d_to)
+    assert (s1[0].side, s1[0].axis, s1[0].kind) == ("to", "z", "sign")
+    assert s1[0].reads_mm == pytest.approx(-b_mm[1, 2])
+    s4 = find_slips(a, b, 4, result.fit, result.threshold, d_from, d_to)
+    assert (s4[0].side, s4[0].axis, s4[0].kind) == ("from", "x", "digit")
+    assert s4[0].reads_mm == pytest.approx(true_digit)
+    assert find_slips(a, b, 6, result.fit, result.threshold, d_from, d_to) == []

@@ -107,7 +107,7 @@ def _job(job: str):
 
 
 #: A figure's axis in words with its unit (issue 40: the axes were raw keys).
-WORDS = {"position_error_mm": "ΔP (eq. 22) [mm]", "angle_error_deg": "Δθ (eq. 20) [°]", "rotation_deg": "|θ| [°]",
+WORDS = {"position_error_mm": "ΔP (eq. 22) [mm]", "angle_error_deg": "Δθ (eq. 22) [°]", "rotation_deg": "|θ| [°]",
          "positioning_rms_mm": "SMR positioning error, RMS [mm]",
          "manufacturing_error_rms_diff_mm": "manufacturing error: estimate − truth, RMS [mm]"}
 STAGE_WORDS = {"final": "after the local stage", "global": "after the global stage"}

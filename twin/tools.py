@@ -33,7 +33,9 @@ def fit(args) -> int:
            "gross_errors": gross,
            "noise_sigma_mm": result.sigma * 1e3, "gross_error_threshold_mm": result.threshold * 1e3,
            "without_gross_errors": fit_summary(result.fit, names) if gross else None,
-           "consistent_with_sigma": result.consistent, "chi2_per_dof": result.chi2_per_dof}
+           "consistent_with_sigma": result.consistent, "chi2_per_dof": result.chi2_per_dof,
+           "second_motion": None if result.second_motion is None else [names[i] for i in result.second_motion]}
+    out["slips"] = _slips(pa, pb, names, result)
     if args.model == "rigid":
         for k in ("all_points", "without_gross_errors"):
             if out[k]:
@@ -42,6 +44,12 @@ def fit(args) -> int:
         print(json.dumps(out, indent=2))
     else:
         print_fit(out, args.from_csv, args.to_csv)
+    if result.second_motion is not None:
+        other = [names[i] for i in result.second_motion]
+        print(f"twin: error: fit: the points split into two sets that each fit one {args.model} transform "
+              f"({', '.join(n for n in names if n not in other)} | {', '.join(other)}): the point sets are "
+              "mutually inconsistent", file=sys.stderr)
+        return 2
     if result.consistent is False:
         rms = float(np.sqrt(np.mean(result.fit.norms[np.setdiff1d(np.arange(len(names)), result.gross_errors)] ** 2)))
         print(f"twin: error: fit: the {len(names) - len(gross)} points kept do not fit one {args.model} transform within "
@@ -49,6 +57,20 @@ def fit(args) -> int:
               f"(χ²/dof {result.chi2_per_dof:.1f}); the point sets are mutually inconsistent", file=sys.stderr)
         return 2   # refused, as issue 14 asks: the fit above is printed with its verdict, not used
     return 0
+
+
+def _slips(pa, pb, names, result) -> list[dict]:
+    """For each gross error, the sign or digit slips under which it agrees (solvers/slips)."""
+    from twin.solvers.slips import decimals, find_slips
+
+    d_from, d_to = decimals(pa * 1e3), decimals(pb * 1e3)
+    out = []
+    for i in result.gross_errors:
+        found = find_slips(pa, pb, int(i), result.fit, result.threshold, d_from, d_to)
+        out.append({"name": names[i], "residual_mm": float(result.fit.norms[i] * 1e3),
+                    "agrees_if": [{"side": s.side, "axis": s.axis, "printed_mm": s.printed_mm, "reads_mm": s.reads_mm,
+                                   "kind": s.kind, "residual_mm": s.residual * 1e3} for s in found[:3]]})
+    return out
 
 
 def circle(args) -> int:

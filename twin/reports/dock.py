@@ -15,7 +15,7 @@ def print_dock(r: dict, scenario: str, out, record) -> None:
     for line in sign_off.lines(r):
         print(f"  {line}")
     print("the paper's figures (its eq. 22 ΔP and Δθ), per stage:")
-    # Δθ is the paper's eq. 20; |θ| the rigid rotation it stands for (1.6–2.2× larger)
+    # Δθ is the paper's eq. 22; |θ| the rigid rotation it stands for (1.6–2.2× larger)
     # beside each estimate, what its error is predicted to be: the 95 % of ΔP and of |θ|
     print(f"{'stage':14s}{'true ΔP mm':>12s}{'true Δθ °':>12s}{'true |θ| °':>12s}{'est. ΔP mm':>12s}"
           f"{'est. Δθ °':>12s}{'±95% ΔP mm':>12s}{'±95% |θ| °':>12s}")

@@ -41,7 +41,17 @@ def print_fit(out: dict, from_csv: str, to_csv: str) -> None:
     print(f"gross-error test: σ = {out['noise_sigma_mm']:.4f} mm per axis, threshold "
           f"{out['gross_error_threshold_mm']:.4f} mm")
     if out["gross_errors"]:
-        print(f"gross errors: {', '.join(out['gross_errors'])}")
+        kept = len(out["matched_points"]) - len(out["gross_errors"])
+        print(f"gross errors: {', '.join(out['gross_errors'])} (the largest set that agrees with one motion: "
+              f"{kept} of {len(out['matched_points'])} points)")
+        for g in out.get("slips", []):
+            if not g["agrees_if"]:
+                print(f"  {g['name']}: {g['residual_mm']:.4f} mm off; no lost sign or single-digit slip explains it")
+            for s in g["agrees_if"][:1]:
+                what = "a lost or added minus sign" if s["kind"] == "sign" else "one digit misread"
+                print(f"  {g['name']}: {g['residual_mm']:.4f} mm off; agrees ({s['residual_mm']:.4f} mm) if its "
+                      f"{s['axis']} in {from_csv if s['side'] == 'from' else to_csv} reads {s['reads_mm']:g} for the printed {s['printed_mm']:g} "
+                      f"({what})")
         print_fit_part("without gross errors", out["without_gross_errors"], model)
     else:
         print("gross errors: none")

@@ -5,9 +5,13 @@ least-squares R, t (and scale s) with ``to ≈ s R from + t``. `robust_fit` adds
 metrology engineer expects from a best-fit: every residual shown, and points whose residual
 is incompatible with the others named as gross errors and left out of the final fit.
 
-Gross-error detection: least median of squares over 3-point subsets gives a fit that
-survives up to ⌊(n−3)/2⌋ bad points (an ordinary fit spreads one bad point over all
-residuals) and a robust noise scale that picks a starting set. Then, one point at a time,
+Gross-error detection starts from a consensus over 3-point subsets (all of them where the
+points are few), scored a contrario (Moisan & Stival 2004, AC-RANSAC): the k points that fit
+one motion to within ε are an accident with probability about (ε/L)^(3k − p) (L the points'
+extent, p the model's parameters), and the set least likely to be one wins. It needs no
+noise scale and survives any share of bad points that does not itself agree with one motion
+(least median of squares, before, broke down at half: the docking paper's Table 1, three of six
+points wrong, fitted at 45.5 mm with none named). Then, one point at a time,
 each accepted point is tested by its leave-one-out residual (its distance from the fit to
 the others) against the 99.99 % level of 3·F(3, dof) σ̂² (χ²(3) σ² if σ is known), σ̂ from
 the others with their degrees of freedom; the worst failure is dropped, or else the best
@@ -76,6 +80,9 @@ class RobustFit:
     #: without σ (σ is then estimated from the residuals themselves).
     consistent: bool | None = None
     chi2_per_dof: float | None = None
+    #: The points that fit one other motion as closely as the rest fit theirs (two groups, not
+    #: blunders): then no point is named a gross error and `consistent` is False.
+    second_motion: np.ndarray | None = None
 
 
 def check_points(from_pts: np.ndarray, to_pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -141,14 +148,7 @@ def robust_fit(from_pts: np.ndarray, to_pts: np.ndarray, model: str = "rigid",
         s = sigma if sigma is not None else _sigma(fit_all.norms, n, params)
         return RobustFit(fit_all, fit_all, np.array([], int), s, np.inf)
 
-    best = _lmeds(a, b, model)
-    # Robust scale of the least-median fit (|r|²/σ² ~ χ²(3), small-sample factor of
-    # Rousseeuw & Leroy): it only picks the starting set.
-    s0 = float(np.sqrt(np.median(best.norms ** 2) / chi2_ppf(0.5, 3))) * (1 + 5 / (n - 3))
-    s0 = sigma if sigma is not None else s0
-    core = best.norms <= max(np.sqrt(chi2_ppf(GROSS_ERROR_LEVEL, 3)) * s0, floor)
-    if core.sum() < 4:
-        core = best.norms <= np.sort(best.norms)[3]
+    core = consensus(a, b, model)
     for _ in range(2 * n):
         changed = False
         # leave-one-out test of every accepted point: its residual from the fit without it,
@@ -176,12 +176,31 @@ def robust_fit(from_pts: np.ndarray, to_pts: np.ndarray, model: str = "rigid",
     k = int(core.sum())
     s = sigma if sigma is not None else _sigma(fit.norms[core], k, params)
     threshold = _critical(s, k, params, sigma is not None)
+    second = _second_motion(a, b, model, ~core, max(threshold, floor))
+    if second is not None:
+        # the points left out agree with one another motion as closely as the kept ones with
+        # theirs: two groups, not a few blunders among good points (issue 14)
+        core = np.ones(n, bool)
+        fit = _fit(a, b, model, core.astype(float))
+        k = n
     consistent = per_dof = None
     if sigma is not None and 3 * k > params:
         dof = 3 * k - params
         q = float(np.sum(fit.norms[core] ** 2) / max(sigma, floor) ** 2)
         per_dof, consistent = q / dof, bool(q <= chi2_ppf(GROSS_ERROR_LEVEL, dof))
-    return RobustFit(fit, fit_all, np.flatnonzero(~core), s, max(threshold, floor), consistent, per_dof)
+    if second is not None:
+        consistent = False
+    return RobustFit(fit, fit_all, np.flatnonzero(~core), s, max(threshold, floor), consistent, per_dof, second)
+
+
+def _second_motion(a, b, model, left_out: np.ndarray, threshold: float) -> np.ndarray | None:
+    """The points left out, if four or more of them fit one other motion within the kept
+    points' own gross-error threshold (three points fit nearly any motion); else None."""
+    idx = np.flatnonzero(left_out)
+    if len(idx) < 4:
+        return None
+    other = _fit(a[idx], b[idx], model, np.ones(len(idx)))
+    return idx if float(other.norms.max()) <= threshold else None
 
 
 def _critical(s: float, m: int, params: int, known: bool) -> float:
@@ -222,9 +241,10 @@ def _sigma(norms: np.ndarray, n: int, params: int) -> float:
     return float(np.sqrt(np.sum(norms ** 2) / dof)) if dof > 0 else 0.0
 
 
-def _lmeds(a: np.ndarray, b: np.ndarray, model: str) -> Fit:
-    """The 3-point-subset fit with the least median squared residual over all points
-    (all subsets fitted at once: a batched Kabsch/Umeyama)."""
+def _triple_fits(a: np.ndarray, b: np.ndarray, model: str) -> tuple[np.ndarray, np.ndarray]:
+    """Every 3-point subset's fit at once (a batched Kabsch/Umeyama; thinned to MAX_SUBSETS,
+    every k-th, where there are more; (near-)collinear triples skipped): (the subsets (K, 3),
+    every point's residual norm under each fit (K, n))."""
     n = len(a)
     idx = np.array(list(itertools.combinations(range(n), 3)))
     if len(idx) > MAX_SUBSETS:  # deterministic thinning: every k-th subset
@@ -234,9 +254,7 @@ def _lmeds(a: np.ndarray, b: np.ndarray, model: str) -> Fit:
     A0, B0 = A - ca[:, None], B - cb[:, None]
     sv = np.linalg.svd(A0, compute_uv=False)
     ok = sv[:, 1] > 1e-6 * sv[:, 0]                          # skip (near-)collinear triples
-    if not ok.any():
-        return _fit(a, b, model, np.ones(n))
-    A0, B0, ca, cb = A0[ok], B0[ok], ca[ok], cb[ok]
+    idx, A0, B0, ca, cb = idx[ok], A0[ok], B0[ok], ca[ok], cb[ok]
     H = np.einsum("kni,knj->kij", A0, B0)
     U, S, Vt = np.linalg.svd(H)
     d = np.sign(np.linalg.det(np.einsum("kji,kjl->kil", Vt, np.swapaxes(U, 1, 2))))
@@ -250,8 +268,48 @@ def _lmeds(a: np.ndarray, b: np.ndarray, model: str) -> Fit:
         scale = (S[:, 0] + S[:, 1] + d * S[:, 2]) / np.sum(A0 * A0, axis=(1, 2))
     t = cb - scale[:, None] * np.einsum("kij,kj->ki", R, ca)
     pred = scale[:, None, None] * np.einsum("kij,nj->kni", R, a) + t[:, None, :]
-    med = np.median(np.sum((b[None] - pred) ** 2, axis=2), axis=1)
-    k = int(np.argmin(med))
-    w = np.zeros(n)
-    w[idx[ok][k]] = 1.0
-    return _fit(a, b, model, w)
+    return idx, np.linalg.norm(b[None] - pred, axis=2)
+
+
+def _log_nfa(norms: np.ndarray, params: int, extent: float, tests: int) -> tuple[np.ndarray, np.ndarray]:
+    """For each fit (rows of `norms`, every point's residual under it): the a contrario score of
+    its k best points, k = 3..n — log(tests · C(n, k) · (ε_k / L)^(3k − p)), ε_k the k-th
+    smallest residual — and the points' order. Below 0 the consensus is meaningful."""
+    from scipy.special import gammaln
+
+    n = norms.shape[1]
+    order = np.argsort(norms, axis=1)
+    eps = np.take_along_axis(norms, order, axis=1)[:, 2:]            # ε_k, k = 3..n
+    k = np.arange(3, n + 1)
+    log_comb = gammaln(n + 1) - gammaln(k + 1) - gammaln(n - k + 1)
+    ratio = np.maximum(eps, 1e-12 * extent) / extent
+    return np.log(tests) + log_comb + (3 * k - params) * np.log(ratio), order
+
+
+def consensus(a: np.ndarray, b: np.ndarray, model: str = "rigid") -> np.ndarray:
+    """(n,) bool: the largest set of points that agree with one transform, found with no noise
+    scale (module docstring): over every 3-point subset's fit and each k, the k best points
+    least likely to agree by accident; refitted to them until the set stops changing. Every
+    point where no set is meaningful (the points are too few, or none agree better than by
+    chance)."""
+    n = len(a)
+    params = 6 if model == "rigid" else 7
+    extent = 2.0 * float(np.linalg.norm(b - b.mean(axis=0), axis=1).max()) or 1.0
+    idx, norms = _triple_fits(a, b, model)
+    if not len(idx):
+        return np.ones(n, bool)
+    scores, order = _log_nfa(norms, params, extent, len(idx))
+    f, j = np.unravel_index(int(np.argmin(scores)), scores.shape)
+    if scores[f, j] >= 0.0:
+        return np.ones(n, bool)
+    core = np.zeros(n, bool)
+    core[order[f, : j + 3]] = True
+    for _ in range(n):   # refit to the set, and let the refitted motion choose its k again
+        fit = _fit(a, b, model, core.astype(float))
+        score, o = _log_nfa(fit.norms[None], params, extent, len(idx))
+        new = np.zeros(n, bool)
+        new[o[0, : int(np.argmin(score[0])) + 3]] = True
+        if (new == core).all():
+            break
+        core = new
+    return core
