@@ -47,7 +47,7 @@ def test_the_perfect_world_meets_every_requirement_at_a_floor_of_zero(docked_run
     # accuracy and hand-eye calibration give a 95 % of coaxiality near 0.05 mm, above the 0.020
     # mm of the H8/f7 fit (ISO 14253-1); a lost source would bring it below
     assert b["joints_proven_in"] == 0
-    assert 0.04 < b["least_coaxiality_95_mm"] < 0.07 and report["requirement"]["coaxiality_mm"] == 0.020
+    assert 0.04 < b["least_coaxiality_95_mm"] < 0.07 and report["requirement"]["coaxiality_mm"] == pytest.approx(0.020, abs=1e-9)
 
 
 def test_ideal_docking_reaches_the_papers_accuracy(docked_run):

@@ -8,9 +8,10 @@ import cv2
 import numpy as np
 import pytest
 
+from conftest import DEFAULT
 from twin.cell.compose import plunger_mounts
 from twin.cell.layout import feature_points
-from twin.errors import SolverError
+from twin.errors import ScenarioError, SolverError
 from twin.scenario import load_scenario
 from twin.solvers import joint, lug_in_fork
 from twin.solvers.rays import azimuth_elevation
@@ -193,3 +194,47 @@ def test_bad_inputs_are_refused():
     zero = dataclasses.replace(cell.design, sigmas=dataclasses.replace(cell.sigmas, travel=0.0))
     with pytest.raises(SolverError, match="1σ must be positive"):
         joint.solve(obs, zero, *cell.guesses())
+
+
+def test_the_requirement_is_the_modelled_joints_pin_fit():
+    """Issue 41: the joint's requirement is computed from the pin's and the bores' ISO 286
+    sizes, which belong to the modelled joint. ISO 286-2's published limits: Ø30 H8 0/+33 µm,
+    Ø30 f7 −20/−41 µm, Ø32 H8 0/+39 µm, Ø32 f7 −25/−50 µm. The default (an f7 pin in H8 bores
+    at Ø30: the ears' Ø32 holes take Ø30 H8 bushes) allows the lug-hole axis 10 + 10 = 20 µm
+    from the ears', radially (coaxiality Ø0.040 mm), and atan(20 µm / 20 mm) of tilt. A lug
+    planted at that offset is in; 10 µm past it, out."""
+    from twin.fits import PinFit, limits
+    from twin.scenario import load_scenario
+    from twin.solvers import joints
+
+    um = lambda spec: tuple(round((v - float(spec.split()[0]) * 1e-3) * 1e6, 6) for v in limits(spec))  # noqa: E731
+    assert um("30 H8") == (0.0, 33.0) and um("30 f7") == (-41.0, -20.0)
+    assert um("32 H8") == (0.0, 39.0) and um("32 f7") == (-50.0, -25.0)
+    s = load_scenario(DEFAULT)
+    fit = s.joints.pin_fit()
+    assert fit.radial_offset == pytest.approx(20e-6, abs=1e-12)
+    assert fit.coaxiality_zone == pytest.approx(40e-6, abs=1e-12)
+    req = joints.requirement_of(fit, s.part.lug_thickness, s.joints.gap)
+    assert np.degrees(req.tilt) == pytest.approx(np.degrees(np.arctan(0.020 / 20.0)), abs=1e-12)
+    lug = joints.LugGeometry(s.part.lug_thickness, s.forks.clearance, s.part.lug_width / 2.0)
+    for direction in (np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, -1.0]), np.array([0.6, 0.0, 0.8])):
+        at = joints.rate(joints.figures(direction * (fit.radial_offset - 1e-9), 0.0, 0.0, lug), req, lug)
+        past = joints.rate(joints.figures(direction * (fit.radial_offset + 10e-6), 0.0, 0.0, lug), req, lug)
+        assert at["meets"] and not past["meets"]
+    with pytest.raises(ScenarioError, match="interference"):
+        PinFit(limits("30 h7"), limits("30 f7"), limits("30 H8"))
+
+
+@pytest.mark.parametrize("key, value, msg", [
+    ("lug_bore", "32 H8", "not the modelled lug hole"),
+    ("ear_bore", "35 H8", "larger than the modelled ear hole"),
+    ("pin", "30 x7", "ISO 286-2 table"),
+    ("pin", "thirty", "not an ISO 286 size"),
+])
+def test_a_fit_that_is_not_the_modelled_joints_is_refused(tmp_path, key, value, msg):
+    from twin.scenario import load_scenario
+
+    f = tmp_path / "s.toml"
+    f.write_text(f'base = "{DEFAULT}"\n[joints]\n{key} = "{value}"\n')
+    with pytest.raises(ScenarioError, match=msg):
+        load_scenario(f)

@@ -20,6 +20,9 @@ CENTRES_MM = {
     2: {"before": (0.091, 0.087, 0.086), "after": (0.024, 0.027, 0.031)},
     3: {"before": (0.098, 0.092, 0.085), "after": (0.028, 0.029, 0.028)},
 }
+#: Table 3's hole-centre offsets after compensation, radially (Δa and Δc across the hole axis,
+#: Δb along it, as the twin reads the tables) [mm]: what the paper's docking left at each joint.
+TABLE3_AFTER_RADIAL_MM = tuple(round(float(np.hypot(v["after"][0], v["after"][2])), 4) for v in CENTRES_MM.values())
 #: §3.1.3 / abstract: composite errors [mm, deg] after the global and the local stage.
 GLOBAL = (0.16, 0.02)
 LOCAL = (0.058, 0.009)

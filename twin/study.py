@@ -294,6 +294,9 @@ def plots(out: Path, rows, summary, points, job) -> None:
     fig.tight_layout()
     fig.savefig(out / "ecdf.png", dpi=110)
     plt.close(fig)
+    curve = getattr(_job(job), "CURVE", None)
+    if curve is not None:
+        _requirement_curve(out, rows, points, curve, plt)
     if len(points) > 1 and len(points[0]) >= 1:
         key0 = points[0][0][0]
         xs = [dict(p)[key0] for p in points]
@@ -315,6 +318,36 @@ def plots(out: Path, rows, summary, points, job) -> None:
 
 #: Line and marker styles of a figure's series, one each.
 MARKS = ("o-", "s--", "^-.", "D:", "v-", "x--")
+
+
+def _requirement_curve(out: Path, rows, points, curve: dict, plt) -> None:
+    """requirement.png: P(figure ≤ x) over the docked trials of each sweep point, the
+    requirement and the paper's own values marked (issue 41: a curve, not only a share in)."""
+    key = curve["key"]
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    reqs = set()
+    for pi, p in enumerate(points):
+        done = [r for r in rows if r["point"] == pi and r.get("ok") and r.get(key) is not None]
+        v = np.sort([r[key] for r in done])
+        reqs |= {r[curve["requirement"]] for r in done if r.get(curve["requirement"]) is not None}
+        if len(v):
+            ax.step(v, np.arange(1, len(v) + 1) / len(v), where="post",
+                    label=", ".join(f"{k}={val:g}" for k, val in p) or f"{len(v)} docked trials")
+    for q in sorted(reqs):
+        ax.axvline(q, color="red", ls="--", lw=1.2, label=f"requirement ≤ {q:.3f} mm")
+    label, values = curve["paper"]
+    for k, x in enumerate(values):
+        ax.axvline(x, color="grey", ls=":", lw=1.0, label=f"{label} ({min(values):.3f}–{max(values):.3f} mm)" if k == 0 else None)
+    ax.set_xscale("log")
+    ax.xaxis.set_major_formatter(plt.FormatStrFormatter("%g"))
+    ax.set_ylim(0.0, 1.02)
+    ax.set_xlabel(curve["words"])
+    ax.set_ylabel("share of docked trials at or below")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "requirement.png", dpi=110)
+    plt.close(fig)
 
 
 def _coverage_plot(out: Path, summary, key0: str, xs, plt) -> None:

@@ -86,7 +86,7 @@ def _forks_figure(r: dict, out: Path, plt) -> str:
     grid = fig.add_gridspec(2, 5)
     when = (("before", r["forks_before"]), ("after", r["forks_after"]))
     forks = np.arange(len(r["forks_after"]))
-    top = (("worst_coaxiality_mm", "coaxiality, worst face [mm]", "coaxiality_mm"),
+    top = (("worst_coaxiality_mm", "radial offset of the hole axes, worst face [mm]", "coaxiality_mm"),
            ("axis_tilt_deg", "axis tilt [°]", "tilt_deg"))
     for i, (key, label, rkey) in enumerate(top):
         ax = fig.add_subplot(grid[0, 2 * i:2 * i + 2])
@@ -190,9 +190,11 @@ def _joint_table(r: dict) -> list[str]:
                      f"{t['axis_tilt_deg']:.4f}", " / ".join(f"{v:.3f}" for v in t["gaps_mm"]),
                      f"{max(hole[k]['coaxiality_faces_mm']):.3f}" if hole else "—",
                      f"{max(best[k]['coaxiality_faces_mm']):.3f}" if best else "none"])
-    out = _table(["joint", "pin goes in (true)", "coaxiality at faces mm (true)",
-                  "coaxiality mm (believed ± 95 %)", "axis tilt ° (true)", "gaps mm (true)",
-                  "coaxiality at hole-on-hole fit mm", "coaxiality at best-KC pose mm"], rows)
+    out = _table(["joint", "pin goes in (true)", "radial offset at faces mm (true)",
+                  "radial offset mm (believed ± 95 %)", "axis tilt ° (true)", "gaps mm (true)",
+                  "radial offset at hole-on-hole fit mm", "radial offset at best-KC pose mm"], rows)
+    out += ["Radial offset: of the lug-hole axis from the ears', at each lug face. ISO 1101 states coaxiality as "
+            "the diameter of the zone the axis lies in: twice the radial offset.", ""]
     moved = [f["moved_after_reading_um"] for f in r["forks_after"] if "moved_after_reading_um" in f]
     if moved:
         lo, hi = f"{min(moved) * 1e-3:.4f}", f"{max(moved) * 1e-3:.4f}"
@@ -313,7 +315,7 @@ def study(summary: dict, out: Path) -> Path:
         if head:
             lines += ["", head[0].upper() + head[1:], ""] + [f"- {line}" for line in items] + [""]
     lines += _coverage_table(summary)
-    for png in ("ecdf.png", "sweep_p95.png", "coverage.png"):
+    for png in ("requirement.png", "ecdf.png", "sweep_p95.png", "coverage.png"):
         if (out / png).exists():
             lines += ["", f"![{png}]({png})"]
     path = out / "report.md"

@@ -19,8 +19,8 @@ def _proven(b: dict, joints: int, req: dict) -> str:
     out = f"; its readings prove {b['joints_proven_in']} of {joints} in (ISO 14253-1: inside the limits by their 95 %)"
     limit = req.get("coaxiality_mm")
     if limit is not None and b["least_coaxiality_95_mm"] > limit:
-        out += (f", and no reading can: its 95 % of coaxiality, {_mm(b['least_coaxiality_95_mm'])} at the best "
-                f"joint, exceeds the {_mm(limit)} required")
+        out += (f", and no reading can: its 95 % of the radial offset, {_mm(b['least_coaxiality_95_mm'])} at the "
+                f"best joint, exceeds the {_mm(limit)} allowed")
     return out
 
 
@@ -51,7 +51,7 @@ def lines(r: dict) -> list[str]:
     req = r.get("requirement", {})
     out = [f"Will the pins go in? {so['joints_in']} of {so['joints']} joints meet their requirement"
            + (f" ({req['text']})" if req.get("text") else "") + ". "
-           + f"Worst: fork {w['fork']}, coaxiality {_mm(w['worst_coaxiality_mm'])}, "
+           + f"Worst: fork {w['fork']}, radial offset {_mm(w['worst_coaxiality_mm'])}, "
            + (f"{_mm(-w['margins']['coaxiality_mm'])} over." if w["margins"]["coaxiality_mm"] < 0
               else f"{_mm(w['margins']['coaxiality_mm'])} to spare.")
            + f" The cell believes {b['joints_in']} of {so['joints']} in (worst {_mm(b['worst_coaxiality_mm'])}, "

@@ -14,13 +14,13 @@ import json
 from pathlib import Path
 
 from twin.errors import ScenarioError
-from twin.scenario import dock, inspect
+from twin.scenario import dock_checks, inspect
 from twin.scenario.dock import DockScenario
 from twin.scenario.inspect import InspectionScenario
 from twin.scenario.schema import apply_overrides, parse_table, read_table
 
 #: job name → (schema, cross-field check).
-SCHEMAS = {"dock": (DockScenario, dock.check), "inspect": (InspectionScenario, inspect.check)}
+SCHEMAS = {"dock": (DockScenario, dock_checks.check), "inspect": (InspectionScenario, inspect.check)}
 
 
 def parse_scenario(text: str, *, source: str = "<memory>", overrides: dict | None = None):

@@ -4,10 +4,7 @@ cameras, plungers and the docking run's own settings (docking paper, SPEC §2–
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
-from twin.errors import ScenarioError
-from twin.pointsio import read_named
 from twin.scenario.common import ScenarioBase
 from twin.scenario.schema import Section
 from twin.scenario.schema import field as _f
@@ -258,12 +255,22 @@ class JointsConfig(Section):
     their design positions in the fixed part's frame. Sources: models/mjcf/fork_fixture/README.md
     ("Joint requirements")."""
 
-    coaxiality_mm: float = _f(lo=0.0, hi=10.0, lo_open=True,
-                              doc="the lug-hole axis from the fork's, at each lug face, at most (the pin fit's least clearance)")
-    tilt_deg: float = _f(lo=0.0, hi=10.0, lo_open=True, doc="the angle between the hole axes, at most")
+    pin: str = _f(doc="the pin, an ISO 286 size (\"30 f7\"); the joint's radial offset and tilt limits are "
+                         "computed from it and the bores (twin/fits.py)")
+    lug_bore: str = _f(doc="the lug's bore, an ISO 286 size; its nominal is the modelled lug hole (part.hole_diameter_mm)")
+    ear_bore: str = _f(doc="the bore the pin takes in each ear, an ISO 286 size: the ear's hole (forks.hole_diameter_mm) "
+                              "itself, or a bush pressed into it after docking, concentric with it")
     gap_mm: float = _f(lo=0.0, hi=10.0, doc="the gap left between each lug face and its ear, at least")
     kc_tolerance_mm: float = _f(lo=0.0, hi=100.0, lo_open=True,
                                 doc="each key characteristic's distance from its design position, at most")
+
+    def pin_fit(self):
+        """The joint's `fits.PinFit`: its pin and bores' limits (ISO 286-2)."""
+        from twin import fits
+
+        return fits.PinFit(fits.limits(self.pin), fits.limits(self.lug_bore), fits.limits(self.ear_bore),
+                           f"a Ø{self.pin} pin in the lug's Ø{self.lug_bore} and the ears' Ø{self.ear_bore} bores, "
+                           "ISO 286-2")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -337,63 +344,3 @@ PART_POINTS = tuple(f"P_A{i}" for i in range(1, 7)) + tuple(f"P_E{i}" for i in r
 FIXTURE_POINTS = tuple(f"P_F{i}" for i in range(1, 5))
 #: The mesh formats MuJoCo loads that CAD exports.
 SHAPE_FORMATS = (".stl", ".obj")
-
-
-def _check_files(s: DockScenario) -> None:
-    """The cell's data files are read now, so that a bad row is named before anything runs."""
-    if s.part.points_file:
-        read_named(s.part.points_file, PART_POINTS, "the part's points")
-    if s.forks.receivers_file:
-        read_named(s.forks.receivers_file, FIXTURE_POINTS, "the fixed side's receivers")
-    if s.part.shape_file:
-        shape = Path(s.part.shape_file)
-        if shape.suffix.lower() not in SHAPE_FORMATS:
-            raise ScenarioError(f"{s.path}: part.shape_file {shape.name!r} is not an STL or OBJ mesh")
-        if not shape.is_file():
-            raise ScenarioError(f"{s.path}: part.shape_file: no such file {shape}")
-        if shape.suffix.lower() == ".stl" and _ascii_stl(shape):
-            raise ScenarioError(f"{s.path}: part.shape_file {shape}: an ASCII STL; MuJoCo reads binary STL "
-                                "(export it binary, or as OBJ)")
-
-
-def _ascii_stl(path: Path) -> bool:
-    """A binary STL is an 80-byte header, a face count and 50 bytes a face; anything else that
-    starts with "solid" is the ASCII form."""
-    with path.open("rb") as fh:
-        head = fh.read(84)
-    if len(head) < 84:
-        return head.lstrip().startswith(b"solid")
-    faces = int.from_bytes(head[80:84], "little")
-    return head.lstrip().startswith(b"solid") and path.stat().st_size != 84 + 50 * faces
-
-
-def check(s: DockScenario) -> None:
-    """Cross-field checks that no single key's range can express."""
-    src = s.path
-    _check_files(s)
-    if len(s.igps.transmitters) < 2:
-        raise ScenarioError(f"{src}: igps.transmitters needs at least 2 entries, got "
-                            f"{len(s.igps.transmitters)}")
-    for i, p in enumerate(s.forks.receivers_m):
-        if len(p) != 3:
-            raise ScenarioError(f"{src}: forks.receivers_m[{i}] must be [x, y, z], got {list(p)}")
-    for i, yz in enumerate(s.part.lug_yz_m):
-        if len(yz) != 2:
-            raise ScenarioError(f"{src}: part.lug_yz_m[{i}] must be [y, z], got {list(yz)}")
-    if s.forks.hole_diameter_mm < s.part.hole_diameter_mm:
-        raise ScenarioError(f"{src}: forks.hole_diameter_mm ({s.forks.hole_diameter_mm}) is smaller "
-                            f"than part.hole_diameter_mm ({s.part.hole_diameter_mm}); the camera "
-                            "must see the lug hole through the ear hole")
-    if s.part.hole_diameter_mm >= s.part.lug_width_mm:
-        raise ScenarioError(f"{src}: part.hole_diameter_mm must be smaller than part.lug_width_mm")
-    if s.forks.plunger_radius_mm * 2 <= s.forks.hole_diameter_mm:
-        raise ScenarioError(f"{src}: forks.plunger_radius_mm must put the tips outside the ear hole "
-                            f"(> {s.forks.hole_diameter_mm / 2} mm)")
-    if s.dock.variance_components and s.dock.estimator != "joint":
-        raise ScenarioError(f"{src}: dock.variance_components needs dock.estimator = \"joint\"")
-    if (s.dock.estimator == "joint" or s.dock.compare_estimators) and s.dock.fixture_reference != "measured":
-        raise ScenarioError(f"{src}: the joint estimator (dock.estimator, dock.compare_estimators) needs "
-                            "dock.fixture_reference = \"measured\": "
-                            "it adjusts the part against the fixture's own receivers")
-    if s.hexapod.platform_radius_m >= s.hexapod.base_radius_m * 1.5:
-        raise ScenarioError(f"{src}: hexapod.platform_radius_m must be < 1.5 × base_radius_m")

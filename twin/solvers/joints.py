@@ -32,9 +32,16 @@ RADIAL_95 = 2.447746830680816
 class Requirement:
     """What a joint needs so that its pin goes in [m, rad]."""
 
-    coaxiality: float     # the lug-hole axis from the fork's, at each lug face, at most
+    coaxiality: float     # the lug-hole axis from the fork's, radially, at each lug face, at most
     tilt: float           # the angle between the hole axes, at most
     gap: float            # the gap left between each lug face and its ear, at least
+    source: str = ""      # what sets it, in words (the pin's fit)
+
+
+def requirement_of(fit, lug_thickness: float, gap: float) -> Requirement:
+    """The requirement a pin fit (`fits.PinFit`) sets: its radial offset at each face, the tilt
+    the same clearance allows across the lug, and the stated gap."""
+    return Requirement(fit.radial_offset, fit.tilt(lug_thickness), gap, fit.text)
 
 
 @dataclasses.dataclass(frozen=True)

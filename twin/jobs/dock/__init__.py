@@ -7,6 +7,7 @@ import json
 from twin.jobs.common import add_run_arguments, outputs, progress_printer
 from twin.jobs.dock.report import DOCKED
 from twin.jobs.dock.run import run_dock
+from twin import paper
 from twin.paper import LOCAL
 
 #: What a study summarises: the true final errors.
@@ -16,6 +17,11 @@ METRICS = ("final.true.position_error_mm", "final.true.angle_error_deg")
 #: of |θ|, and its NEES.
 CALIBRATION = ("global", "final")
 PAPER_LIMITS = dict(zip(METRICS, LOCAL))
+#: The study's curve of the engineer's question (issue 41): P(worst joint's radial offset ≤ x),
+#: with the joints' requirement and the paper's own after-values (Table 3's centres, radially).
+CURVE = {"key": "final.joints.true_worst_coaxiality_mm", "requirement": "final.joints.requirement_mm",
+         "words": "the worst joint's radial offset of the hole axes, true [mm]",
+         "paper": ("the paper's Table 3 after, per fork", paper.TABLE3_AFTER_RADIAL_MM)}
 #: The trials a study names to be looked at again (`twin trial`): the worst for each of the
 #: engineer's questions — will the pins go in, are the KCs in tolerance — and the paper's ΔP.
 LOOK_AGAIN = ("final.joints.true_worst_coaxiality_mm", "final.kc.true_worst_mm", "final.true.position_error_mm")
@@ -99,6 +105,8 @@ def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None
                     "final.joints.believed_bound_95_worst_coaxiality_mm": b["worst_coaxiality_bound_95_mm"],
                     "final.kc.true_worst_mm": so["kc"]["worst_mm"], "final.kc.true_in_tolerance": so["kc"]["in_tolerance"],
                     "final.kc.believed_worst_mm": b.get("kc_worst_mm")})
+        if r.requirement:
+            row["final.joints.requirement_mm"] = r.requirement["coaxiality_mm"]
         f = so.get("floor")
         if f:
             for k, v in r.floor["hole_on_hole"]["quality"].items():   # the paper's figures of a perfect fit
@@ -112,4 +120,4 @@ def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None
     return row
 
 
-__all__ = ["CALIBRATION", "LOOK_AGAIN", "METRICS", "PAPER_LIMITS", "SHARES", "SIGN_OFF", "add_arguments", "run_cli", "run_dock", "trial"]
+__all__ = ["CALIBRATION", "CURVE", "LOOK_AGAIN", "METRICS", "PAPER_LIMITS", "SHARES", "SIGN_OFF", "add_arguments", "run_cli", "run_dock", "trial"]

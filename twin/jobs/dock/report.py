@@ -120,9 +120,14 @@ class DockReport:
 def requirement(design) -> dict:
     """The joints' requirement and the KCs' tolerance, in mm and degrees, with a sentence."""
     q = design.requirement
-    out = {"coaxiality_mm": q.coaxiality * 1e3, "tilt_deg": float(np.degrees(q.tilt)), "gap_mm": q.gap * 1e3,
-           "kc_tolerance_mm": design.kc_tolerance * 1e3}
-    out["text"] = (f"coaxiality ≤ {out['coaxiality_mm']:.3f} mm at each lug face, axis tilt ≤ {out['tilt_deg']:.4f}°, "
+    # `coaxiality_mm` is the radial offset (every report.json key named coaxiality is); ISO 1101
+    # states coaxiality as its zone's diameter, twice that, and says so beside it
+    out = {"coaxiality_mm": q.coaxiality * 1e3, "coaxiality_zone_diameter_mm": 2.0 * q.coaxiality * 1e3,
+           "tilt_deg": float(np.degrees(q.tilt)), "gap_mm": q.gap * 1e3,
+           "kc_tolerance_mm": design.kc_tolerance * 1e3, "fit": q.source}
+    out["text"] = (f"the lug-hole axis ≤ {out['coaxiality_mm']:.3f} mm (radial) from the ears' at each lug face "
+                   f"(coaxiality Ø{out['coaxiality_zone_diameter_mm']:.3f} mm, ISO 1101)"
+                   + (f", set by {q.source}" if q.source else "") + f"; axis tilt ≤ {out['tilt_deg']:.4f}°, "
                    + (f"a gap ≥ {out['gap_mm']:.3f} mm between each lug face and its ear" if q.gap > 0
                       else "each lug face clear of its ear (no contact)"))
     return out
