@@ -20,6 +20,7 @@ from twin.cli import build_parser, main
     (["hexapod-check", str(DEFAULT), "--poses", "-1"], "--poses"),
     (["hexapod-check", str(DEFAULT), "--rotation-deg", "-2"], "--rotation-deg"),
     (["hexapod-check", str(DEFAULT), "--translation-mm", "nan"], "--translation-mm"),
+    (["hexapod-check", str(DEFAULT), "--calibrate", "3"], "--calibrate"),
     (["tour", "points.csv", "--seed", "-1"], "--seed"),
     (["montecarlo", str(IDEAL), "--trials", "4", "--until-stable", "-0.1"], "--until-stable"),
     (["montecarlo", str(IDEAL), "--trials", "4", "--workers", "0"], "--workers"),

@@ -40,6 +40,7 @@ class Streams:
     thermal: np.random.Generator           # the shop's temperature and drift within their band
     in_position: np.random.Generator       # the noise of the readings a hold watches (its own: the
                                            # measurements draw what they drew with fixed holds)
+    hexapod_calibration: np.random.Generator  # the poses `twin hexapod-check --calibrate` measures at
 
 
 def streams(seed: int, redraw: dict[str, int] | None = None) -> Streams:

@@ -24,8 +24,7 @@ class LegController:
 
     def __init__(self, model, data, geometry: HexapodGeometry, *, prefix: str = "hexapod/"):
         self.data = data
-        self.geometry = geometry
-        self.L0 = geometry.encoder_zero
+        self.use(geometry)
         adr = np.array([model.actuator_ctrladr[model.actuator(f"{prefix}leg{k}").id] for k in range(1, 7)])
         self._pos = adr        # pid ctrl[0]: position target
         self._vel = adr + 1    # pid ctrl[1]: velocity target (feed-forward)
@@ -35,6 +34,12 @@ class LegController:
         both[0::2], both[1::2] = self._pos, self._vel
         first = int(both[0])
         self._cycle = slice(first, first + 12) if np.array_equal(both, np.arange(first, first + 12)) else both
+
+    def use(self, geometry: HexapodGeometry) -> None:
+        """Plan with `geometry` from now on (a calibration's result): its anchors, its encoder
+        zero and its stroke."""
+        self.geometry = geometry
+        self.L0 = geometry.encoder_zero
         self.half_stroke = geometry.stroke / 2.0
 
     def plan(self, R: np.ndarray, p: np.ndarray, twist: np.ndarray | None = None

@@ -19,6 +19,7 @@ import time
 import numpy as np
 
 from twin.arguments import count, natural, positive
+from twin.solvers.hexapod_calibration import MIN_POSES
 from twin.cell import build_cell
 from twin.jobs.dock.actual import actual
 from twin.hexapod.controller import LegController
@@ -46,6 +47,7 @@ class HexapodCheckReport:
     max_joint_residual: float   # worst leg–platform constraint gap over the run [m]
     sim_time: float
     wall_time: float
+    calibration: object = None   # jobs/hexapod_calibrate.CalibrationRun, when calibrated first
 
     def summary(self) -> dict:
         pe = np.array([p.position_error for p in self.poses])
@@ -64,7 +66,28 @@ class HexapodCheckReport:
             "max_joint_residual_um": self.max_joint_residual * 1e6,
             "sim_time_s": self.sim_time,
             "wall_time_s": self.wall_time,
-        }
+        } | self._per_axis() | self._calibration()
+
+    def _per_axis(self) -> dict:
+        """Each axis's largest and RMS error, as the paper states its calibrated machine's
+        (4.5 / 3.3 / 4.7 µm and 0.0040 / 0.0030 / 0.0046° in X, Y, Z, §4)."""
+        d = np.array([p.true - p.commanded for p in self.poses])
+        return {"max_abs_error_xyz_mm": (np.abs(d[:, :3]).max(axis=0) * 1e3).tolist(),
+                "rms_error_xyz_mm": (np.sqrt(np.mean(d[:, :3] ** 2, axis=0)) * 1e3).tolist(),
+                "max_abs_error_xyz_deg": np.degrees(np.abs(d[:, 3:]).max(axis=0)).tolist(),
+                "rms_error_xyz_deg": np.degrees(np.sqrt(np.mean(d[:, 3:] ** 2, axis=0))).tolist()}
+
+    def _calibration(self) -> dict:
+        if self.calibration is None:
+            return {}
+        c = self.calibration.calibration
+        return {"calibration": {"poses_measured": self.calibration.poses_measured,
+                                "poses_skipped": self.calibration.poses_skipped,
+                                "base_nests_read": self.calibration.base_nests_read,
+                                "leg_residual_rms_mm": c.residual_rms * 1e3,
+                                "parameters_separated": int(c.separated.sum()),
+                                "not_separated": [list(g) for g in c.unseparated],
+                                "parameter_sigma_max_mm": float(np.nanmax(c.sigma) * 1e3) if c.separated.any() else None}}
 
 
 def random_poses(rng: np.random.Generator, n: int, *, translation: float, rotation: float,
@@ -79,18 +102,35 @@ def random_poses(rng: np.random.Generator, n: int, *, translation: float, rotati
 
 
 def run_hexapod_check(scenario, *, poses: int = 20, geometry: str | None = None, seed: int | None = None,
-                      translation: float = 0.05, rotation: float = np.radians(2.0),
+                      translation: float = 0.05, rotation: float = np.radians(2.0), calibrate: int = 0,
+                      calibration_reach: tuple[float, float] = (0.05, np.radians(2.0)),
                       progress=None) -> HexapodCheckReport:
-    """Run the check; `geometry` is what the controller is given: "true" (calibrated) or
-    "nominal"; by default the scenario's `hexapod.controller_geometry`."""
+    """Run the check; `geometry` is what the controller is given: "true" (the machine exactly)
+    or "nominal" (the drawing); by default the scenario's `hexapod.controller_geometry`. With
+    `calibrate` poses, the nominal machine is first calibrated from the tracker's readings of
+    that many poses (jobs/hexapod_calibrate) and checked on the identified geometry."""
     t_wall = time.perf_counter()
-    geometry = geometry or scenario.hexapod.controller_geometry
+    geometry = "calibrated" if calibrate else (geometry or scenario.hexapod.controller_geometry)
     cell = build_cell(actual(scenario), seed=seed)   # the machine as it is, not as stated
     true, nominal = cell.layout.hexapod_true, cell.layout.hexapod_nominal
     given = true if geometry == "true" else nominal
     controller = LegController(cell.model, cell.data, given)
     log = DriveLog()
     T_home = given.T_base_home
+    calibration = None
+    if calibrate:
+        from twin.instruments.encoders import Encoders
+        from twin.instruments.tracker import LaserTracker
+        from twin.jobs.hexapod_calibrate import calibrate as run_calibration
+
+        tracker = LaserTracker(cell.model, cell.data, scenario.tracker, cell.streams.tracker)
+        legs = Encoders(cell.model, cell.data, [f"hexapod/leg{k}_encoder" for k in range(1, 7)],
+                        scenario.hexapod.encoder_resolution)
+        calibration = run_calibration(cell, controller, tracker, legs, cell.streams.hexapod_calibration, calibrate,
+                                      reach=calibration_reach, log=log)
+        given = calibration.calibration.geometry
+        controller.use(given)
+        T_home = given.T_base_home
     controller.hold(T_home)
     settle(cell, cell.scenario.sim.settle_s, log=log)
     results = []
@@ -111,7 +151,7 @@ def run_hexapod_check(scenario, *, poses: int = 20, geometry: str | None = None,
             progress(i + 1, poses, dp, da)
         T_prev = T_cmd
     return HexapodCheckReport(scenario.path, cell.seed, geometry, tuple(results), log.max_joint_residual,
-                              log.sim_time, time.perf_counter() - t_wall)
+                              log.sim_time, time.perf_counter() - t_wall, calibration)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -121,6 +161,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "(default: the scenario's hexapod.controller_geometry)")
     p.add_argument("--translation-mm", type=positive, default=50.0, help="largest translation of a pose [mm]")
     p.add_argument("--rotation-deg", type=positive, default=2.0, help="largest rotation of a pose [°]")
+    p.add_argument("--calibrate", type=natural, default=0, metavar="POSES",
+                   help="first calibrate the machine from the laser tracker's readings of this many poses "
+                        "(its 42 kinematic parameters), then check it on the identified geometry")
+    p.add_argument("--calibration-reach-mm", type=positive, default=50.0,
+                   help="largest translation of a calibration pose [mm]")
+    p.add_argument("--calibration-reach-deg", type=positive, default=2.0,
+                   help="largest rotation of a calibration pose [°]")
     p.add_argument("--seed", type=natural, help="the run's seed (default: the scenario's)")
     p.add_argument("--json", action="store_true", help="print the result as JSON instead of text")
 
@@ -133,9 +180,17 @@ def run_cli(scenario, args) -> int:
             print(f"  pose {i:3d}/{n}: position error {dp * 1e3:.5f} mm, "
                   f"angle error {np.degrees(da):.6f}°", file=sys.stderr)
 
+    if 0 < args.calibrate < MIN_POSES:
+        from twin.errors import TwinError
+
+        raise TwinError(f"--calibrate {args.calibrate}: the 42 kinematic parameters need at least {MIN_POSES} poses "
+                        f"(6 equations each)")
     report = run_hexapod_check(scenario, poses=args.poses, geometry=args.geometry, seed=args.seed,
                                translation=args.translation_mm * 1e-3,
-                               rotation=np.radians(args.rotation_deg), progress=progress)
+                               rotation=np.radians(args.rotation_deg), calibrate=args.calibrate,
+                               calibration_reach=(args.calibration_reach_mm * 1e-3,
+                                                  np.radians(args.calibration_reach_deg)),
+                               progress=progress)
     summary = report.summary()
     if args.json:
         summary["per_pose"] = pose_rows(report.poses)
