@@ -6,7 +6,7 @@ import re
 import numpy as np
 import pytest
 
-from conftest import DEFAULT, ROOT
+from conftest import DEFAULT, IDEAL, ROOT
 import golden_io
 from twin.cli import main
 
@@ -323,3 +323,25 @@ def test_one_unit_family_for_lengths_and_angles(dock_runs):
         assert other not in md, other
     assert r["requirement"]["gap_mm"] == 0.0 and "gap ≥ 0.000" not in r["requirement"]["text"]
     assert "clear of its ear" in r["requirement"]["text"]
+
+
+def test_the_evaluation_points_measured_as_the_paper_measures_them(tmp_path):
+    """Issue 41: the paper re-measures the reference and the evaluation points (§4); the twin
+    extrapolated a fit of the 0.4 m receiver cluster up to 4 m. With the iGPS perfect (no
+    noise, no field, calibrated exactly) the points measured each give the truth's ΔP and Δθ
+    (the same points, where the part is), and both kinds of figure are written, labelled."""
+    from twin.cli import main as cli
+
+    s = tmp_path / "perfect_igps.toml"
+    s.write_text(f'base = "{IDEAL}"\n[igps]\nangle_noise_arcsec = 0.0\nfield_arcsec = 0.0\n'
+                 'calibration_position_error_mm = 0.0\ncalibration_angle_error_arcsec = 0.0\n')
+    assert cli(["dock", str(s), "--out", str(tmp_path / "out"), "--no-record"]) == 0
+    r = json.loads((tmp_path / "out" / "report.json").read_text())
+    last = r["stages"][-1]
+    points, true = last["remeasured_points"], last["true"]
+    assert points["sweeps"] == 1 and "remeasured" in last
+    assert points["position_error_mm"] == pytest.approx(true["position_error_mm"], abs=2e-3)
+    assert points["dP_E_mm"] == pytest.approx(true["dP_E_mm"], abs=2e-3)
+    assert points["d_lambda_deg"] == pytest.approx(true["d_lambda_deg"], abs=2e-4)
+    doc = (tmp_path / "out" / "report.md").read_text()
+    assert "each point measured" in doc and "extrapolated (not the paper's)" in doc

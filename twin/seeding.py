@@ -41,6 +41,7 @@ class Streams:
     in_position: np.random.Generator       # the noise of the readings a hold watches (its own: the
                                            # measurements draw what they drew with fixed holds)
     hexapod_calibration: np.random.Generator  # the poses `twin hexapod-check --calibrate` measures at
+    remeasure: np.random.Generator         # the iGPS noise of the evaluation points' re-measurement
 
 
 def streams(seed: int, redraw: dict[str, int] | None = None) -> Streams:

@@ -21,6 +21,9 @@ CAMERAS = tuple(f"fixture/fork{k}_{kind}" for kind in ("measure", "monitor") for
 #: The receivers on the moving part, and on the fixed side (the fork fixture).
 RECEIVERS = tuple(f"P_A{i}" for i in range(1, 7))
 FIXTURE_RECEIVERS = tuple(f"P_F{i}" for i in range(1, 5))
+#: Receivers at the evaluation points, as the docking paper re-measures them (§4: "the attitude
+#: reference points and the docking-quality evaluation points are measured again"); read only then.
+EVALUATION_RECEIVERS = tuple(f"P_E{i}" for i in range(1, 9))
 
 
 @dataclasses.dataclass
@@ -47,7 +50,7 @@ class InspectionInstruments:
 def build_instruments(cell, receivers: tuple[str, ...] | None = None) -> DockingInstruments:
     """The docking cell's instruments."""
     s, m, d, rng = cell.scenario, cell.model, cell.data, cell.streams
-    names = receivers or RECEIVERS
+    names = (receivers or RECEIVERS) + EVALUATION_RECEIVERS
     sites = {n: m.site(f"part/{n}").id for n in names} | {n: m.site(f"fixture/{n}").id for n in FIXTURE_RECEIVERS}
     thermal = cell.layout.thermal
     risen = {f"igps{k}": np.array([0.0, 0.0, thermal.mast_rise_at_start(tx.position_m[2])])

@@ -81,9 +81,14 @@ def paper_rows(r: dict) -> list[tuple]:
     if (st.get("global") or {}).get("estimated"):
         out.append(("after the global stage", st["global"]["estimated"], st["global"]["true"], paper.GLOBAL,
                     paper.DEVIATION_RANGE_MM["global"]))
-    if r["stages"] and r["stages"][-1].get("remeasured"):
-        out.append(("after the local stage", r["stages"][-1]["remeasured"], r["stages"][-1]["true"], paper.LOCAL,
+    last = r["stages"][-1] if r["stages"] else {}
+    points = last.get("remeasured_points") or {}
+    if "position_error_mm" in points:   # every point read: as the paper measures
+        out.append(("after the local stage, each point measured", points, last["true"], paper.LOCAL,
                     paper.DEVIATION_RANGE_MM["local"]))
+    if last.get("remeasured"):
+        out.append(("after the local stage, P_A's fit extrapolated (not the paper's)", last["remeasured"], last["true"],
+                    paper.LOCAL, paper.DEVIATION_RANGE_MM["local"]))
     return out
 
 
@@ -92,10 +97,12 @@ def as_the_paper_measured(r: dict) -> list[str]:
     hole = ((r.get("floor") or {}).get("hole_on_hole") or {}).get("quality")
     out = ["as the paper measured (the iGPS again, eq. 20–22 and Fig. 10's range) | the truth | the paper"
            + (" | a perfect hole-on-hole fit:" if hole else ":")]
-    for label, m, t, (dp, dth), rng in paper_rows(r):
+    rows = paper_rows(r)
+    width = max((len(row[0]) for row in rows), default=0)
+    for label, m, t, (dp, dth), rng in rows:
         fl = (f" | {hole['position_error_mm']:.3f} mm, {hole['angle_error_deg']:.4f}°, ±{hole['deviation_range_mm']:.3f}"
-              if hole and label == "after the local stage" else "")
-        out.append(f"  {label:23s} ΔP {m['position_error_mm']:.3f} mm, Δθ {m['angle_error_deg']:.4f}°, "
+              if hole and label.startswith("after the local stage") else "")
+        out.append(f"  {label:{width}s} ΔP {m['position_error_mm']:.3f} mm, Δθ {m['angle_error_deg']:.4f}°, "
                    f"±{m['deviation_range_mm']:.3f} mm | {t['position_error_mm']:.3f} mm, {t['angle_error_deg']:.4f}°, "
                    f"±{t['deviation_range_mm']:.3f} | {dp} mm, {dth}°, ±{rng}{fl}")
     return out

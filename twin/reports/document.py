@@ -132,9 +132,12 @@ def dock(r: dict, out: Path, frames: list[str] = ()) -> Path:
     lines += _table(["stage", "true ΔP mm", "true Δθ °", "true |θ| °", "est. ΔP mm", "est. Δθ °",
                      "predicted 95 % ΔP mm", "predicted 95 % |θ| °"], rows)
     lines += ["## Beside the paper (Huang et al. 2020), as the paper measured", "",
-              "The iGPS re-measures the part after each stage and the design model is fitted to its receivers: "
-              "eq. 20–22's ΔP and Δθ, and Fig. 10's deviation range (the largest |Δp| of the fitted model's "
-              "points), beside the truth.", ""]
+              "After the local stage the iGPS measures the reference points P_A and the evaluation points P_E again, "
+              "as the paper does (§4), and eq. 20–22 take each point where it was measured (P_R, which carries no "
+              "receiver, and α, γ from the design model fitted to them); the row below it fits the design model to "
+              "P_A alone and places every point by that fit, extrapolated, which is not the paper's method. After the "
+              "global stage the stage's own estimate (P_A's fit) stands. Fig. 10's deviation range is the largest "
+              "|Δp| of the points; the truth beside each.", ""]
     lines += _table(["", "paper ΔP mm", "re-measured ΔP mm", "true ΔP mm", "paper Δθ °", "re-measured Δθ °",
                      "true Δθ °", "paper range ± mm", "re-measured ± mm", "true ± mm"],
                     [[label, dp, m["position_error_mm"], t["position_error_mm"], dth, m["angle_error_deg"],

@@ -210,6 +210,9 @@ class DockConfig(Section):
                           doc="what the local stage's tilt (α, γ) is compensated from: the plungers' faces (the "
                               "paper) or the hole centres' rigid fit over the forks' span")
 
+    remeasure_sweeps: int = _f(lo=1, hi=1000, default=1,
+                               doc="iGPS sweeps averaged when the evaluation points are measured again after "
+                                   "the local stage (the paper gives no count: assumed)")
 
 @dataclasses.dataclass(frozen=True)
 class AsBuiltConfig(Section):

@@ -81,15 +81,23 @@ def docking_quality(T_target_part: np.ndarray, attitude: np.ndarray, evaluation:
     """Metrics of a part pose given relative to its target pose (T_target_part = identity when
     docked), from the design coordinates of the feature points in `part`, and the flip and
     roll errors (estimated by the plungers, or true from the pose)."""
+    design = (attitude, evaluation, lug_holes)
+    return points_quality(tuple(transform_points(T_target_part, pts) for pts in design), design, d_alpha, d_gamma,
+                          rotation_angle(np.asarray(T_target_part)[:3, :3]), w_position, w_angle)
+
+
+def points_quality(now: tuple, design: tuple, d_alpha: float, d_gamma: float, rotation: float,
+                   w_position: np.ndarray = W_POSITION, w_angle: np.ndarray = W_ANGLE) -> DockingQuality:
+    """Metrics of the points where they are (P_A, P_E, P_R, each (N, 3) in the target frame:
+    measured each, as the paper re-measures them, or placed by a pose) against their design."""
     groups, largest = [], 0.0
-    for pts in (attitude, evaluation, lug_holes):
-        d = np.linalg.norm(transform_points(T_target_part, pts) - pts, axis=1)
+    for pts, ref in zip(now, design):
+        d = np.linalg.norm(np.asarray(pts, float) - ref, axis=1)
         groups.append(float(np.sqrt(np.mean(d * d))))
         largest = max(largest, float(d.max()))
-    angles = _wrap(evaluation_angles(transform_points(T_target_part, evaluation))
-                   - evaluation_angles(np.asarray(evaluation, float)))
+    angles = _wrap(evaluation_angles(np.asarray(now[1], float)) - evaluation_angles(np.asarray(design[1], float)))
     dA = np.array([d_alpha, d_gamma, *angles])
     dP = float(np.sqrt(np.sum((np.asarray(w_position) * groups) ** 2)))
     dtheta = float(np.sqrt(np.sum((np.asarray(w_angle) * dA) ** 2)))
-    rotation = rotation_angle(np.asarray(T_target_part)[:3, :3])
-    return DockingQuality(*groups, float(d_alpha), float(d_gamma), *map(float, angles), dP, dtheta, rotation, largest)
+    return DockingQuality(*groups, float(d_alpha), float(d_gamma), *map(float, angles), dP, dtheta, float(rotation),
+                          largest)

@@ -65,9 +65,10 @@ def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None
     for label, st in (("global", stages.get("global")), ("final", final)):
         if st is None:
             continue
-        for kind in ("true", "estimated", "predicted", "estimate_error", "remeasured"):
+        for kind in ("true", "estimated", "predicted", "estimate_error", "remeasured", "remeasured_points"):
             for k, v in (getattr(st, kind) or {}).items():
-                row[f"{label}.{kind}.{k}"] = v
+                if isinstance(v, (int, float)):   # a figure (not the names an incomplete reading lists)
+                    row[f"{label}.{kind}.{k}"] = v
     # the paper's Tables 2 and 3: each fork before and after the compensation. A run docked at
     # its first reading has one table in both places: its flags count once in a study's coverage
     once = r.forks_after is r.forks_before

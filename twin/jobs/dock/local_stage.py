@@ -314,18 +314,6 @@ def local_stage(run) -> tuple[str, str | None]:
     return NOT_CONVERGED, "unreachable"
 
 
-def remeasure(run) -> None:
-    """The paper's evaluation after the local stage (§4, Fig. 10): the iGPS measures the part's
-    receivers again and the design model fitted to them gives eq. 20–22's ΔP and Δθ and the
-    deviation range, against the fixture as measured, beside the last stage's truth. (After the
-    global stage the stage's own estimate is that re-measurement.) Reports only: nothing moves."""
-    try:
-        T_est, _ = igps_pose(run)
-    except StopRun:   # no pose from the receivers now: the docking stands, unevaluated
-        return
-    run.stages[-1].remeasured = run.design.quality(inv_T(run.target) @ T_est)
-
-
 def moved_since_read(run) -> None:
     """Reports only: how far each lug's hole centre moved in its fork between the cell's last
     reading and the run's end [µm] (`forks_after[k]["moved_after_reading_um"]`). The part is

@@ -25,7 +25,8 @@ class Stage:
     forks: list[dict] | None = None
     kc_: dict | None = None             # the key characteristics: true, and estimated with their 95 %
     compare: dict | None = None         # estimator → its error against its 95 % on the same readings
-    remeasured: dict | None = None      # the paper's evaluation after the stage: the iGPS measures again
+    remeasured: dict | None = None      # the paper's evaluation after the stage: the iGPS measures again (fitted to P_A, extrapolated)
+    remeasured_points: dict | None = None   # ... each point measured, as the paper measures (jobs/dock/remeasure)
     predicted_: dict | None = None      # the estimate's predicted uncertainty (1σ, 95 %)
     estimate_error_: dict | None = None  # its actual error, from the truth: ΔP, |θ|, NEES, inside 95 %
     #: what fills the three above when first read: a stage's predicted covariance is for reports
@@ -62,6 +63,8 @@ class Stage:
             out["compare"] = self.compare
         if self.remeasured is not None:
             out["remeasured"] = self.remeasured
+        if self.remeasured_points is not None:
+            out["remeasured_points"] = self.remeasured_points
         return out
 
 

@@ -28,7 +28,8 @@ from twin.jobs.dock.clearance import ClearanceWatch
 from twin.jobs.dock.design import dock_design, point_95
 from twin.jobs.dock import in_position
 from twin.jobs.dock.global_stage import global_stage
-from twin.jobs.dock.local_stage import local_stage, moved_since_read, remeasure
+from twin.jobs.dock.local_stage import local_stage, moved_since_read
+from twin.jobs.dock.remeasure import remeasure
 from twin.jobs.dock.report import (DOCKED, STOPPED, DockReport, Stage, record_forks, record_static, requirement,
                                    sign_off)
 from twin.jobs.dock.safety import ContactWatch, StopRun
