@@ -39,8 +39,9 @@ no value moved. The requirement's sentence edited when a zero gap came to read "
 of its ear (no contact)" (issue 40): text only. Regenerated when the joints' requirement came to
 be computed from the pin's ISO 286 fit (issue 41): the tilt limit atan(0.020 / 20) = 0.0572958°
 where the scenario had stated it rounded (0.0573°), so every tilt margin moved by −4.24e-6 °; the
-radial offset's limit by 8e-16 mm; the scenario's hash; no count, status or flag. Here: the
-comparison itself, both ways.
+radial offset's limit by 8e-16 mm; the scenario's hash; no count, status or flag. The study's
+scenario hash edited when `dock.remeasure_sweeps` was written into the scenario (the runs write
+the points' re-measurement as new keys). Here: the comparison itself, both ways.
 
 A difference means behaviour moved: a stream re-ordered, a solver changed, a contact
 re-tuned. If that is intended, say which numbers moved, by how much and why in the change,
