@@ -70,17 +70,24 @@ def figures() -> list[tuple]:
          None, 4, None),
         ("global deviation range ± mm (Fig. 10a)", paper.DEVIATION_RANGE_MM["global"],
          f"{g}.estimated.deviation_range_mm", f"{g}.true.deviation_range_mm", None, 3, None),
+        # as the paper measures (issue 41): P_A and P_E read again, each point where it was measured
+        ("final ΔP mm (eq. 22), each point measured", paper.LOCAL[0], f"{f}.remeasured_points.position_error_mm",
+         f"{f}.true.position_error_mm", "floor.hole_on_hole.position_error_mm", 3, "final.true.position_error_mm"),
+        ("final Δθ ° (eq. 22), each point measured", paper.LOCAL[1], f"{f}.remeasured_points.angle_error_deg",
+         f"{f}.true.angle_error_deg", "floor.hole_on_hole.angle_error_deg", 4, "final.true.rotation_deg"),
         # the budget decomposes the final truth, not its re-measurement: named as such
-        ("final ΔP mm (eq. 22)", paper.LOCAL[0], f"{f}.remeasured.position_error_mm", f"{f}.true.position_error_mm",
+        ("final ΔP mm (eq. 22), P_A's fit extrapolated (not the paper's)", paper.LOCAL[0],
+         f"{f}.remeasured.position_error_mm", f"{f}.true.position_error_mm",
          "floor.hole_on_hole.position_error_mm", 3, "final.true.position_error_mm"),
-        ("final Δθ ° (eq. 22)", paper.LOCAL[1], f"{f}.remeasured.angle_error_deg", f"{f}.true.angle_error_deg",
+        ("final Δθ ° (eq. 22), P_A's fit extrapolated (not the paper's)", paper.LOCAL[1],
+         f"{f}.remeasured.angle_error_deg", f"{f}.true.angle_error_deg",
          "floor.hole_on_hole.angle_error_deg", 4, "final.true.rotation_deg"),
         ("final \\|θ\\| ° (the rigid rotation)", None, f"{f}.remeasured.rotation_deg", f"{f}.true.rotation_deg",
          "floor.hole_on_hole.rotation_deg", 4, None),
         ("final deviation range ± mm (Fig. 10b)", paper.DEVIATION_RANGE_MM["local"],
          f"{f}.remeasured.deviation_range_mm", f"{f}.true.deviation_range_mm",
          "floor.hole_on_hole.deviation_range_mm", 3, None),
-        ("final worst joint's coaxiality mm (issue 23)", None, "final.joints.believed_worst_coaxiality_mm",
+        ("final worst joint's radial offset mm (coaxiality Ø = 2×)", None, "final.joints.believed_worst_coaxiality_mm",
          "final.joints.true_worst_coaxiality_mm", "floor.hole_on_hole.worst_coaxiality_mm", 3, None),
         # the cell's own KC figure after the local stage is the loop's residual, not a re-measurement
         ("final worst KC mm (issue 23)", None, None, "final.kc.true_worst_mm", "floor.hole_on_hole.kc_worst_mm", 3, None),
@@ -246,7 +253,7 @@ VARIANT_FIGURES = (("global re-measured ΔP mm", "global.estimated.position_erro
                    ("global true Δθ °", "global.true.angle_error_deg", 4),
                    ("final true ΔP mm", "final.true.position_error_mm", 3),
                    ("final true \\|θ\\| °", "final.true.rotation_deg", 4),
-                   ("worst joint's coaxiality mm", "final.joints.true_worst_coaxiality_mm", 3),
+                   ("worst joint's radial offset mm", "final.joints.true_worst_coaxiality_mm", 3),
                    ("worst KC mm", "final.kc.true_worst_mm", 3))
 
 

@@ -55,3 +55,21 @@ def test_same_seed_same_trajectory(default_scenario):
     c = run_hexapod_check(default_scenario, poses=1, geometry="nominal", seed=6)
     assert np.array_equal(a.poses[0].true, b.poses[0].true)
     assert not np.array_equal(a.poses[0].true, c.poses[0].true)
+
+
+def test_calibrating_in_physics_reads_the_machine_and_leaves_it_where_it_belongs(default_scenario):
+    """`hexapod-check --calibrate`: the tracker reads the nests at every pose (none skipped in the
+    default cell), the identification names what the poses leave unseparated, and the machine,
+    driven home again before it takes the identified geometry, is checked within a tenth of a
+    millimetre (a step to home on the new geometry once threw it 0.3 m)."""
+    from twin.jobs.hexapod_check import run_hexapod_check
+
+    report = run_hexapod_check(default_scenario, poses=2, calibrate=8)
+    s = report.summary()
+    c = s["calibration"]
+    assert c["poses_measured"] == 8 and c["poses_skipped"] == 0 and c["base_nests_read"] >= 3
+    named = {name for group in c["not_separated"] for name in group}
+    assert c["parameters_separated"] + len(named) == 42   # each parameter separated, or named as not
+    assert 0.0 < c["leg_residual_rms_mm"] < 0.1
+    assert s["controller_geometry"] == "calibrated" and s["max_position_error_um"] < 100.0
+    assert s["max_joint_residual_um"] < 20.0

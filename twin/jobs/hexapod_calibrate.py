@@ -8,8 +8,9 @@ encoders'.
 
 The nests (an assumption, not in the paper): eight on the platform's rim 30 mm under its top
 face and eight on the base's rim 30 mm above it, each read where the tracker's beam reaches it
-(MuJoCo's ray casts); a pose is used where at least three of the platform's are read, and the
-base frame is registered once, before the poses, from the base's nests in view.
+(MuJoCo's ray casts); a pose is used where at least three of each plate's are read: the base
+is read at every pose too, for it stands on the AGV's wheels and tilts as the load moves. The
+machine ends at home.
 """
 
 from __future__ import annotations
@@ -78,11 +79,10 @@ def calibrate(cell, controller, tracker, legs, rng: np.random.Generator, poses: 
     plat_design = nests(PLATFORM_NESTS[0] * r_p, PLATFORM_NESTS[1])
     controller.hold(T_home)
     settle(cell, cell.scenario.sim.settle_s, log=log)
-    d_base, m_base = _read(tracker, base_design, cell.T_world_base_true(), "base")
+    d_base, _ = _read(tracker, base_design, cell.T_world_base_true(), "base")
     if len(d_base) < 3:
         raise TwinError(f"hexapod calibration: the tracker reads {len(d_base)} of the base's {NESTS} nests; "
                         "3 are needed to register the base (move tracker.position_m)")
-    T_world_base = fit_transform(d_base, m_base).T
     T_meas, q, skipped, T_prev = [], [], 0, T_home
     while len(T_meas) + skipped < poses:
         T_cmd = T_home @ T_from_pose_vector(np.r_[rng.uniform(-reach[0], reach[0], 3),
@@ -94,13 +94,17 @@ def calibrate(cell, controller, tracker, legs, rng: np.random.Generator, poses: 
         move_to(cell, controller, T_prev, T_cmd, log=log)
         settle(cell, cell.scenario.sim.settle_s, log=log)
         T_prev = T_cmd
+        # the base is read again at every pose: it stands on the AGV's wheels, which give as the
+        # platform's load moves (a tilt of some 1e-5 rad per 50 mm, tens of µm at the platform)
+        d_b, m_b = _read(tracker, base_design, cell.T_world_base_true(), "base")
         d_p, m_p = _read(tracker, plat_design, cell.T_world_platform_true(), "platform")
-        if len(d_p) < 3:
+        if len(d_p) < 3 or len(d_b) < 3:
             skipped += 1
             continue
-        T_meas.append(inv_T(T_world_base) @ fit_transform(d_p, m_p).T)
+        T_meas.append(inv_T(fit_transform(d_b, m_b).T) @ fit_transform(d_p, m_p).T)
         q.append(legs.values())
-    controller.hold(T_prev)
+    move_to(cell, controller, T_prev, T_home, log=log)   # home again, on the geometry it moved with
+    settle(cell, cell.scenario.sim.settle_s, log=log)
     try:
         cal = identify(given, np.array(T_meas), np.array(q))
     except SolverError as exc:

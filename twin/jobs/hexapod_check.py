@@ -129,8 +129,7 @@ def run_hexapod_check(scenario, *, poses: int = 20, geometry: str | None = None,
         calibration = run_calibration(cell, controller, tracker, legs, cell.streams.hexapod_calibration, calibrate,
                                       reach=calibration_reach, log=log)
         given = calibration.calibration.geometry
-        controller.use(given)
-        T_home = given.T_base_home
+        controller.use(given)   # at home: the identified geometry holds it there, within its error
     controller.hold(T_home)
     settle(cell, cell.scenario.sim.settle_s, log=log)
     results = []
