@@ -66,19 +66,23 @@ def _read(tracker, design: np.ndarray, T_world_plate: np.ndarray, name: str) -> 
     return design[seen], np.array(measured).reshape(-1, 3)
 
 
-def calibrate(cell, controller, tracker, legs, rng: np.random.Generator, poses: int, *, reach: tuple[float, float],
-              log=None) -> CalibrationRun:
-    """Drive `poses` random poses within ±reach (m, rad per axis) of home on the controller's
-    (nominal) geometry, read them, identify the machine; the controller keeps its geometry
-    (the caller gives it the identified one)."""
+#: The calibration poses' reach about the start, per axis [m, rad]: in the docking cell the part
+#: on the platform meets the fixture beyond about this.
+REACH = (0.05, np.radians(2.0))
+
+
+def calibrate(cell, controller, tracker, legs, rng: np.random.Generator, poses: int, *, start: np.ndarray,
+              reach: tuple[float, float] = REACH, log=None) -> CalibrationRun:
+    """With the machine holding `start` (base frame), settled: drive `poses` random poses within
+    ±reach (m, rad per axis) of it on the controller's (nominal) geometry, read them, identify
+    the machine, and drive back to `start`. The controller keeps its geometry (the caller gives
+    it the identified one)."""
     given = controller.geometry
-    T_home = given.T_base_home
+    T_home = np.asarray(start, float)
     r_b = float(np.linalg.norm(given.base_anchors[:, :2], axis=1).mean())
     r_p = float(np.linalg.norm(given.platform_anchors[:, :2], axis=1).mean())
     base_design = nests(BASE_NESTS[0] * r_b, BASE_NESTS[1])
     plat_design = nests(PLATFORM_NESTS[0] * r_p, PLATFORM_NESTS[1])
-    controller.hold(T_home)
-    settle(cell, cell.scenario.sim.settle_s, log=log)
     d_base, _ = _read(tracker, base_design, cell.T_world_base_true(), "base")
     if len(d_base) < 3:
         raise TwinError(f"hexapod calibration: the tracker reads {len(d_base)} of the base's {NESTS} nests; "
@@ -103,7 +107,7 @@ def calibrate(cell, controller, tracker, legs, rng: np.random.Generator, poses: 
             continue
         T_meas.append(inv_T(fit_transform(d_b, m_b).T) @ fit_transform(d_p, m_p).T)
         q.append(legs.values())
-    move_to(cell, controller, T_prev, T_home, log=log)   # home again, on the geometry it moved with
+    move_to(cell, controller, T_prev, T_home, log=log)   # back to the start, on the geometry it moved with
     settle(cell, cell.scenario.sim.settle_s, log=log)
     try:
         cal = identify(given, np.array(T_meas), np.array(q))
@@ -111,3 +115,18 @@ def calibrate(cell, controller, tracker, legs, rng: np.random.Generator, poses: 
         raise TwinError(f"hexapod calibration: {exc} ({skipped} poses had fewer than 3 nests in view)") from None
     return CalibrationRun(cal, len(T_meas), skipped, len(d_base))
 
+
+def before_docking(run) -> None:
+    """The machine calibrated before it docks, as the paper's was (§4): poses about the start,
+    read by the laser tracker, the 42 parameters identified, the controller on the result."""
+    hx = run.cell.scenario.hexapod
+    run.settle(run.cell.scenario.sim.settle_s)
+    run.calibration = calibrate(run.cell, run.ctl, run.ins.tracker, run.ins.leg_encoders,
+                                run.cell.streams.hexapod_calibration, hx.calibration_poses, start=run.T_bp_cmd,
+                                log=run.log)
+    run.ctl.use(run.calibration.calibration.geometry)
+    run.ctl.hold(run.T_bp_cmd)
+    c = run.calibration.calibration
+    run.notes.append(f"the hexapod calibrated before docking on {run.calibration.poses_measured} poses read by the "
+                     f"laser tracker: leg residual RMS {c.residual_rms * 1e3:.4f} mm, {int(c.separated.sum())} of 42 "
+                     f"parameters separated, {len(c.unseparated)} directions kept at the drawing's values")

@@ -103,7 +103,7 @@ def random_poses(rng: np.random.Generator, n: int, *, translation: float, rotati
 
 def run_hexapod_check(scenario, *, poses: int = 20, geometry: str | None = None, seed: int | None = None,
                       translation: float = 0.05, rotation: float = np.radians(2.0), calibrate: int = 0,
-                      calibration_reach: tuple[float, float] = (0.05, np.radians(2.0)),
+                      calibration_reach: tuple[float, float] | None = None,
                       progress=None) -> HexapodCheckReport:
     """Run the check; `geometry` is what the controller is given: "true" (the machine exactly)
     or "nominal" (the drawing); by default the scenario's `hexapod.controller_geometry`. With
@@ -121,13 +121,15 @@ def run_hexapod_check(scenario, *, poses: int = 20, geometry: str | None = None,
     if calibrate:
         from twin.instruments.encoders import Encoders
         from twin.instruments.tracker import LaserTracker
-        from twin.jobs.hexapod_calibrate import calibrate as run_calibration
+        from twin.jobs.hexapod_calibrate import REACH, calibrate as run_calibration
 
         tracker = LaserTracker(cell.model, cell.data, scenario.tracker, cell.streams.tracker)
         legs = Encoders(cell.model, cell.data, [f"hexapod/leg{k}_encoder" for k in range(1, 7)],
                         scenario.hexapod.encoder_resolution)
+        controller.hold(T_home)
+        settle(cell, cell.scenario.sim.settle_s, log=log)
         calibration = run_calibration(cell, controller, tracker, legs, cell.streams.hexapod_calibration, calibrate,
-                                      reach=calibration_reach, log=log)
+                                      start=T_home, reach=calibration_reach or REACH, log=log)
         given = calibration.calibration.geometry
         controller.use(given)   # at home: the identified geometry holds it there, within its error
     controller.hold(T_home)

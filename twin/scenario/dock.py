@@ -79,13 +79,17 @@ class HexapodConfig(Section):
     servo_integral_n_per_m_s: float = _f(lo=0.0, hi=1e14)
     anchor_error_mm: float = _f(lo=0.0, hi=10.0, doc="1σ per coordinate of the as-built anchors")
     leg_zero_error_mm: float = _f(lo=0.0, hi=10.0, doc="1σ of each leg's homing (encoder zero) error")
-    controller_geometry: str = _f(choices=("nominal", "true"),
-                                  doc="geometry the leg controller's IK uses")
+    controller_geometry: str = _f(choices=("nominal", "true", "calibrated"),
+                                  doc="geometry the leg controller's IK uses: the drawing's, the machine's exactly, "
+                                      "or identified before the docking from the laser tracker's readings of "
+                                      "`calibration_poses` poses (jobs/hexapod_calibrate)")
     max_velocity_mm_s: float = _f(lo=0.0, hi=1e4, lo_open=True)
     max_acceleration_mm_s2: float = _f(lo=0.0, hi=1e5, lo_open=True)
     max_jerk_mm_s3: float = _f(lo=0.0, hi=1e7, lo_open=True)
     encoder_resolution_um: float = _f(lo=0.0, hi=1000.0, lo_open=True,
                                       doc="quantisation step of the leg-length encoders")
+    calibration_poses: int = _f(lo=7, hi=1000, default=40,
+                                doc="poses the calibration reads when controller_geometry = \"calibrated\"")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -30,6 +30,7 @@ from twin.jobs.dock import in_position
 from twin.jobs.dock.global_stage import global_stage
 from twin.jobs.dock.local_stage import local_stage, moved_since_read
 from twin.jobs.dock.remeasure import remeasure
+from twin.jobs.hexapod_calibrate import before_docking
 from twin.jobs.dock.report import (DOCKED, STOPPED, DockReport, Stage, record_forks, record_static, requirement,
                                    sign_off)
 from twin.jobs.dock.safety import ContactWatch, StopRun
@@ -55,6 +56,7 @@ class DockingRun:
         self.progress = progress or (lambda msg: None)
         L = self.cell.layout
         geometry = L.hexapod_true if scenario.hexapod.controller_geometry == "true" else L.hexapod_nominal
+        self.calibration = None   # jobs/hexapod_calibrate.CalibrationRun, when the machine is calibrated first
         self.ctl = LegController(self.cell.model, self.cell.data, geometry)
         self.log = DriveLog(joint_residual=False)   # the legs' constraint residual is the hexapod check's
         dock = scenario.dock
@@ -293,6 +295,10 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
     try:
         if run.rec is not None:
             record_static(run, run.rec)
+        if scenario.hexapod.controller_geometry == "calibrated":
+            t = time.perf_counter()
+            before_docking(run)
+            walls["calibration"] = time.perf_counter() - t
         t = time.perf_counter()
         global_stage(run)
         walls["global"] = time.perf_counter() - t
