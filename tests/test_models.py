@@ -96,6 +96,7 @@ def test_scenario_numbers_reach_the_model():
     changed = build_cell(parse_scenario(
         text.replace("mass_kg = 400.0", "mass_kg = 550.0")
             .replace("hole_diameter_mm = 30.0", "hole_diameter_mm = 26.0")
+            .replace('"30 f7"', '"26 f7"').replace('"30 H8"', '"26 H8"')   # the joint's fit follows its holes
             .replace("camera_distance_mm = 150.0", "camera_distance_mm = 120.0")))
     part = lambda c: c.model.body("part/part").id
     assert np.isclose(changed.model.body_subtreemass[part(changed)] - base.model.body_subtreemass[part(base)], 150.0)

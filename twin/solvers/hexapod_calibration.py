@@ -11,7 +11,8 @@ the inverse-kinematic calibration of Zhuang (1997) and Wampler et al. (1995). Th
 Gauss–Newton restricted to the directions the poses observe: the identification Jacobian's
 singular values say which those are. A direction whose singular value vanishes (relative to
 the largest) or whose predicted standard deviation exceeds `SEPARATION_LIMIT` is one the poses
-cannot separate; its parameters keep their nominal values and are named, not guessed. The
+cannot separate: the solution takes no step along it (its parameters stay at about the drawing's
+values) and names them, not guessed. The
 residuals are taken as equally weighted leg-length errors (the poses' noise projected onto the
 legs, about equal for a platform near home), their scale estimated from the fit.
 """
@@ -39,7 +40,7 @@ NAMES = tuple(f"base joint {k + 1} {ax}" for k in range(6) for ax in "xyz") + \
 
 @dataclasses.dataclass(frozen=True)
 class Calibration:
-    geometry: HexapodGeometry       # the identified machine (unseparated parameters nominal)
+    geometry: HexapodGeometry       # the identified machine (no step along what is not separated)
     parameters: np.ndarray          # (42,) b (18), a (18), L0 (6) [m]
     sigma: np.ndarray               # (42,) 1σ of each, nan where not separated [m]
     separated: np.ndarray           # (42,) bool: the poses determine it
