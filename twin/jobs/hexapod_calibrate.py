@@ -116,6 +116,11 @@ def calibrate(cell, controller, tracker, legs, rng: np.random.Generator, poses: 
     return CalibrationRun(cal, len(T_meas), skipped, len(d_base))
 
 
+#: ... and before a docking, about its start pose, 150 mm short of the forks: at REACH one trial
+#: in eight touched a fork with a lug while calibrating.
+DOCKING_REACH = (0.025, np.radians(1.0))
+
+
 def before_docking(run) -> None:
     """The machine calibrated before it docks, as the paper's was (§4): poses about the start,
     read by the laser tracker, the 42 parameters identified, the controller on the result."""
@@ -123,7 +128,7 @@ def before_docking(run) -> None:
     run.settle(run.cell.scenario.sim.settle_s)
     run.calibration = calibrate(run.cell, run.ctl, run.ins.tracker, run.ins.leg_encoders,
                                 run.cell.streams.hexapod_calibration, hx.calibration_poses, start=run.T_bp_cmd,
-                                log=run.log)
+                                reach=DOCKING_REACH, log=run.log)
     run.ctl.use(run.calibration.calibration.geometry)
     run.ctl.hold(run.T_bp_cmd)
     c = run.calibration.calibration
