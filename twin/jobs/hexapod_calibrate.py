@@ -10,7 +10,7 @@ The nests (an assumption, not in the paper): eight on the platform's rim 30 mm u
 face and eight on the base's rim 30 mm above it, each read where the tracker's beam reaches it
 (MuJoCo's ray casts); a pose is used where at least three of each plate's are read: the base
 is read at every pose too, for it stands on the AGV's wheels and tilts as the load moves. The
-machine ends at home.
+machine ends where it started.
 """
 
 from __future__ import annotations
@@ -87,8 +87,12 @@ def calibrate(cell, controller, tracker, legs, rng: np.random.Generator, poses: 
     if len(d_base) < 3:
         raise TwinError(f"hexapod calibration: the tracker reads {len(d_base)} of the base's {NESTS} nests; "
                         "3 are needed to register the base (move tracker.position_m)")
-    T_meas, q, skipped, T_prev = [], [], 0, T_home
+    T_meas, q, skipped, T_prev, drawn = [], [], 0, T_home, 0
     while len(T_meas) + skipped < poses:
+        drawn += 1
+        if drawn > 100 * poses:
+            raise TwinError(f"hexapod calibration: {drawn - 1} poses drawn within ±{reach[0] * 1e3:g} mm / "
+                            f"±{np.degrees(reach[1]):g}° and too few inside the machine's workspace")
         T_cmd = T_home @ T_from_pose_vector(np.r_[rng.uniform(-reach[0], reach[0], 3),
                                                   rng.uniform(-reach[1], reach[1], 3)])
         try:
