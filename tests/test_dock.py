@@ -294,6 +294,8 @@ def test_the_papers_re_measurement_recovers_the_truth_through_a_perfect_igps(doc
     _, report, _ = docked_run
     final = report["stages"][-1]
     assert abs(final["remeasured"]["position_error_mm"] - final["true"]["position_error_mm"]) > 1e-3
+    # the points measured each carry the iGPS's errors too (two-sided with the perfect-iGPS test)
+    assert abs(final["remeasured_points"]["position_error_mm"] - final["true"]["position_error_mm"]) > 1e-3
 
 
 def test_the_first_line_is_the_verdict(dock_runs):

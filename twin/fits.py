@@ -31,12 +31,17 @@ _IT_UM = {6: (11, 13, 16, 19), 7: (18, 21, 25, 30), 8: (27, 33, 39, 46), 9: (43,
 _SHAFT_ES_UM = {"f": (-16, -20, -25, -30), "g": (-6, -7, -9, -10), "h": (0, 0, 0, 0)}
 
 
-def limits(spec: str, where: str = "") -> tuple[float, float]:
-    """(smallest, largest) diameter [m] of an ISO 286 size such as "30 H8" or "30 f7"."""
+def _parse(spec: str, where: str) -> tuple[float, str, int]:
+    """(nominal [mm], letter, grade) of "30 H8"."""
     m = re.fullmatch(r"\s*(\d+(?:\.\d+)?)\s*([A-Za-z])(\d+)\s*", spec)
     if not m:
         raise ScenarioError(f"{where}{spec!r} is not an ISO 286 size (a nominal diameter in mm and a class: \"30 H8\")")
-    size, letter, grade = float(m.group(1)), m.group(2), int(m.group(3))
+    return float(m.group(1)), m.group(2), int(m.group(3))
+
+
+def limits(spec: str, where: str = "") -> tuple[float, float]:
+    """(smallest, largest) diameter [m] of an ISO 286 size such as "30 H8" or "30 f7"."""
+    size, letter, grade = _parse(spec, where)
     k = next((i for i, (lo, hi) in enumerate(_RANGES_MM) if lo < size <= hi), None)
     if k is None or grade not in _IT_UM or (letter != "H" and letter not in _SHAFT_ES_UM):
         raise ScenarioError(f"{where}{spec!r}: the twin's ISO 286-2 table holds holes H and shafts f, g, h, "
@@ -46,9 +51,9 @@ def limits(spec: str, where: str = "") -> tuple[float, float]:
     return (size * 1e3 + lo_um) * 1e-6, (size * 1e3 + hi_um) * 1e-6
 
 
-def nominal(spec: str) -> float:
+def nominal(spec: str, where: str = "") -> float:
     """The nominal diameter [m] of an ISO 286 size."""
-    return float(spec.split()[0]) * 1e-3 if spec.split() else float("nan")
+    return _parse(spec, where)[0] * 1e-3
 
 
 @dataclasses.dataclass(frozen=True)

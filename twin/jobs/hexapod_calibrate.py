@@ -24,10 +24,10 @@ from twin.hexapod.drive import move_to, settle
 from twin.hexapod.geometry import check_workspace
 from twin.solvers.hexapod_calibration import Calibration, identify
 from twin.solvers.registration import fit_transform
-from twin.transforms import T_from_pose_vector, inv_T
+from twin.transforms import T_from_pose_vector, inv_T, transform_points
 
-#: SMR radius (a 1.5" ball) [m].
-SMR_RADIUS = 0.0191
+#: SMR radius: a 1.5" ball, as the inspection's (scenarios/aileron_inspection.toml) [m].
+SMR_RADIUS = 0.01905
 NESTS = 8
 #: The nests' rim radii as a share of the anchor circles', and their height off the plates [m].
 PLATFORM_NESTS = (1.1, -0.03)
@@ -54,8 +54,6 @@ def _read(tracker, design: np.ndarray, T_world_plate: np.ndarray, name: str) -> 
     """The nests of one plate the tracker reads: (their design positions, their measured world
     positions averaged over READS readings). The nests sit on the plate as built: where the
     world puts them is the plate's true pose, which only the tracker's readings report."""
-    from twin.transforms import transform_points
-
     where = transform_points(T_world_plate, design)
     seen, measured = [], []
     for i, p in enumerate(where):

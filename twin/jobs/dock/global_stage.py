@@ -35,12 +35,7 @@ def locate(run, names, design_by_name: dict, sweeps: int, what: str, entity: str
     from `sweeps` averaged iGPS sweeps and a robust registration (the iGPS runs at 40 Hz:
     consecutive sweeps are 25 ms of simulated time apart)."""
     igps = run.ins.igps
-    taken = []
-    for i in range(sweeps):
-        if i:
-            run.hold(SWEEP_PERIOD)
-        taken.append(igps.measure(list(names)))
-    angles = averaged_angles(taken)
+    angles = averaged_angles(take_sweeps(run, names, sweeps))
     fixes = locate_averaged(angles, igps.calibrated_poses())
     seen = [n for n in names if n in fixes]
     pts = [fixes[n][0].point for n in seen]
@@ -69,6 +64,17 @@ def locate(run, names, design_by_name: dict, sweeps: int, what: str, entity: str
                      np.array([e for _, e in rays_out]), (255, 200, 80))
     return T, {"receivers": seen, "gross_errors": gross, "rms_mm": result.fit.rms * 1e3,
                "angles": angles}
+
+
+def take_sweeps(run, names, sweeps: int, noise_rng=None) -> list:
+    """`sweeps` iGPS sweeps of receivers `names`, 25 ms of simulated time apart (40 Hz);
+    `noise_rng`: their white noise from it (a measurement with a stream of its own)."""
+    taken = []
+    for i in range(sweeps):
+        if i:
+            run.hold(SWEEP_PERIOD)
+        taken.append(run.ins.igps.measure(list(names), noise_rng=noise_rng))
+    return taken
 
 
 def igps_pose(run, sweeps: int | None = None) -> tuple[np.ndarray, dict]:

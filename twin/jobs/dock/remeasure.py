@@ -5,9 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from twin.instruments.igps import SWEEP_PERIOD
 from twin.instruments.suite import EVALUATION_RECEIVERS, RECEIVERS
-from twin.jobs.dock.global_stage import igps_pose
+from twin.jobs.dock.global_stage import igps_pose, take_sweeps
 from twin.jobs.dock.safety import StopRun
 from twin.solvers import docking_metrics, plane_angles, registration
 from twin.solvers.rays import averaged_angles, locate_averaged
@@ -36,25 +35,17 @@ def remeasure(run) -> None:
     run.stages[-1].remeasured_points = _points_quality(run)
 
 
-def _points_quality(run) -> dict | None:
-    """eq. 20–22 from the points measured each (`remeasure`), or None where fewer than the
-    evaluation angles need were measured."""
-    igps, design = run.ins.igps, run.design
-    names = list(RECEIVERS + EVALUATION_RECEIVERS)
-    sweeps = []
-    for i in range(design.dock.remeasure_sweeps):
-        if i:
-            run.hold(SWEEP_PERIOD)
-        sweeps.append(igps.measure(names, noise_rng=run.cell.streams.remeasure))
-    fixes = locate_averaged(averaged_angles(sweeps), igps.calibrated_poses())
-    to_target = inv_T(run.target)
-    named = design.features.named()
+def _points_quality(run) -> dict:
+    """eq. 20–22 from the points measured each (`remeasure`); where one was not measured, the
+    names measured and missing instead of figures."""
+    design, f = run.design, run.design.features
+    names = RECEIVERS + EVALUATION_RECEIVERS
+    sweeps = take_sweeps(run, names, design.dock.remeasure_sweeps, noise_rng=run.cell.streams.remeasure)
+    fixes = locate_averaged(averaged_angles(sweeps), run.ins.igps.calibrated_poses())
     if not all(n in fixes for n in names):
         return {"measured": sorted(fixes), "missing": [n for n in names if n not in fixes]}
-    world = np.array([fixes[n][0].point for n in names])
-    pts = transform_points(to_target, world)
-    f = design.features
-    fit = registration.fit_transform(np.array([named[n] for n in names]), pts)
+    pts = transform_points(inv_T(run.target), np.array([fixes[n][0].point for n in names]))
+    fit = registration.fit_transform(np.vstack([f.attitude, f.evaluation]), pts)
     T_fit = make_T(fit.R, fit.t)
     d_alpha, d_gamma = plane_angles.normal_angles(T_fit[:3, :3])
     q = docking_metrics.points_quality((pts[:6], pts[6:], transform_points(T_fit, f.lug_holes)),
