@@ -187,3 +187,39 @@ def test_the_design_check_reads_a_cad_parts_lugs_from_its_file_not_the_parametri
                for v in violations(parametric, view(parametric)))
     cad = load_scenario(cad_cell / "cell.toml", off_the_face)
     assert not [v for v in violations(cad, view(cad)) if "lug_yz_m" in v]
+
+
+def _derive():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("paper_cell_derive", ROOT / "scenarios" / "paper_cell" / "derive.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_lever_of_points_on_a_cylinder_about_the_hole_line_is_its_radius():
+    """A known truth: points 0.3 m from a line through three collinear holes (any direction)."""
+    derive = _derive()
+    u = np.array([0.2, 0.9, -0.1]) / np.linalg.norm([0.2, 0.9, -0.1])
+    holes = np.outer([-700.0, 0.0, 700.0], u) + [100.0, 50.0, -30.0]
+    a = np.cross(u, [1.0, 0.0, 0.0]); a /= np.linalg.norm(a)
+    b = np.cross(u, a)
+    t = np.linspace(0.0, 2.0 * np.pi, 9)[:-1]
+    pts = holes[1] + 300.0 * (np.outer(np.cos(t), a) + np.outer(np.sin(t), b)) + np.outer(np.linspace(-900, 900, 8), u)
+    assert abs(derive.lever(pts, holes) - 0.3) < 1e-9
+    assert abs(derive.lever(np.vstack([pts, holes]), holes) - 0.3 * np.sqrt(8 / 11)) < 1e-9
+
+
+def test_the_paper_cells_span_position_is_the_one_inferred_from_its_calibration_subset():
+    """The cell's files are what derive.py infers from the paper's final ΔP / Δθ (0.369 m): the
+    reference points as near the hole line as the wing box allows (the bound binds), and the lever
+    of the file's points still twice the paper's: the geometry cannot reach it."""
+    derive = _derive()
+    s = load_scenario(PAPER_CELL)
+    shift, lever, (lo, hi) = derive.infer_shift(s.part)
+    assert s.part.mount_mm[0] == shift and abs(shift - hi) <= 1.0
+    pts = np.loadtxt(ROOT / "scenarios" / "paper_cell" / "part_points.csv", delimiter=",", skiprows=2,
+                     usecols=(1, 2, 3))
+    assert abs(derive.lever(pts, pts[-3:]) - lever) < 1e-6
+    assert 1.5 < lever / derive.LEVER_M < 2.5
