@@ -225,11 +225,32 @@ def test_the_requirement_is_the_modelled_joints_pin_fit():
         PinFit(limits("30 h7"), limits("30 f7"), limits("30 H8"))
 
 
+def test_a_line_reamed_joint_is_judged_by_its_ream_allowance():
+    """`joints.requirement = "ream"`: holes drilled 0.3 mm undersize and line-reamed after
+    positioning clean up while the lug-hole axis stands within 0.15 mm of the ears' at each face
+    (coaxiality Ø0.30 mm); a lug there is in, 10 µm past it out, and the report says what sets it."""
+    from twin.scenario import load_scenario
+    from twin.solvers import joints
+
+    s = load_scenario(DEFAULT, {"joints.requirement": "ream", "joints.ream_allowance_mm": 0.3})
+    req = joints.requirement_of(s.joints.limit(), s.part.lug_thickness, s.joints.gap)
+    assert req.coaxiality == pytest.approx(150e-6, abs=1e-12) and "reaming allowance" in req.source
+    assert np.degrees(req.tilt) == pytest.approx(np.degrees(np.arctan(0.15 / 20.0)), abs=1e-12)
+    lug = joints.LugGeometry(s.part.lug_thickness, s.forks.clearance, s.part.lug_width / 2.0)
+    for direction in (np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])):
+        at = joints.rate(joints.figures(direction * (150e-6 - 1e-9), 0.0, 0.0, lug), req, lug)
+        past = joints.rate(joints.figures(direction * (150e-6 + 10e-6), 0.0, 0.0, lug), req, lug)
+        assert at["meets"] and not past["meets"]
+    fit = joints.requirement_of(load_scenario(DEFAULT).joints.limit(), s.part.lug_thickness, s.joints.gap)
+    assert fit.coaxiality == pytest.approx(20e-6, abs=1e-12)   # the default stays the pin's fit
+
+
 @pytest.mark.parametrize("key, value, msg", [
     ("lug_bore", "32 H8", "not the modelled lug hole"),
     ("ear_bore", "35 H8", "larger than the modelled ear hole"),
     ("pin", "30 x7", "ISO 286-2 table"),
     ("pin", "thirty", "not an ISO 286 size"),
+    ("requirement", "press", "requirement"),
 ])
 def test_a_fit_that_is_not_the_modelled_joints_is_refused(tmp_path, key, value, msg):
     from twin.scenario import load_scenario

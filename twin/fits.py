@@ -13,6 +13,10 @@ both. Across the lug's thickness t the same clearance allows the axes a tilt of 
 Limits are ISO 286-2:2010's: the standard tolerance grades IT6–IT9 and the fundamental
 deviations of holes H and shafts f, g, h for nominal sizes over 10 up to 80 mm (Tables 1 and
 the shafts' and holes' deviation tables). A class outside that table is refused by name.
+
+Where the holes are left undersize and line-reamed through the ears and the lug after the part is
+positioned (`ReamAllowance`), the requirement is the allowance instead: the reamer, guided by the
+ears, cleans every hole up when its axis is within half the allowance of the reamer's.
 """
 
 from __future__ import annotations
@@ -83,4 +87,26 @@ class PinFit:
 
     def tilt(self, lug_thickness: float) -> float:
         """The tilt between the axes the same clearance allows across the lug [rad]."""
+        return float(np.arctan(self.radial_offset / lug_thickness))
+
+
+@dataclasses.dataclass(frozen=True)
+class ReamAllowance:
+    """The lug's and ears' holes drilled `allowance` [m] undersize on the diameter and line-reamed
+    to the final bore after positioning, on the ears' axis: every hole's wall is cut when its axis
+    lies within allowance / 2 of the reamer's, radially, at each lug face. The same interface as
+    `PinFit`, so that the sign-off reads either."""
+
+    allowance: float
+    text: str = ""
+
+    @property
+    def radial_offset(self) -> float:
+        return self.allowance / 2.0
+
+    @property
+    def coaxiality_zone(self) -> float:
+        return 2.0 * self.radial_offset
+
+    def tilt(self, lug_thickness: float) -> float:
         return float(np.arctan(self.radial_offset / lug_thickness))

@@ -267,9 +267,23 @@ class JointsConfig(Section):
     lug_bore: str = _f(doc="the lug's bore, an ISO 286 size; its nominal is the modelled lug hole (part.hole_diameter_mm)")
     ear_bore: str = _f(doc="the bore the pin takes in each ear, an ISO 286 size: the ear's hole (forks.hole_diameter_mm) "
                               "itself, or a bush pressed into it after docking, concentric with it")
+    requirement: str = _f(choices=("fit", "ream"), doc="what a joint must meet: the pin's fit in the finished bores "
+                          "(\"fit\"), or, where the holes are line-reamed after positioning, the ream allowance (\"ream\")")
+    ream_allowance_mm: float = _f(lo=0.0, hi=2.0, lo_open=True, doc="the stock left in each hole for the line-reaming, "
+                                  "on the diameter (requirement = \"ream\")")
     gap_mm: float = _f(lo=0.0, hi=10.0, doc="the gap left between each lug face and its ear, at least")
     kc_tolerance_mm: float = _f(lo=0.0, hi=100.0, lo_open=True,
                                 doc="each key characteristic's distance from its design position, at most")
+
+    def limit(self):
+        """What the joint must meet: the pin's fit, or the ream allowance (`fits.ReamAllowance`)."""
+        from twin import fits
+
+        if self.requirement == "ream":
+            return fits.ReamAllowance(self.ream_allowance_mm * 1e-3,
+                                      f"a {self.ream_allowance_mm:g} mm reaming allowance on the diameter, the holes "
+                                      "line-reamed after positioning")
+        return self.pin_fit()
 
     def pin_fit(self):
         """The joint's `fits.PinFit`: its pin and bores' limits (ISO 286-2)."""

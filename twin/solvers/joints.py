@@ -39,8 +39,8 @@ class Requirement:
 
 
 def requirement_of(fit, lug_thickness: float, gap: float) -> Requirement:
-    """The requirement a pin fit (`fits.PinFit`) sets: its radial offset at each face, the tilt
-    the same clearance allows across the lug, and the stated gap."""
+    """The requirement a pin fit (`fits.PinFit`) or a ream allowance (`fits.ReamAllowance`) sets:
+    its radial offset at each face, the tilt the same allows across the lug, and the stated gap."""
     return Requirement(fit.radial_offset, fit.tilt(lug_thickness), gap, fit.text)
 
 

@@ -182,6 +182,6 @@ def dock_design(scenario, layout) -> DockDesign:
                       s.thermal.fixture_cte_per_k * s.dock.temperature_band_k / np.sqrt(3.0)),
         dock=s.dock, hexapod=s.hexapod,
         stand_off=s.forks.stand_off,
-        requirement=joints.requirement_of(s.joints.pin_fit(), s.part.lug_thickness, s.joints.gap),
+        requirement=joints.requirement_of(s.joints.limit(), s.part.lug_thickness, s.joints.gap),
         lug=joints.LugGeometry(s.part.lug_thickness, s.forks.clearance, s.part.lug_width / 2.0),
         kc_tolerance=s.joints.kc_tolerance, in_position=s.in_position)
