@@ -358,6 +358,7 @@ def run_all(args) -> None:
         if not _done(out, trials):
             _run(scenario, trials=trials, out=out, **kw)
 
+    args.out = args.out.resolve()
     args.out.mkdir(parents=True, exist_ok=True)
     run_study(str(ROOT / "scenarios" / f"{CELL}.toml"), trials=args.trials, seed=args.seed, out=args.out / CELL,
               workers=args.workers, resume=(args.out / CELL).exists())
