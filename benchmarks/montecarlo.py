@@ -14,8 +14,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from twin.journal import read_journal
-from twin.study import run_study
+from twin.studies.journal import read_journal
+from twin.studies.montecarlo import run_study
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -21,8 +21,8 @@ import mujoco
 
 from twin.cell import build_cell
 from twin.cell.mjcf import models_dir
-from twin.hexapod.controller import LegController
-from twin.hexapod.drive import DriveLog, move_to
+from twin.controllers.hexapod.controller import LegController
+from twin.controllers.hexapod.drive import DriveLog, move_to
 from twin.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]

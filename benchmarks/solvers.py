@@ -25,8 +25,8 @@ from twin.scenario import load_scenario
 from twin.solvers import (compensation, docking_metrics, gantry_plan, helmert, legs, monocular,
                           plane_angles, rays, registration, surface, tour, tsplib)
 from twin.solvers.circle import find_circle
-from twin.synthetic import hole_image
-from twin.transforms import make_T, transform_points
+from twin.kernel.synthetic import hole_image
+from twin.kernel.transforms import make_T, transform_points
 
 ROOT = Path(__file__).resolve().parents[1]
 TSPLIB = ROOT.parent / "shared" / "data" / "tsplib"

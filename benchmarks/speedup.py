@@ -29,7 +29,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from twin.journal import read_journal
+from twin.studies.journal import read_journal
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -38,7 +38,7 @@ def _twin(tree: Path, *args: str) -> float:
     """Wall time of `twin ARGS` run from `tree` with its own code first on the path."""
     env = {**os.environ, "PYTHONPATH": str(tree), "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
     t = time.perf_counter()
-    subprocess.run([sys.executable, "-c", "import sys; from twin.cli import main; sys.exit(main())", *args],
+    subprocess.run([sys.executable, "-c", "import sys; from twin.front.cli import main; sys.exit(main())", *args],
                    cwd=tree, env=env, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     return time.perf_counter() - t
 

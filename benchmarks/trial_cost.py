@@ -31,7 +31,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import twin.jobs.dock as dock  # noqa: E402
 from twin.scenario import load_scenario  # noqa: E402
-from twin.study import trial_seed  # noqa: E402
+from twin.studies.montecarlo import trial_seed  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 #: (label, function name as the profiler lists it, its file's tail)

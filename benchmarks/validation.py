@@ -3,13 +3,13 @@ paper's own cell (scenarios/paper_cell.toml) and of the default cell, untuned, o
 written to docs/validation.md, with the input table also written into
 scenarios/paper_cell/README.md.
 
-    python benchmarks/validation.py [--trials 96] [--default-trials 48] [--band-trials 32]
+    python benchmarks/validation.py [--trials 200] [--default-trials 48] [--band-trials 32]
                                     [--budget-trials 12] [--workers 2] [--seed 13] [--out DIR]
     python benchmarks/validation.py --from DIR      # summarise the studies already run in DIR
 
-About 25 min on 2 cores with the defaults. What it reads, in order:
+About 35 min on 2 cores with the defaults. What it reads, in order:
 - INPUTS: every input of the paper's cell as sourced, inferred (from the calibration subset,
-  scenarios/paper_cell/derive.py's CALIBRATION, by its stated method) or assumed (with the values
+  benchmarks/paper_cell.py's CALIBRATION, by its stated method) or assumed (with the values
   it is swept over, ASSUMPTIONS);
 - the figures (FIGURES), the joints' first: each the twin's median and p5–p95 as the paper
   measured it, its band (the range of the medians over the assumed inputs' values, one at a time,
@@ -29,9 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
-from twin import paper
-from twin.budget import reason_class
-from twin.journal import read_journal
+from twin.kernel import paper
+from twin.studies.budget import reason_class
+from twin.studies.journal import read_journal
 
 ROOT = Path(__file__).resolve().parents[1]
 CELL, DEFAULT = "paper_cell", "fork_lug_docking"
@@ -40,7 +40,7 @@ README = ROOT / "scenarios" / "paper_cell" / "README.md"
 
 
 def _derive():
-    spec = importlib.util.spec_from_file_location("paper_cell_derive", ROOT / "scenarios" / "paper_cell" / "derive.py")
+    spec = importlib.util.spec_from_file_location("paper_cell_derive", ROOT / "benchmarks" / "paper_cell.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -74,13 +74,13 @@ def inputs() -> list[tuple[str, str, str, str]]:
     return [
         ("sourced", "reference points P_A1..6", "Table 1's moving-part coordinates, as printed", "§4, Table 1"),
         ("sourced", "the start", "Table 1's assembly column, P2's z and P4's y signs restored (P2..P6 fit at 1.5 µm)",
-         "Table 1; `twin fit` names the slips (twin.paper)"),
+         "Table 1; `twin fit` names the slips (twin.kernel.paper)"),
         ("sourced", "part envelope, site", "4 × 2 × 1.5 m part, 12 × 10 m site, 6 iGPS transmitters", "§4"),
         ("sourced", "plungers", "Keyence GT2-S5, 1 µm", "§4; datasheet (docs/error-sources.md)"),
         ("sourced", "cameras", "AVT F503B, 2588 × 1940 px of 2.2 µm, M0814-MP2 8 mm lens", "§4; datasheets"),
         ("sourced", "iGPS", "0.095 mm static (1σ, z); field 3.9″; transmitter calibration", "NPL, Nikon (docs/error-sources.md)"),
         ("sourced", "joint fit", "pin Ø30 f7 in Ø30 H8 lug and bushed ears: radial 0.020 mm, coaxiality Ø0.040 mm",
-         "ISO 286-2, ISO 1101 (twin/fits.py)"),
+         "ISO 286-2, ISO 1101 (twin/kernel/fits.py)"),
         ("sourced, not applied", "hexapod calibration", "the paper's: 4.5 / 3.3 / 4.7 µm; the cell runs the drawn geometry",
          "§4; the twin's identification (`hexapod.controller_geometry = \"calibrated\"`) reaches 8.6 / 4.6 / 3.4 µm "
          "and changes no docking figure measurably (20 paired trials); at 5× a trial's cost it is left out"),
@@ -88,7 +88,7 @@ def inputs() -> list[tuple[str, str, str, str]]:
          f"mounting face at CAD x = {shift:.0f} mm: the reference points {DERIVE.EDGE_INSET * 1e3:.0f} mm from the root "
          f"face, ΔP's lever {lever:.2f} m",
          f"calibration subset: the paper's final ΔP / Δθ = {DERIVE.LEVER_M:.3f} m; the lever closest to it over the "
-         f"admissible {lo:.0f}..{hi:.0f} mm (scenarios/paper_cell/derive.py). The bound binds: the geometry cannot reach "
+         f"admissible {lo:.0f}..{hi:.0f} mm (benchmarks/paper_cell.py). The bound binds: the geometry cannot reach "
          "the paper's lever"),
         ("assumed", "re-measuring sweeps", "1 (the paper gives none)", sw["re-measuring sweeps"]),
         ("assumed", "evaluation points P_E1..8", "the default's pattern over the reference points' 0.65 m span, on posts",
@@ -194,7 +194,17 @@ def top_share(budget: dict | None, metric: str) -> str:
         return ""
     r = b["sources"][0]
     return (f"the largest source in an oat budget of the cell is `{r['source']}`, {100 * r['share']:.0f} % "
-            f"[{100 * r['share_ci'][0]:.0f}, {100 * r['share_ci'][1]:.0f}] of its mean square")
+            f"[{100 * r['share_ci'][0]:.0f}, {100 * r['share_ci'][1]:.0f}] of the mean square of")
+
+
+#: The oat budget's metric a figure's sources are read from: its own where the budget has it, else
+#: the stage's error that sets it (named in the verdict).
+def budget_metric(label: str, est: str) -> str:
+    if "before the local stage" in label:
+        return "global.true.position_error_mm"
+    if "after the local stage" in label or label.startswith("final"):
+        return "final.true.position_error_mm"
+    return est
 
 
 def verdicts(cellrows: list[dict], bands: dict, budget: dict | None) -> list[str]:
@@ -217,10 +227,10 @@ def verdicts(cellrows: list[dict], bands: dict, budget: dict | None) -> list[str
             inside = b[0] <= ref <= b[1]
             why.append(("inside" if inside else "outside") + f" the band {b[0]:.{digits}f}–{b[1]:.{digits}f}; "
                        f"nearest it: {nearest[0]} (median {nearest[1]:.{digits}f})")
-        metric = est if not est.startswith("3d:") else None
-        share = top_share(budget, metric) if metric else ""
+        metric = budget_metric(label, est)
+        share = top_share(budget, metric)
         if share:
-            why.append(share)
+            why.append(share + f" `{metric}`" + ("" if metric == est else ", the error that sets it"))
         side = "below" if ref < lo else "above"
         out.append(f"- {label}: **out**, the paper's {round(ref, digits):g} {side} the twin's p5–p95 ({lo:.{digits}f}–{hi:.{digits}f}); "
                    + "; ".join(why) + f". Rests on: {rests}.")
@@ -234,7 +244,7 @@ def document(cellrows: list[dict], default: list[dict], bands: dict[str, list[di
     lines = [
         "# The docking twin against the paper, as the paper built and measured",
         "",
-        "Written by `python benchmarks/validation.py` (do not edit by hand); study seed "
+        "Written by `python benchmarks/validation.py` (do not edit by hand; its defaults, about 35 min on 2 cores); study seed "
         f"{seed}, every trial index shared by every study. Each figure is the median and, in brackets, p5–p95 "
         "over the docked trials, every error source on at the magnitudes of docs/error-sources.md, untuned.",
         "",
@@ -246,7 +256,7 @@ def document(cellrows: list[dict], default: list[dict], bands: dict[str, list[di
         "## Declared before the runs",
         "",
         f"- *Calibration subset*: {', '.join(cal)} (their ratio, {DERIVE.LEVER_M:.3f} m, is the only use; "
-        "scenarios/paper_cell/derive.py, committed before this document's studies).",
+        "benchmarks/paper_cell.py, committed before this document's studies).",
         "- *Held out*: every other figure of the paper below: Tables 2 and 3 per fork, the global ΔP and Δθ, "
         "Fig. 10's two ranges. They are reported whether they land or not.",
         "- *Band*: the range of the medians over the cell and each assumed input's other values, one at a time, "
@@ -305,26 +315,37 @@ def reading(p: list[dict], default: list[dict], bands: dict, budget: dict | None
     after = [_med(p, f"3d:forks_after.fork{k}.estimated") for k in (1, 2, 3)]
     before = [_med(p, f"3d:forks_before.fork{k}.estimated") for k in (1, 2, 3)]
     ratio = _med(p, ft) / max(_med(p, "final.true.rotation_deg") * np.pi / 180 * 1e3, 1e-12)
+    half = [_med(bands.get("drawing tolerances = ×0.5", []), f"3d:forks_after.fork{k}.estimated") for k in (1, 2, 3)]
+    g_dt = _med(p, "global.estimated.angle_error_deg")
     return [
         "", "## Reading", "",
-        f"- **At the joints** (sourced instruments, assumed drawing tolerances): the per-fork 3-D offsets as the cell "
-        f"measures them go from {min(before):.3f}–{max(before):.3f} mm before the local stage to "
-        f"{min(after):.3f}–{max(after):.3f} mm after (the paper: 0.153–0.159 and 0.047–0.049). This is the comparison "
-        "no layout choice moves.",
-        f"- **ΔP follows the layout** (inferred span position, assumed P_E and lugs): the twin's final true ΔP / |θ| is "
-        f"{ratio:.2f} m (the paper's ΔP / Δθ: {DERIVE.LEVER_M:.2f} m); the inferred layout brings the file's lever from "
-        "2.22 m (the default's points) to 0.72 m, the nearest the wing box allows, and the band's spread P_E take it "
-        "back to 1.87 m. A final ΔP that still differs from the paper's differs by the part's layout, which the paper "
-        "does not give, before it differs by anything the twin models.",
-        f"- **Measured as the paper measures**, each point read, the final ΔP is {_med(p, fp):.3f} mm against a true "
-        f"{_med(p, ft):.3f} mm; the extrapolated fit of P_A alone reads {_med(p, 'final.remeasured.position_error_mm'):.3f} mm "
-        "(assumed: one sweep; the band's 20 sweeps are the other end).",
+        f"- **At the joints** (sourced instruments; assumed drawing tolerances): the per-fork 3-D offsets as the cell "
+        f"measures them are {min(before):.3f}–{max(before):.3f} mm before the local stage and "
+        f"{min(after):.3f}–{max(after):.3f} mm after (medians; the paper: 0.152–0.159 and 0.048–0.049), every one of the "
+        "paper's after-values inside the twin's p5–p95. No layout choice moves them; the drawing tolerances do "
+        f"(×0.5: {min(half):.3f}–{max(half):.3f} mm after). Before the local stage they are set by the global stage, "
+        "whose error is mostly the AGV on its assumed wheels (below).",
+        f"- **ΔP follows the layout** (inferred span position; assumed P_E and lugs): the twin's final true ΔP / |θ| is "
+        f"{ratio:.2f} m (the paper's ΔP / Δθ: {DERIVE.LEVER_M:.2f} m). The inference brings the points' lever from "
+        "2.22 m (the default's layout) to 0.72 m, the nearest the wing box allows; the band's spread P_E take it "
+        f"back to 1.87 m. Measured as the paper measures, each point read, the final ΔP is {_med(p, fp):.3f} mm (true "
+        f"{_med(p, ft):.3f}; the fit of P_A extrapolated {_med(p, 'final.remeasured.position_error_mm'):.3f}; the earlier "
+        "layout's docs/validation.md: 0.268): what is left above the paper's 0.058 is the layout the paper does not give "
+        "and the assumed drawing tolerances (`features`, the largest share of the final true ΔP), before anything the "
+        "twin models of its instruments.",
+        f"- **Global Δθ stays below the paper's 0.02°** ({g_dt:.4f}° median, outside every band value; sourced iGPS, "
+        "inferred layout): after the global stage the twin's figure is the stage's own estimate, the design model "
+        "fitted to the six receivers and the evaluation points placed by it, so no point's own reading enters λ, η, χ. "
+        "The paper re-measures each point (§4). The twin's final figure does read each point, and its Δθ is "
+        f"{_med(p, 'final.remeasured_points.angle_error_deg'):.4f}° against a true {_med(p, 'final.true.angle_error_deg'):.4f}°: "
+        "reading each point after the global stage too would add each point's own reading to the global figure "
+        "(not built: the stage's estimate is what the global move is computed from).",
+        "- **Global ΔP** (sourced iGPS; assumed AGV wheels): above the paper's 0.16 mm, inside the band: the wheels' "
+        "stiffness (2–10 kN/mm for the class, an assumption) carries it: at 10 kN/mm the median is "
+        f"{_med(bands.get('AGV wheels = 10 / 6 N/µm', []), 'global.estimated.position_error_mm'):.3f} mm.",
         "- **Withdrawn**: the earlier reading \"0.058 mm is below what these parts usually allow\". The floor it rested "
-        "on is set by the assumed lug layout (the middle lug's 0.2 m rise) and the assumed drawing tolerances; the band "
-        "above shows how far each moves it.",
-        f"- **The global stage** (sourced iGPS; assumed AGV wheels): global ΔP {_med(p, 'global.estimated.position_error_mm'):.3f} mm "
-        f"as re-measured against the paper's 0.16; the AGV's wheel stiffness, an assumption, is its largest named input "
-        "in the band and the budget.",
+        "on is set by the assumed lug layout and the assumed drawing tolerances; in the inferred layout the floor's ΔP "
+        f"is {_med(p, 'floor.hole_on_hole.position_error_mm'):.3f} mm, and the docking reaches it.",
     ]
 
 
@@ -351,8 +372,8 @@ def _done(out: Path, trials: int) -> bool:
 
 
 def run_all(args) -> None:
-    from twin.budget import run_budget
-    from twin.study import run_study as _run
+    from twin.studies.budget import run_budget
+    from twin.studies.montecarlo import run_study as _run
 
     def run_study(scenario, *, trials, out, **kw):
         if not _done(out, trials):
@@ -388,7 +409,7 @@ def write_readme_table() -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--trials", type=int, default=96)
+    ap.add_argument("--trials", type=int, default=200)
     ap.add_argument("--default-trials", type=int, default=48, help="the default cell's trials (0: none)")
     ap.add_argument("--band-trials", type=int, default=32, help="trials of each assumed value (0: no band)")
     ap.add_argument("--budget-trials", type=int, default=12, help="trial indices of the oat budget (0: none)")

@@ -46,7 +46,7 @@ class _Runs:
 
     def get(self, seed: int) -> tuple[int, Path]:
         if seed not in self._done:
-            from twin.cli import main
+            from twin.front.cli import main
 
             out = self.root / f"{self.job}_seed{seed}"
             args = [self.job, str(self.scenario), "--seed", str(seed), "--out", str(out)]

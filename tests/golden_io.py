@@ -202,8 +202,8 @@ def _regenerate(root: Path) -> None:
 
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from conftest import IDEAL, ROOT
-    from twin.cli import main
-    from twin.study import run_study
+    from twin.front.cli import main
+    from twin.studies.montecarlo import run_study
 
     for seed in range(5):
         main(["dock", str(IDEAL), "--seed", str(seed), "--out", str(root / f"dock{seed}"), "--no-record"])

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import DEFAULT
-from twin.errors import ScenarioError
+from twin.kernel.errors import ScenarioError
 from twin.jobs.dock.actual import actual, ratios
 from twin.jobs.dock.sources import SOURCES
 from twin.scenario import load_scenario
@@ -28,7 +28,7 @@ def test_every_magnitude_source_has_a_ratio_and_every_ratio_a_source():
 def test_the_world_draws_the_actual_magnitude_and_the_estimate_sees_the_stated_one():
     from twin.cell.layout import build_layout
     from twin.jobs.dock.design import dock_design
-    from twin.seeding import streams
+    from twin.kernel.seeding import streams
 
     s = load_scenario(DEFAULT, {"actual.igps_field": 2.0, "actual.features": 3.0, "actual.agv": 0.5,
                                 "actual.hexapod": 4.0})

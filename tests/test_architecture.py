@@ -26,7 +26,7 @@ def _lint(root: Path) -> subprocess.CompletedProcess:
 def test_import_contracts_are_kept():
     r = _lint(ROOT)
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "8 kept, 0 broken" in r.stdout
+    assert "9 kept, 0 broken" in r.stdout
 
 
 @pytest.mark.parametrize("module,line", [
@@ -34,6 +34,9 @@ def test_import_contracts_are_kept():
     ("instruments/igps.py", "from twin.solvers import rays"),  # an instrument estimating
     ("cell/layout.py", "from twin.instruments import sight"),  # the world knowing its instruments
     ("scenario/dock.py", "from twin.cell import layout"),      # parsing computing frames
+    ("kernel/fits.py", "from twin.scenario import dock"),      # the kernel knowing a layer below it
+    ("studies/journal.py", "from twin.front import cli"),      # a study calling the command line
+    ("controllers/hexapod/drive.py", "from twin.solvers import legs"),  # a controller estimating
 ])
 def test_the_contracts_catch_an_import_against_the_flow(tmp_path, module, line):
     shutil.copytree(TWIN, tmp_path / "twin", ignore=shutil.ignore_patterns("__pycache__"))
@@ -63,7 +66,7 @@ def _compares_job(path: Path) -> list[int]:
 
 
 def test_study_and_cli_hold_no_job_branches():
-    for name in ("study.py", "cli.py"):
+    for name in ("studies/montecarlo.py", "front/cli.py"):
         assert _compares_job(TWIN / name) == [], name
     # the check itself sees a branch on the job when there is one
     assert _compares_job_text('if scenario.job == "dock":\n    pass\n') == [1]

@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 from conftest import DEFAULT
 from twin.cell import build_cell
 from twin.scenario import load_scenario
-from twin.transforms import inv_T, pose_error
+from twin.kernel.transforms import inv_T, pose_error
 
 SOURCES = ("fixture_position_mm", "fixture_angle_deg", "feature_position_um", "feature_angle_deg",
            "receiver_mount_um", "plunger_mount_um", "plunger_zero_um", "plunger_tilt_deg")
@@ -86,8 +86,8 @@ def test_a_fixture_offset_shows_up_in_the_measured_fixture_pose_within_its_noise
 def _dock_true_geometry(cell, ins):
     """Drive the lugs into their forks with the true geometry (the harness knows where the
     forks are), release the plungers."""
-    from twin.hexapod.controller import LegController
-    from twin.hexapod.drive import DriveLog, move_to, settle
+    from twin.controllers.hexapod.controller import LegController
+    from twin.controllers.hexapod.drive import DriveLog, move_to, settle
 
     L = cell.layout
     ctl = LegController(cell.model, cell.data, L.hexapod_true)
@@ -235,7 +235,7 @@ def test_receiver_mounts_bias_the_global_stage_by_the_rigid_fit_they_imply():
     from twin.jobs.dock.global_stage import global_stage
     from twin.jobs.dock.run import DockingRun
     from twin.solvers.registration import fit_transform
-    from twin.transforms import make_T
+    from twin.kernel.transforms import make_T
 
     s = load_scenario(DEFAULT, {f"as_built.{k}": 0.0 for k in SOURCES} | PHYSICS_OFF | {
         "as_built.receiver_mount_um": 200.0, "igps.angle_noise_arcsec": 0.0,
@@ -264,7 +264,7 @@ def test_receiver_mounts_bias_the_global_stage_by_the_rigid_fit_they_imply():
 def _pose_from_readings(sweeps, cal, design_by_name, names):
     from twin.solvers import registration
     from twin.solvers.rays import locate_receivers
-    from twin.transforms import make_T
+    from twin.kernel.transforms import make_T
 
     fixes = locate_receivers(sweeps, cal)
     seen = [n for n in names if n in fixes]
@@ -285,7 +285,7 @@ def test_the_global_measurement_is_as_uncertain_as_its_sources_imply():
     from twin.instruments.suite import FIXTURE_RECEIVERS, RECEIVERS, build_instruments
     from twin.jobs.dock.design import dock_design
     from twin.solvers.rays import azimuth_elevation
-    from twin.transforms import transform_points
+    from twin.kernel.transforms import transform_points
 
     s = load_scenario(DEFAULT)
     ig, th = s.igps, None

@@ -22,7 +22,7 @@ def as_built_run():
 
 def test_the_product_is_registered_from_its_tooling_points(as_built_run):
     from twin.cell.inspection import build_inspection_cell
-    from twin.transforms import pose_error
+    from twin.kernel.transforms import pose_error
 
     r = as_built_run
     cell = build_inspection_cell(load_scenario(DEFAULT), seed=0)

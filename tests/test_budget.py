@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from twin import backends, budget, study
-from twin.cli import main
+from twin.studies import backends, budget, montecarlo as study
+from twin.front.cli import main
 from twin.jobs import for_scenario
 
 DOCK = "scenarios/fork_lug_docking.toml"

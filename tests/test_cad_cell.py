@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from conftest import DEFAULT, ROOT
-from twin import paper
-from twin.errors import DataError, ScenarioError
+from twin.kernel import paper
+from twin.kernel.errors import DataError, ScenarioError
 from twin.scenario import load_scenario
 
 PAPER_CELL = ROOT / "scenarios" / "paper_cell.toml"
@@ -110,7 +110,7 @@ def test_a_bad_points_file_is_one_line_naming_the_file_and_row(tmp_path, text, m
 
 
 def test_a_bad_shape_file_is_refused_before_the_run(tmp_path, capsys):
-    from twin.cli import main
+    from twin.front.cli import main
 
     (tmp_path / "part.stl").write_text("solid part\nendsolid part\n")
     (tmp_path / "cell.toml").write_text(f'base = "{DEFAULT}"\n[part]\nshape_file = "part.stl"\n')
@@ -192,7 +192,7 @@ def test_the_design_check_reads_a_cad_parts_lugs_from_its_file_not_the_parametri
 def _derive():
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location("paper_cell_derive", ROOT / "scenarios" / "paper_cell" / "derive.py")
+    spec = importlib.util.spec_from_file_location("paper_cell_derive", ROOT / "benchmarks" / "paper_cell.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -212,7 +212,7 @@ def test_the_lever_of_points_on_a_cylinder_about_the_hole_line_is_its_radius():
 
 
 def test_the_paper_cells_span_position_is_the_one_inferred_from_its_calibration_subset():
-    """The cell's files are what derive.py infers from the paper's final ΔP / Δθ (0.369 m): the
+    """The cell's files are what benchmarks/paper_cell.py infers from the paper's final ΔP / Δθ (0.369 m): the
     reference points as near the hole line as the wing box allows (the bound binds), and the lever
     of the file's points still twice the paper's: the geometry cannot reach it."""
     derive = _derive()

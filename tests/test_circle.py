@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from twin.errors import SolverError
+from twin.kernel.errors import SolverError
 from twin.solvers.circle import find_circle
-from twin.synthetic import hole_image
+from twin.kernel.synthetic import hole_image
 
 R = 160.0  # px; the real camera sees the 30 mm hole at ~240 px radius
 NOISE = 3.0  # grey levels σ on a 170-level edge: a realistic 8-bit sensor

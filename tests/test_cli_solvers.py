@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from twin.cli import main
-from twin.synthetic import hole_image
+from twin.front.cli import main
+from twin.kernel.synthetic import hole_image
 
 
 def _write(path, names, pts_mm):
@@ -137,7 +137,7 @@ def test_an_output_directory_that_cannot_be_made_is_one_line_before_anything_run
     """--out under a file: one line naming the directory and why, exit 2 (before the run, not
     a traceback after it)."""
     from conftest import DEFAULT, IDEAL, ROOT
-    from twin.cli import main
+    from twin.front.cli import main
 
     (tmp_path / "a_file").write_text("")
     paths = {"ideal": str(IDEAL), "default": str(DEFAULT), "inspection": str(ROOT / "scenarios/aileron_inspection.toml")}
@@ -151,7 +151,7 @@ def test_fit_of_the_papers_table_1_as_printed_names_its_slips(tmp_path, capsys):
     printed columns, no σ) fitted all six points at 45.5 mm RMS and named no gross error. The
     project found the slips by hand (scenarios/paper_cell/README.md): P3, P5, P6 agree to 1 µm;
     P2's assembly z and P4's assembly y lost their minus signs; P1 is explained by no slip."""
-    from twin import paper
+    from twin.kernel import paper
 
     names = [f"P{i}" for i in range(1, 7)]
     f = _write(tmp_path / "moving.csv", names, paper.TABLE1_MOVING_MM)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import DEFAULT, IDEAL
-from twin.errors import TwinError
+from twin.kernel.errors import TwinError
 from twin.scenario import load_scenario, parse_scenario
 
 
@@ -42,8 +42,8 @@ def test_the_predicted_p95s_are_those_of_the_world_the_chain_linearises(chain_se
     from twin.solvers.joint import observation_vector, observations_from
     from twin.solvers.joint_model import Problem
     from twin.solvers.uncertainty import pose_log
-    from twin.study import percentile_ci
-    from twin.transforms import inv_T, make_T, transform_points
+    from twin.studies.montecarlo import percentile_ci
+    from twin.kernel.transforms import inv_T, make_T, transform_points
 
     c = chain_setup
     dd, jd, pred = c["dd"], c["jd"], c["pred"]
@@ -88,8 +88,8 @@ def test_the_tilt_from_the_centres_is_predicted_to_halve_the_worst_coaxiality(de
 def test_the_search_finds_the_best_of_a_small_discrete_set():
     """16 layouts (one of them infeasible: the camera's window cannot hold the rim at 130 mm),
     scored exhaustively; differential evolution over the same choices returns the best."""
-    from twin.design.search import INFEASIBLE, Objective, optimise
-    from twin.design.variables import parse
+    from twin.studies.design.search import INFEASIBLE, Objective, optimise
+    from twin.studies.design.variables import parse
 
     vary = ["dock.tilt_source=faces,centres", "dock.pitch_source=igps,centres",
             "forks.camera_distance_mm=130,150,170,190"]
@@ -120,7 +120,7 @@ yaw_deg = 180.0
 
 
 def test_a_receiver_seen_by_one_transmitter_is_refused_with_the_reason(tmp_path):
-    from twin.cli import main
+    from twin.front.cli import main
     from twin.jobs.dock.predict import predict
 
     path = tmp_path / "one_transmitter.toml"
@@ -129,7 +129,7 @@ def test_a_receiver_seen_by_one_transmitter_is_refused_with_the_reason(tmp_path)
     assert p.predicted is None
     assert any("seen by 1 transmitter(s) (igps1), fewer than 2" in v or "seen by 0" in v for v in p.violations)
     with pytest.raises(TwinError, match="infeasible: receiver P_"):
-        from twin.design.run import run_design
+        from twin.studies.design.run import run_design
         run_design(str(path), vary=["dock.tilt_source=faces,centres"], out=tmp_path / "d", evaluations=5)
     assert main(["design", str(path), "--vary", "dock.tilt_source=faces,centres", "--out", str(tmp_path / "d")]) == 2
 
@@ -155,8 +155,8 @@ half_size_m = [0.05, 6.0, 3.0]
 
 def test_bad_variables_are_one_clear_line(tmp_path):
     from conftest import ROOT
-    from twin.design.run import run_design
-    from twin.design.variables import parse
+    from twin.studies.design.run import run_design
+    from twin.studies.design.variables import parse
 
     with pytest.raises(TwinError, match="not a docking scenario"):
         run_design(str(ROOT / "scenarios" / "aileron_inspection.toml"), vary=["x=1:2"], out=tmp_path)
@@ -184,7 +184,7 @@ def test_a_design_overlay_reloads_and_docks(tmp_path):
     values and docks."""
     import tomllib
 
-    from twin.design.overlay import overlay
+    from twin.studies.design.overlay import overlay
     from twin.jobs.dock.run import run_dock
 
     values = {"dock.tilt_source": "centres", "forks.camera_distance_mm": 160.0}
@@ -216,8 +216,8 @@ def test_the_committed_design_keeps_its_predicted_gain(default_scenario):
 def test_a_gain_without_an_interval_is_untested_not_outside():
     """Too few paired trials for a bootstrap interval of a p95's difference: the prediction is
     neither inside nor outside; with enough trials it is judged against the interval."""
-    from twin.design.run import gains
-    from twin.design.validate import METRICS
+    from twin.studies.design.run import gains
+    from twin.studies.design.validate import METRICS
 
     key = METRICS["worst_coaxiality_p95_mm"]
     rng = np.random.default_rng(3)
@@ -236,7 +236,7 @@ def test_a_layout_that_changed_gets_a_validation_study_of_its_own(tmp_path):
     """A design run again into the same directory resumes the study of a layout it already
     studied, and a design.toml that now says something else is not resumed into it (its trials
     would mix two layouts): it gets its own, and the first one stays as measured."""
-    from twin.design.validate import study
+    from twin.studies.design.validate import study
 
     layout, studies = tmp_path / "design.toml", tmp_path / "studies"
     first = f'base = "{IDEAL}"\n'

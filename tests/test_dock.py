@@ -8,7 +8,7 @@ import pytest
 
 from conftest import DEFAULT, IDEAL, ROOT
 import golden_io
-from twin.cli import main
+from twin.front.cli import main
 
 FAULTS = ROOT / "scenarios" / "faults"
 
@@ -135,7 +135,7 @@ def test_faults_stop_the_run_and_keep_what_was_measured(tmp_path, capsys, scenar
 
 def test_the_contact_oracle_stops_a_lug_aimed_into_an_ear_at_the_first_touch(tmp_path, capsys):
     """`dock.watch = "contacts"`: MuJoCo's own contacts stop the run — at a touch, not before."""
-    from twin.cli import main as cli
+    from twin.front.cli import main as cli
 
     s = tmp_path / "oracle.toml"
     s.write_text(f'base = "{FAULTS / "lug_into_ear.toml"}"\n[dock]\nwatch = "contacts"\n')
@@ -150,9 +150,9 @@ def test_ruckig_pose_path_respects_the_leg_limits(default_scenario):
     from scipy.spatial.transform import Rotation
 
     from twin.cell.layout import build_layout
-    from twin.hexapod.geometry import leg_vectors_along
-    from twin.hexapod.motion import ruckig_path
-    from twin.transforms import make_T
+    from twin.kernel.hexapod_geometry import leg_vectors_along
+    from twin.controllers.hexapod.motion import ruckig_path
+    from twin.kernel.transforms import make_T
 
     geo = build_layout(default_scenario, np.random.default_rng(0)).hexapod_nominal
     T0 = geo.T_base_home
@@ -246,7 +246,7 @@ def test_pose_paths_sample_ruckig_bit_for_bit():
     for phase-synchronised 6-DOF moves of many sizes; a braking start goes through `at_time`."""
     from ruckig import InputParameter, Ruckig, Synchronization, Trajectory
 
-    from twin.hexapod.motion import states_at
+    from twin.controllers.hexapod.motion import states_at
 
     rng = np.random.default_rng(7)
     for _ in range(12):
@@ -332,7 +332,7 @@ def test_the_evaluation_points_measured_as_the_paper_measures_them(tmp_path):
     extrapolated a fit of the 0.4 m receiver cluster up to 4 m. With the iGPS perfect (no
     noise, no field, calibrated exactly) the points measured each give the truth's ΔP and Δθ
     (the same points, where the part is), and both kinds of figure are written, labelled."""
-    from twin.cli import main as cli
+    from twin.front.cli import main as cli
 
     s = tmp_path / "perfect_igps.toml"
     s.write_text(f'base = "{IDEAL}"\n[igps]\nangle_noise_arcsec = 0.0\nfield_arcsec = 0.0\n'

@@ -59,7 +59,7 @@ def test_the_inspection_run_report(inspect_runs):
 
 def test_the_study_report(tmp_path):
     from conftest import IDEAL
-    from twin.study import run_study
+    from twin.studies.montecarlo import run_study
 
     run_study(str(IDEAL), trials=2, seed=0, out=tmp_path, workers=1)
     text = check_document(tmp_path / "report.md", tables=1, images=1)
@@ -75,7 +75,7 @@ def test_a_sweeps_report_tables_and_plots_the_coverage_per_point(tmp_path):
     import matplotlib.pyplot as plt
 
     from twin.reports.document import _coverage_table
-    from twin.study import _coverage_plot
+    from twin.studies.montecarlo import _coverage_plot
 
     def point(ratio, cov, failed):
         return {"sweep": {"actual.igps_field": ratio}, "trials": 10, "succeeded": 10 - failed, "failed": failed,

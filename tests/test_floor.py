@@ -6,7 +6,7 @@ import pytest
 
 from twin.solvers import floor, joints
 from twin.solvers.uncertainty import pose_exp
-from twin.transforms import make_T, transform_points
+from twin.kernel.transforms import make_T, transform_points
 
 LUG = joints.LugGeometry(thickness=0.02, clearance=0.5e-3, face_half_width=0.04)
 REQ = joints.Requirement(coaxiality=20e-6, tilt=np.radians(0.0573), gap=0.0)

@@ -9,7 +9,7 @@ import pytest
 
 from conftest import ROOT
 import golden_io
-from twin.cli import main
+from twin.front.cli import main
 
 PAPER_BANDS = (19.12, 43.63, 25.98, 7.35, 3.92)
 
@@ -51,7 +51,7 @@ def test_the_papers_table_1_gives_its_printed_statistic_and_the_rms_it_does_not_
     """Table 1's twelve points give its printed mean errors and their norm (theoretical less
     measured), so the RMS 3-D error the twin's is compared with (0.103 mm) comes from the
     same rows, not a guess."""
-    from twin import paper
+    from twin.kernel import paper
 
     d = paper.TABLE1_POSITIONING_MM[:, :3] - paper.TABLE1_POSITIONING_MM[:, 3:]
     np.testing.assert_allclose(d.mean(axis=0), [0.0443, -0.0098, -0.0319], atol=5e-5)
@@ -142,7 +142,7 @@ def test_a_target_before_its_surface_point_still_has_a_station():
     partition the targets, so it is measured (it used to stop the run, 4 runs in 10)."""
     from twin.jobs.inspect import trial
     from twin.scenario import load_scenario
-    from twin.study import trial_seed
+    from twin.studies.montecarlo import trial_seed
 
     sc = load_scenario(ROOT / "scenarios" / "aileron_inspection.toml",
                        {"plan.feature_lines": 3, "plan.points_per_line": 4})

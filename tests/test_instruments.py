@@ -6,8 +6,8 @@ import pytest
 
 from twin.cell import build_cell
 from twin.cell.mjcf import models_dir
-from twin.hexapod.controller import LegController
-from twin.hexapod.drive import DriveLog, move_to, settle
+from twin.controllers.hexapod.controller import LegController
+from twin.controllers.hexapod.drive import DriveLog, move_to, settle
 from twin.instruments.cameras import Camera
 from twin.instruments.encoders import Encoders
 from twin.instruments.reading import ReadingLog
@@ -16,7 +16,7 @@ from twin.instruments.tracker import LaserTracker
 from twin.solvers import rays
 from twin.solvers.circle import find_circle
 from twin.solvers.monocular import project
-from twin.transforms import ARCSEC, inv_T, make_T, transform_points
+from twin.kernel.transforms import ARCSEC, inv_T, make_T, transform_points
 
 
 def _within_model(err, sigma, what):
@@ -252,7 +252,7 @@ def test_leg_encoders_quantise_to_their_resolution(ideal_scenario):
     ctl = LegController(cell.model, cell.data, L.hexapod_true)
     T0 = L.T_base_platform_initial
     T1 = T0 @ make_T(p=[0.0, 0.0, 0.02])
-    from twin.hexapod.motion import quintic_path
+    from twin.controllers.hexapod.motion import quintic_path
 
     hx = ideal_scenario.hexapod
     path = quintic_path(L.hexapod_true, T0, T1, max_velocity=hx.max_velocity_mm_s * 1e-3,
@@ -408,7 +408,7 @@ def test_measure_command_writes_readings_and_frames(tmp_path):
     import json
 
     from conftest import DEFAULT
-    from twin.cli import main
+    from twin.front.cli import main
 
     assert main(["measure", str(DEFAULT), "--out", str(tmp_path), "--seed", "21"]) == 0
     report = json.loads((tmp_path / "readings.json").read_text())

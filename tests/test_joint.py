@@ -11,12 +11,12 @@ import pytest
 from conftest import DEFAULT
 from twin.cell.compose import plunger_mounts
 from twin.cell.layout import feature_points
-from twin.errors import ScenarioError, SolverError
+from twin.kernel.errors import ScenarioError, SolverError
 from twin.scenario import load_scenario
 from twin.solvers import joint, lug_in_fork
 from twin.solvers.rays import azimuth_elevation
 from twin.solvers.uncertainty import pose_log
-from twin.transforms import inv_T, make_T, rotvec_to_matrix
+from twin.kernel.transforms import inv_T, make_T, rotvec_to_matrix
 
 SCENARIO = "scenarios/fork_lug_docking.toml"
 N_SOLVES = 2000
@@ -203,7 +203,7 @@ def test_the_requirement_is_the_modelled_joints_pin_fit():
     at Ø30: the ears' Ø32 holes take Ø30 H8 bushes) allows the lug-hole axis 10 + 10 = 20 µm
     from the ears', radially (coaxiality Ø0.040 mm), and atan(20 µm / 20 mm) of tilt. A lug
     planted at that offset is in; 10 µm past it, out."""
-    from twin.fits import PinFit, limits
+    from twin.kernel.fits import PinFit, limits
     from twin.scenario import load_scenario
     from twin.solvers import joints
 

@@ -7,7 +7,7 @@ import json
 from scipy.stats import chi2
 
 from conftest import ROOT
-from twin.cli import main
+from twin.front.cli import main
 
 JOINT = ROOT / "scenarios" / "joint_docking.toml"
 

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from twin.cell.layout import hexapod_as_built, hexapod_nominal
-from twin.errors import WorkspaceError
+from twin.kernel.errors import WorkspaceError
 from twin.jobs.hexapod_check import random_poses
-from twin.hexapod.geometry import (check_workspace, forward_kinematics, leg_jacobian, leg_lengths,
+from twin.kernel.hexapod_geometry import (check_workspace, forward_kinematics, leg_jacobian, leg_lengths,
                                    leg_rates_along, leg_vectors_along, workspace_violations)
-from twin.transforms import T_from_pose_vector, make_T, rotvec_to_matrix
+from twin.kernel.transforms import T_from_pose_vector, make_T, rotvec_to_matrix
 
 
 def _random_pose(rng, home):
@@ -80,7 +80,7 @@ def _calibration_data(geo, true, rng, n, rotation=True, pose_noise=0.0, reach=(0
     """n poses about home (within ±reach [m, °] per axis, or translations alone), the true
     machine's encoder readings at them, the poses as measured (`pose_noise` [m] on the
     position)."""
-    from twin.transforms import T_from_pose_vector
+    from twin.kernel.transforms import T_from_pose_vector
 
     T, q = [], []
     for _ in range(n):
@@ -114,8 +114,8 @@ def test_the_calibration_recovers_planted_parameters_within_their_intervals(defa
     assert 0.3 < np.sqrt(np.mean(z ** 2)) < 3.0            # the intervals are not vastly too wide either
     # the identified machine predicts the true one's poses better than the drawing does
     Tc, qc = _calibration_data(geo, true, rng, 10)
-    from twin.hexapod.geometry import forward_kinematics
-    from twin.transforms import pose_error
+    from twin.kernel.hexapod_geometry import forward_kinematics
+    from twin.kernel.transforms import pose_error
 
     err = lambda g: max(pose_error(Tk, forward_kinematics(g, g.encoder_zero + qk, T_guess=Tk))[0]  # noqa: E731
                         for Tk, qk in zip(Tc, qc))
@@ -151,7 +151,7 @@ def test_the_calibration_names_what_translations_alone_cannot_separate(default_s
 
 
 def test_the_calibration_refuses_too_few_poses(default_scenario):
-    from twin.errors import SolverError
+    from twin.kernel.errors import SolverError
     from twin.solvers.hexapod_calibration import identify
 
     geo = hexapod_nominal(default_scenario.hexapod)

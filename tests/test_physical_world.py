@@ -92,7 +92,7 @@ def test_each_run_draws_its_shop_within_the_band_and_a_cold_and_a_warm_one_diffe
     """The default's shop is a day drawn per run from 20 ± 2 K (drift ±0.5 K/h) on its own
     stream: a study sees cold days and warm ones, and the part's lug span follows the CTE."""
     from twin.cell.layout import build_layout
-    from twin.seeding import streams
+    from twin.kernel.seeding import streams
 
     s = load_scenario(DEFAULT, AS_BUILT_OFF)
     th = s.thermal
@@ -140,7 +140,7 @@ def test_the_wing_sags_under_1_g_as_a_cantilever_of_its_stated_stiffness():
     Two-sided: the sag is there (a rigid part would give 0) and no larger than the beam says."""
     from twin.cell.wing_part import FIXTURE_HALF_WIDTH
     from twin.jobs.dock.run import DockingRun
-    from twin.transforms import inv_T, make_T
+    from twin.kernel.transforms import inv_T, make_T
 
     s = load_scenario(DEFAULT, AS_BUILT_OFF | FIXED | {"thermal.offset_k": 0.0})
     p = s.part
@@ -240,9 +240,9 @@ def test_a_plunger_reads_a_face_pushed_in_higher_than_extended_by_its_hysteresis
     which the reading does not follow). Noise off, 0.1 µm counts."""
     from test_as_built import PHYSICS_OFF, _dock_true_geometry
 
-    from twin.hexapod.controller import LegController
-    from twin.hexapod.drive import DriveLog, move_to, settle
-    from twin.transforms import inv_T, make_T
+    from twin.controllers.hexapod.controller import LegController
+    from twin.controllers.hexapod.drive import DriveLog, move_to, settle
+    from twin.kernel.transforms import inv_T, make_T
 
     s = load_scenario(DEFAULT, AS_BUILT_OFF | PHYSICS_OFF | {"plungers.noise_um": 0.0,
                                                               "plungers.hysteresis_um": band_um})

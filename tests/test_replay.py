@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from conftest import DEFAULT
-from twin.cli import main
-from twin.journal import read_journal
-from twin.replay import compare_rows, look_again, spec_of
-from twin.study import run_study
+from twin.front.cli import main
+from twin.studies.journal import read_journal
+from twin.studies.replay import compare_rows, look_again, spec_of
+from twin.studies.montecarlo import run_study
 
 
 @pytest.fixture(scope="module")

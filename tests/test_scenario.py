@@ -5,8 +5,8 @@ import re
 import pytest
 
 from conftest import DEFAULT, ROOT, SCENARIOS
-from twin.cli import main
-from twin.errors import ScenarioError
+from twin.front.cli import main
+from twin.kernel.errors import ScenarioError
 from twin.scenario import load_scenario, parse_scenario
 
 TEXT = DEFAULT.read_text()

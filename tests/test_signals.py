@@ -228,7 +228,7 @@ def test_an_ended_command_crosses_a_process_boundary_as_itself():
     command that started it (its signal name is not a signal number)."""
     import pickle
 
-    from twin.signals import Ended
+    from twin.kernel.signals import Ended
 
     e = pickle.loads(pickle.dumps(Ended(signal.SIGHUP)))
     assert type(e) is Ended and e.signal == "SIGHUP" and isinstance(e, KeyboardInterrupt)
@@ -338,7 +338,7 @@ def test_sigterm_while_the_recording_waits_for_its_viewer_ends_the_run_with_its_
 def test_the_native_viewer_listens_on_loopback_only(tmp_path):
     """`twin view DIR` (no --web) starts rerun's viewer, whose server bound every interface
     (issue 40): its command binds 127.0.0.1 (a screenless machine cannot start the viewer to ask)."""
-    from twin.view import native_command
+    from twin.front.view import native_command
 
     cmd = native_command(tmp_path / "x.rrd")
     assert cmd[cmd.index("--bind") + 1] == "127.0.0.1"
@@ -349,7 +349,7 @@ def test_told_again_after_its_clean_up_the_command_still_ends_with_its_status():
     only counts: Python's own handler, restored there, would raise where nothing catches it and
     the process would die by SIGINT (status -2, as CI once saw) instead of ending with 130.
     Untold, the handlers the command found are given back."""
-    from twin import signals
+    from twin.kernel import signals
 
     every = (signal.SIGINT, *signals.ENDING)
     found = {s: signal.getsignal(s) for s in every}

@@ -4,7 +4,7 @@ import cv2
 import numpy as np
 
 from conftest import DEFAULT
-from twin.cli import main
+from twin.front.cli import main
 
 
 def test_snapshot_overview_and_camera(tmp_path, capsys):

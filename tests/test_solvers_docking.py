@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from twin.errors import SolverError
+from twin.kernel.errors import SolverError
 from twin.solvers import compensation, docking_metrics, legs, monocular, plane_angles, rays, registration
-from twin.transforms import make_T, pose_error, transform_points
+from twin.kernel.transforms import make_T, pose_error, transform_points
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -314,7 +314,7 @@ def test_docking_metrics_of_known_errors(features):
 
 def test_leg_increments_reach_the_new_pose(default_scenario):
     from twin.cell.layout import build_layout
-    from twin.hexapod.geometry import forward_kinematics, leg_lengths
+    from twin.kernel.hexapod_geometry import forward_kinematics, leg_lengths
 
     geo = build_layout(default_scenario, np.random.default_rng(0)).hexapod_nominal
     T0 = geo.T_base_home
@@ -338,7 +338,7 @@ def test_leg_increments_reach_the_new_pose(default_scenario):
 
 def test_pose_vector_is_extrinsic_xyz():
     """The paper's eq. 4–5: R = Rz(εz) Ry(εy) Rx(εx), built here from elementary matrices."""
-    from twin.transforms import T_from_pose_vector, pose_vector_from_T
+    from twin.kernel.transforms import T_from_pose_vector, pose_vector_from_T
 
     rng = np.random.default_rng(13)
     for _ in range(50):
@@ -376,7 +376,7 @@ def test_the_papers_angle_error_understates_a_rigid_rotation(axis, ratio):
     of them (one, about the chord), so |θ| / Δθ is √(5/2) or √5: the 1.6–2.2× of issue 13."""
     from twin.cell.layout import feature_points
     from twin.scenario import load_scenario
-    from twin.transforms import rotvec_to_matrix
+    from twin.kernel.transforms import rotvec_to_matrix
 
     f = feature_points(load_scenario(ROOT / "scenarios" / "fork_lug_docking.toml"))
     w = np.zeros(3)

@@ -5,9 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from twin.errors import SolverError
-from twin.mesh import TriangleMesh, closest_point_on_triangles
-from twin.paper import BANDS
+from twin.kernel.errors import SolverError
+from twin.kernel.mesh import TriangleMesh, closest_point_on_triangles
+from twin.kernel.paper import BANDS
 from twin.solvers import gantry_plan, helmert, surface, tour, tsplib
 
 TSPLIB = Path(__file__).resolve().parents[2] / "shared" / "data" / "tsplib"

@@ -11,9 +11,9 @@ import time
 import pytest
 
 from conftest import IDEAL as DEFAULT  # the study's machinery, on the perfect world: every trial docks
-from twin.errors import TwinError
-from twin.journal import read_journal
-from twin.study import run_study, trial_seed
+from twin.kernel.errors import TwinError
+from twin.studies.journal import read_journal
+from twin.studies.montecarlo import run_study, trial_seed
 
 # the cheap-rendering variant keeps the test short; determinism does not depend on it
 FAST = ["camera.downscale=0.25"]
@@ -45,9 +45,9 @@ def test_results_identical_for_one_two_workers_and_ray(reference, tmp_path):
     assert _rows(tmp_path / "two") == ref
     # a fresh process, as a user's command: its worker is forked before it renders anything, and
     # its BLAS has the threads a user's has (the suite runs it at one: conftest), which a study's
-    # trials do not use (they run at one thread whatever the worker count: twin.backends)
-    code = ("import sys; from pathlib import Path; from twin.backends import start_method; "
-            "from twin.study import run_study; "
+    # trials do not use (they run at one thread whatever the worker count: twin.studies.backends)
+    code = ("import sys; from pathlib import Path; from twin.studies.backends import start_method; "
+            "from twin.studies.montecarlo import run_study; "
             "assert start_method() == 'fork', start_method(); "
             "run_study(sys.argv[1], trials=3, seed=11, out=Path(sys.argv[2]), workers=2, sweeps=sys.argv[3:])")
     user = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
@@ -61,7 +61,7 @@ def test_results_identical_for_one_two_workers_and_ray(reference, tmp_path):
 
 def test_a_process_that_has_rendered_spawns_its_workers():
     """A forked child would inherit the GL and EGL state of a process that has rendered."""
-    code = ("import mujoco; from twin.backends import start_method; from twin.instruments import offscreen; "
+    code = ("import mujoco; from twin.studies.backends import start_method; from twin.instruments import offscreen; "
             "before = start_method(); "
             "m = mujoco.MjModel.from_xml_string('<mujoco><worldbody><camera name=\"c\"/><geom size=\"1\"/>"
             "</worldbody></mujoco>'); offscreen.target(m, 8, 8); print(before, start_method())")
@@ -74,7 +74,7 @@ def test_a_process_that_has_run_opencvs_threads_forks_workers_that_run():
     """OpenCV's worker threads do not survive a fork: a child's first cv2.setNumThreads used to
     wait on them for ever (a suite whose earlier test had blurred an image hung here). In a
     fresh process, lest the hang be this test's: it fails by its timeout, not by hanging."""
-    code = ("import os, numpy as np, cv2; from twin.backends import LocalBackend, _ready; "
+    code = ("import os, numpy as np, cv2; from twin.studies.backends import LocalBackend, _ready; "
             "cv2.setNumThreads(2); img = np.random.default_rng(0).random((1500, 1500), np.float32); "
             "[cv2.GaussianBlur(img, (31, 31), 5) for _ in range(3)]; "
             "be = LocalBackend(2); pid = be.pool.submit(_ready).result(); "
@@ -94,7 +94,7 @@ def test_a_process_that_has_run_opencvs_threads_forks_workers_that_run():
 PROBE = """
 import json, os, time, threadpoolctl
 import numpy, scipy.linalg  # both of their OpenBLAS copies, as a trial loads them
-from twin import backends
+from twin.studies import backends
 
 def blas():
     return sorted({i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"})
@@ -185,7 +185,7 @@ def test_montecarlo_outputs_equal_the_golden_ones(tmp_path):
 
 
 def test_a_share_of_trials_comes_with_its_clopper_pearson_interval():
-    from twin.study import share_ci
+    from twin.studies.montecarlo import share_ci
 
     assert share_ci(0, 10) == pytest.approx((0.0, 0.30850), abs=1e-5)
     assert share_ci(10, 10) == pytest.approx((0.69150, 1.0), abs=1e-5)
@@ -195,7 +195,7 @@ def test_a_share_of_trials_comes_with_its_clopper_pearson_interval():
 @pytest.mark.parametrize("args", [["--trials", "0"], ["--trials", "-3"], ["--trials", "2", "--workers", "-1"]])
 def test_no_trials_or_workers_is_one_clear_error_not_an_empty_study(tmp_path, capsys, args):
     """`twin montecarlo --trials 0` used to run and report "0 of 0" (issue 14)."""
-    from twin.cli import main
+    from twin.front.cli import main
 
     assert main(["montecarlo", str(DEFAULT), *args, "--out", str(tmp_path / "s")]) == 2
     err = capsys.readouterr().err
@@ -211,7 +211,7 @@ def test_percentile_intervals_only_where_n_allows_them():
     import numpy as np
     from scipy.stats import norm
 
-    from twin.study import percentile_ci
+    from twin.studies.montecarlo import percentile_ci
 
     rng = np.random.default_rng(3)
     assert percentile_ci(rng.normal(size=4), 0.95) is None
@@ -229,7 +229,7 @@ def test_a_real_two_node_ray_cluster_gives_the_local_rows_and_uses_both_nodes(re
     pytest.importorskip("ray")
     from ray.cluster_utils import Cluster
 
-    from twin.study import RayBackend, TrialSpec
+    from twin.studies.montecarlo import RayBackend, TrialSpec
 
     cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1})
     try:
@@ -252,7 +252,7 @@ def test_a_real_two_node_ray_cluster_gives_the_local_rows_and_uses_both_nodes(re
 def test_a_study_runs_the_scenario_it_started_with(tmp_path):
     """Edited while a study runs, a scenario fails the trials still to come with one clear
     reason (not a study of two scenarios); edited before a --resume, it is refused, by name."""
-    from twin.backends import TrialSpec, run_trial
+    from twin.studies.backends import TrialSpec, run_trial
     from twin.scenario import fingerprint
 
     scenario = tmp_path / "overlay.toml"
@@ -281,7 +281,7 @@ def test_the_parquet_table_is_the_one_pyarrow_makes_of_the_rows_without_pandas()
 
     import pyarrow as pa
 
-    from twin.study import rows_table
+    from twin.studies.montecarlo import rows_table
 
     rows = [{"point": 0, "index": 0, "ok": False, "reason": "collision watch: lug1 …", "sweep.k": 1},
             {"point": 0, "index": 1, "ok": True, "m_mm": 0.25, "c_mm": float("inf"), "sweep.k": 2.5, "n": None},
@@ -292,7 +292,7 @@ def test_the_parquet_table_is_the_one_pyarrow_makes_of_the_rows_without_pandas()
     assert table.schema == ref.schema and table.column_names == keys
     assert table.to_pylist()[0] == ref.to_pylist()[0] and str(table.to_pylist()[2]["m_mm"]) == "nan"
     assert table.slice(1, 1).equals(ref.slice(1, 1))
-    code = ("import sys, tempfile, pyarrow.parquet as pq; from twin.study import rows_table; "
+    code = ("import sys, tempfile, pyarrow.parquet as pq; from twin.studies.montecarlo import rows_table; "
             "pq.write_table(rows_table([{'a': 1.0}]), tempfile.mktemp()); sys.exit('pandas' in sys.modules)")
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
 

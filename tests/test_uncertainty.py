@@ -7,7 +7,7 @@ import pytest
 from twin.instruments.calibration import calibrated_pose
 from twin.solvers import uncertainty as U
 from twin.solvers.rays import azimuth_elevation
-from twin.transforms import ARCSEC, inv_T, make_T, rotvec_to_matrix, transform_points
+from twin.kernel.transforms import ARCSEC, inv_T, make_T, rotvec_to_matrix, transform_points
 
 RNG = np.random.default_rng(2024)
 TX = {f"t{i}": make_T(rotvec_to_matrix(np.array([0.0, 0.0, yaw])), pos) for i, (yaw, pos) in enumerate(

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from conftest import DEFAULT
-from twin.cli import main
+from twin.front.cli import main
 
 BROWSER = shutil.which("chromium")
 try:
@@ -179,7 +179,7 @@ def settled_screenshot(rrd: Path, png: Path, figures, wants: dict[str, float], e
     whole recording: each of `figures(image)` at least its share in `wants`, and no figure
     changed over the last STABLE_POLLS screenshots. A viewer that has not got there by
     SETTLE_DEADLINE_S fails the test, naming the figures short of their share."""
-    from twin.view import WebViewer
+    from twin.front.view import WebViewer
 
     history: list[dict[str, float]] = []
     with WebViewer(rrd, web_port=9191, grpc_port=9977, extra=extra) as viewer, sync_playwright() as pw:

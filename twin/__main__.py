@@ -1,3 +1,3 @@
-from twin.cli import entry
+from twin.front.cli import entry
 
 entry()

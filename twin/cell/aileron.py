@@ -20,8 +20,8 @@ import dataclasses
 
 import numpy as np
 
-from twin.mesh import TriangleMesh
-from twin.paper import BANDS
+from twin.kernel.mesh import TriangleMesh
+from twin.kernel.paper import BANDS
 
 WAVES = 12
 

@@ -7,8 +7,8 @@ import dataclasses
 
 import mujoco
 
-from twin.errors import ModelError
-from twin.seeding import Streams
+from twin.kernel.errors import ModelError
+from twin.kernel.seeding import Streams
 
 
 def compile_spec(spec: mujoco.MjSpec, what: str) -> mujoco.MjModel:

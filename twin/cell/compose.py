@@ -20,8 +20,8 @@ from twin.cell import meshes
 from twin.cell.layout import CellLayout
 from twin.cell.mjcf import MODE_LIMIT, load, place_as_built, replace_mesh, set_pose
 from twin.cell.wing_part import wing_part_spec
-from twin.hexapod.geometry import leg_vectors
-from twin.transforms import make_T, quat_wxyz_from_matrix, rotation_aligning_z, rotvec_to_matrix
+from twin.kernel.hexapod_geometry import leg_vectors
+from twin.kernel.transforms import make_T, quat_wxyz_from_matrix, rotation_aligning_z, rotvec_to_matrix
 
 
 # --------------------------------------------------------------------------- parts

@@ -13,9 +13,9 @@ import numpy as np
 from twin.cell.base import CellBase, compiled
 from twin.cell.compose import compose_cell
 from twin.cell.layout import CellLayout, build_layout, check_reachable
-from twin.errors import ModelError
-from twin.seeding import resolve_seed, streams
-from twin.transforms import T_from_mujoco, inv_T
+from twin.kernel.errors import ModelError
+from twin.kernel.seeding import resolve_seed, streams
+from twin.kernel.transforms import T_from_mujoco, inv_T
 
 
 @dataclasses.dataclass

@@ -11,7 +11,7 @@ import re
 import mujoco
 import numpy as np
 
-from twin.transforms import quat_xyzw_from_matrix
+from twin.kernel.transforms import quat_xyzw_from_matrix
 
 VISIBLE_GROUPS = (0, 1, 2)
 _KINDS = {int(mujoco.mjtGeom.mjGEOM_BOX): "box", int(mujoco.mjtGeom.mjGEOM_SPHERE): "sphere",

@@ -18,8 +18,8 @@ from twin.cell.base import CellBase, compiled
 from twin.cell.compose import add_obstacles, shop_floor
 from twin.cell.mjcf import load, set_pose
 from twin.cell.layout import deviation
-from twin.seeding import resolve_seed, streams
-from twin.transforms import T_from_mujoco, make_T
+from twin.kernel.seeding import resolve_seed, streams
+from twin.kernel.transforms import T_from_mujoco, make_T
 
 #: Position-hold gain of a parked AGV [1/s] (velocity command per metre of drift).
 PARK_GAIN = 50.0

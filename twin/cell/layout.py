@@ -23,12 +23,12 @@ import dataclasses
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from twin.errors import ScenarioError, WorkspaceError
-from twin.hexapod.geometry import (HexapodGeometry, check_workspace, forward_kinematics,
+from twin.kernel.errors import ScenarioError, WorkspaceError
+from twin.kernel.hexapod_geometry import (HexapodGeometry, check_workspace, forward_kinematics,
                                    nominal_geometry)
-from twin.pointsio import read_named
+from twin.kernel.pointsio import read_named
 from twin.scenario.dock import FIXTURE_POINTS, PART_POINTS
-from twin.transforms import T_from_pose_vector, inv_T, make_T
+from twin.kernel.transforms import T_from_pose_vector, inv_T, make_T
 
 #: Ball-joint plane to the part's mounting face [m] (platform plate 40 mm, joint housings
 #: 20 mm): see models/mjcf/hexapod/README.md.

@@ -8,8 +8,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from twin.errors import ModelError
-from twin.transforms import quat_wxyz_from_matrix
+from twin.kernel.errors import ModelError
+from twin.kernel.transforms import quat_wxyz_from_matrix
 
 
 def models_dir() -> Path:

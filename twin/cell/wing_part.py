@@ -11,7 +11,7 @@ import numpy as np
 
 from twin.cell import meshes
 from twin.cell.mjcf import MODE_LIMIT, load, place_as_built, replace_mesh
-from twin.errors import ModelError
+from twin.kernel.errors import ModelError
 
 
 #: Half-width of the part's fixture [m]: the wing's root and tip halves hinge at its edges.

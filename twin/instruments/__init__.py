@@ -1,7 +1,7 @@
 """Virtual instruments: they read the simulated world the way real ones read the shop floor.
 
 Every instrument returns `Reading`s — time, instrument, target, measured value, true value,
-validity and fault — with noise drawn from its own seeded stream (`twin.seeding`), range and
+validity and fault — with noise drawn from its own seeded stream (`twin.kernel.seeding`), range and
 line-of-sight limits checked against the MuJoCo geometry, and faults carried in the
 reading rather than hidden in a number. Estimation code gets `Reading.measured` and the
 instruments' *calibrated* poses; `Reading.true` and the true poses are for reports only.

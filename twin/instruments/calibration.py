@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from twin.transforms import make_T, rotvec_to_matrix
+from twin.kernel.transforms import make_T, rotvec_to_matrix
 
 
 def calibrated_pose(T_world_true: np.ndarray, rng: np.random.Generator, position_sigma: float,

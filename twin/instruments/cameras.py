@@ -29,10 +29,10 @@ import cv2
 import mujoco
 import numpy as np
 
-from twin.errors import ModelError
+from twin.kernel.errors import ModelError
 from twin.instruments import offscreen
 from twin.instruments.calibration import calibrated_pose
-from twin.transforms import T_MJCAM_CVCAM, T_from_mujoco
+from twin.kernel.transforms import T_MJCAM_CVCAM, T_from_mujoco
 
 
 @dataclasses.dataclass(frozen=True)

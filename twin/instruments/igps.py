@@ -26,11 +26,11 @@ import dataclasses
 import mujoco
 import numpy as np
 
-from twin import igps_field
+from twin.kernel import igps_field
 from twin.instruments import sight
 from twin.instruments.calibration import calibrated_pose
 from twin.instruments.reading import Reading, invalid
-from twin.transforms import ARCSEC, T_from_mujoco, inv_T, transform_points
+from twin.kernel.transforms import ARCSEC, T_from_mujoco, inv_T, transform_points
 
 QUANTITIES = ("azimuth_rad", "elevation_rad")
 #: The transmitters sweep at 40 Hz: consecutive sweeps are this far apart [s].
@@ -45,7 +45,7 @@ class Transmitter:
     body: int
     T_world_true: np.ndarray
     T_world_calibrated: np.ndarray
-    #: (2, igps_field.SIZE) field coefficients [rad] for azimuth and elevation (`twin.igps_field`)
+    #: (2, igps_field.SIZE) field coefficients [rad] for azimuth and elevation (`twin.kernel.igps_field`)
     field: np.ndarray
 
     def systematic(self, az: np.ndarray, el: np.ndarray, el_max: float) -> np.ndarray:

@@ -14,7 +14,7 @@ from twin.instruments.encoders import Encoders
 from twin.instruments.igps import IgpsNetwork
 from twin.instruments.plungers import PlungerSet
 from twin.instruments.tracker import LaserTracker
-from twin.transforms import inv_T, make_T
+from twin.kernel.transforms import inv_T, make_T
 
 #: Camera names in the composed cell, in the (fixed) order their streams are spawned.
 CAMERAS = tuple(f"fixture/fork{k}_{kind}" for kind in ("measure", "monitor") for k in (1, 2, 3))

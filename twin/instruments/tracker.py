@@ -22,7 +22,7 @@ import numpy as np
 
 from twin.instruments import sight
 from twin.instruments.reading import Reading, invalid
-from twin.transforms import T_from_mujoco, inv_T, transform_points
+from twin.kernel.transforms import T_from_mujoco, inv_T, transform_points
 
 QUANTITIES = ("range_m", "azimuth_rad", "elevation_rad")
 

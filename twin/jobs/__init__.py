@@ -2,7 +2,7 @@
 Monte Carlo study find them in.
 
 A job is one module (or package) implementing `JobModule`, plus one `Job` entry in `JOBS`.
-`twin.cli` makes a sub-command of every entry and `twin.study` runs any entry whose module
+`twin.front.cli` makes a sub-command of every entry and `twin.studies.montecarlo` runs any entry whose module
 has `trial`; neither holds a job-specific branch.
 """
 
@@ -13,7 +13,7 @@ import dataclasses
 import importlib
 from typing import Protocol
 
-from twin.errors import ScenarioError
+from twin.kernel.errors import ScenarioError
 
 
 class JobModule(Protocol):
@@ -28,7 +28,7 @@ class JobModule(Protocol):
 
     def trial(self, scenario, seed: int, redraw: dict | None = None, out=None, record=None) -> dict:
         """One Monte Carlo trial: a flat row with "status", "reason", "ok" and the metrics
-        (`redraw`: some random streams seeded apart, `twin.seeding.streams`; `out`, `record`:
+        (`redraw`: some random streams seeded apart, `twin.kernel.seeding.streams`; `out`, `record`:
         its report and recording too, when a trial is run again to be looked at)."""
 
     METRICS: tuple[str, ...]          # the row keys a study summarises (ECDF, p95, stability)

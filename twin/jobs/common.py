@@ -7,9 +7,9 @@ import sys
 import time
 from pathlib import Path
 
-from twin.arguments import natural
-from twin.errors import TwinError
-from twin.outdir import make_out_dir
+from twin.kernel.arguments import natural
+from twin.kernel.errors import TwinError
+from twin.kernel.outdir import make_out_dir
 
 #: What a job run writes into its output directory: an earlier run's, found there, is removed
 #: before the next one writes (issue 40: a new report beside the old run's recording, frames and

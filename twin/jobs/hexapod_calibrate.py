@@ -19,12 +19,12 @@ import dataclasses
 
 import numpy as np
 
-from twin.errors import SolverError, TwinError
-from twin.hexapod.drive import move_to, settle
-from twin.hexapod.geometry import check_workspace
+from twin.kernel.errors import SolverError, TwinError
+from twin.controllers.hexapod.drive import move_to, settle
+from twin.kernel.hexapod_geometry import check_workspace
 from twin.solvers.hexapod_calibration import Calibration, identify
 from twin.solvers.registration import fit_transform
-from twin.transforms import T_from_pose_vector, inv_T, transform_points
+from twin.kernel.transforms import T_from_pose_vector, inv_T, transform_points
 
 #: SMR radius: a 1.5" ball, as the inspection's (scenarios/aileron_inspection.toml) [m].
 SMR_RADIUS = 0.01905

@@ -18,14 +18,14 @@ import time
 
 import numpy as np
 
-from twin.arguments import count, natural, positive
+from twin.kernel.arguments import count, natural, positive
 from twin.solvers.hexapod_calibration import MIN_POSES
 from twin.cell import build_cell
 from twin.jobs.dock.actual import actual
-from twin.hexapod.controller import LegController
-from twin.hexapod.drive import DriveLog, move_to, settle
-from twin.hexapod.geometry import check_workspace, forward_kinematics, leg_lengths
-from twin.transforms import T_from_pose_vector, make_T, pose_error, pose_vector_from_T
+from twin.controllers.hexapod.controller import LegController
+from twin.controllers.hexapod.drive import DriveLog, move_to, settle
+from twin.kernel.hexapod_geometry import check_workspace, forward_kinematics, leg_lengths
+from twin.kernel.transforms import T_from_pose_vector, make_T, pose_error, pose_vector_from_T
 
 
 @dataclasses.dataclass(frozen=True)
@@ -182,7 +182,7 @@ def run_cli(scenario, args) -> int:
                   f"angle error {np.degrees(da):.6f}°", file=sys.stderr)
 
     if 0 < args.calibrate < MIN_POSES:
-        from twin.errors import TwinError
+        from twin.kernel.errors import TwinError
 
         raise TwinError(f"--calibrate {args.calibrate}: the 42 kinematic parameters need at least {MIN_POSES} poses "
                         f"(6 equations each)")

@@ -18,11 +18,11 @@ import numpy as np
 
 from twin.cell import build_cell
 from twin.jobs.dock.actual import actual
-from twin.errors import TwinError
+from twin.kernel.errors import TwinError
 from twin.instruments.reading import ReadingLog
 from twin.instruments.suite import build_instruments
-from twin.arguments import natural
-from twin.outdir import make_out_dir
+from twin.kernel.arguments import natural
+from twin.kernel.outdir import make_out_dir
 from twin.solvers.rays import locate_receivers
 
 

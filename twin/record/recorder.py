@@ -28,10 +28,10 @@ import numpy as np
 import rerun as rr
 from scipy.spatial.transform import Rotation
 
-from twin.errors import TwinError
+from twin.kernel.errors import TwinError
 from twin.record.scene import Scene
-from twin.signals import times_told
-from twin.transforms import quat_xyzw_from_matrix
+from twin.kernel.signals import times_told
+from twin.kernel.transforms import quat_xyzw_from_matrix
 
 
 def annotated(image: np.ndarray, circle: tuple | None = None) -> np.ndarray:
@@ -61,7 +61,7 @@ ENDING_FLUSH_S = 2.0
 #: The sinks that had not taken their recording by the deadline. rerun's client waits for such a
 #: sink without end when its stream is dropped (at the latest when the process exits), so the
 #: command's entry point ends the process without that wait once its outputs are written
-#: (`twin.cli.entry`).
+#: (`twin.front.cli.entry`).
 ABANDONED: list[str] = []
 
 

@@ -14,7 +14,7 @@ import numpy as np
 import rerun as rr
 from scipy.spatial.transform import Rotation
 
-from twin.transforms import inv_T, make_T, quat_xyzw_from_matrix
+from twin.kernel.transforms import inv_T, make_T, quat_xyzw_from_matrix
 
 #: Where the cell's tree starts (the model's world body).
 ROOT = "cell/world"

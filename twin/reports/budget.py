@@ -1,4 +1,4 @@
-"""The terminal table and the figure of `twin budget` (twin.budget): per metric, the sources
+"""The terminal table and the figure of `twin budget` (twin.studies.budget): per metric, the sources
 ranked by share, with what only each and what all but each leave; where trials failed, each
 setting's failure rate and reasons, the sources ranked by the failures they cause, and the
 metrics over the trials that docked (conditional on docking)."""

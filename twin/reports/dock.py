@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from twin import paper
+from twin.kernel import paper
 from twin.reports import adjustment, sign_off
 
 

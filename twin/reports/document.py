@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from twin import paper
+from twin.kernel import paper
 from twin.reports.dock import contact, paper_rows
 from twin.reports import adjustment
 from twin.reports.resolution import figure, unit_of

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from twin import paper
+from twin.kernel import paper
 
 
 def print_inspect(r: dict, scenario: str, out, record) -> None:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from twin import paper
+from twin.kernel import paper
 from twin.reports.resolution import figure, unit_of
 
 #: The figures each estimator's coverage is given for on the same readings (final stage):
@@ -53,7 +53,7 @@ def sign_off_lines(e: dict) -> list[str]:
     return out
 
 
-#: How the figures whose worst trial a study names read (`twin.replay.look_again`).
+#: How the figures whose worst trial a study names read (`twin.studies.replay.look_again`).
 LOOK_AGAIN_LABELS = {**SIGN_OFF_LABELS, "final.true.position_error_mm": "ΔP after the local stage, true (eq. 22)"}
 
 

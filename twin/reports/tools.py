@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from twin.transforms import make_T, pose_vector_from_T
+from twin.kernel.transforms import make_T, pose_vector_from_T
 
 
 def fit_summary(fit, names) -> dict:

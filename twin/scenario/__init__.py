@@ -13,7 +13,7 @@ import hashlib
 import json
 from pathlib import Path
 
-from twin.errors import ScenarioError
+from twin.kernel.errors import ScenarioError
 from twin.scenario import dock_checks, inspect
 from twin.scenario.dock import DockScenario
 from twin.scenario.inspect import InspectionScenario

@@ -263,7 +263,7 @@ class JointsConfig(Section):
     ("Joint requirements")."""
 
     pin: str = _f(doc="the pin, an ISO 286 size (\"30 f7\"); the joint's radial offset and tilt limits are "
-                         "computed from it and the bores (twin/fits.py)")
+                         "computed from it and the bores (twin/kernel/fits.py)")
     lug_bore: str = _f(doc="the lug's bore, an ISO 286 size; its nominal is the modelled lug hole (part.hole_diameter_mm)")
     ear_bore: str = _f(doc="the bore the pin takes in each ear, an ISO 286 size: the ear's hole (forks.hole_diameter_mm) "
                               "itself, or a bush pressed into it after docking, concentric with it")
@@ -277,7 +277,7 @@ class JointsConfig(Section):
 
     def limit(self):
         """What the joint must meet: the pin's fit, or the ream allowance (`fits.ReamAllowance`)."""
-        from twin import fits
+        from twin.kernel import fits
 
         if self.requirement == "ream":
             return fits.ReamAllowance(self.ream_allowance_mm * 1e-3,
@@ -287,7 +287,7 @@ class JointsConfig(Section):
 
     def pin_fit(self):
         """The joint's `fits.PinFit`: its pin and bores' limits (ISO 286-2)."""
-        from twin import fits
+        from twin.kernel import fits
 
         return fits.PinFit(fits.limits(self.pin), fits.limits(self.lug_bore), fits.limits(self.ear_bore),
                            f"a Ø{self.pin} pin in the lug's Ø{self.lug_bore} and the ears' Ø{self.ear_bore} bores, "

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from twin.errors import ScenarioError
-from twin.pointsio import read_named
+from twin.kernel.errors import ScenarioError
+from twin.kernel.pointsio import read_named
 from twin.scenario.dock import FIXTURE_POINTS, PART_POINTS, SHAPE_FORMATS, DockScenario
 
 
@@ -41,7 +41,7 @@ def _ascii_stl(path: Path) -> bool:
 def _check_fit(s: DockScenario) -> None:
     """The pin's fit belongs to the modelled joint: the lug's bore is the modelled lug hole, the
     ears' bore the modelled ear hole or a bush inside it, and the pin enters both."""
-    from twin import fits
+    from twin.kernel import fits
 
     src, j = s.path, s.joints
     for key in ("pin", "lug_bore", "ear_bore"):

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from twin.errors import ScenarioError
+from twin.kernel.errors import ScenarioError
 from twin.scenario.common import ScenarioBase
 from twin.scenario.schema import Section
 from twin.scenario.schema import field as _f

@@ -8,7 +8,7 @@ valid. There are no silent defaults for physical quantities: a field has a defau
 where the paper or the vendor fixes the number.
 
 Keys carry their unit (`clearance_mm`, `angles_deg`); every table also answers the key's
-SI name (`forks.clearance`, in metres), converted by `twin.transforms.SI_UNITS`, so the
+SI name (`forks.clearance`, in metres), converted by `twin.kernel.transforms.SI_UNITS`, so the
 code that reads a scenario never converts units inline.
 """
 
@@ -21,8 +21,8 @@ import tomllib
 import typing
 from pathlib import Path
 
-from twin.errors import ScenarioError
-from twin.transforms import SI_UNITS, to_si
+from twin.kernel.errors import ScenarioError
+from twin.kernel.transforms import SI_UNITS, to_si
 
 
 def field(*, lo=None, hi=None, lo_open=False, length=None, choices=None, default=dataclasses.MISSING,

@@ -26,7 +26,7 @@ from twin.solvers import floor, joints
 from twin.solvers.joint import estimator_gain, observation_vector, observations_from
 from twin.solvers.joint_model import Design, Observations, Problem, column_groups, jacobian
 from twin.solvers.uncertainty import pose_exp
-from twin.transforms import make_T, rotvec_from_matrix
+from twin.kernel.transforms import make_T, rotvec_from_matrix
 
 #: Draws of the whitened sources the p95s are taken over (fixed: the same for every layout).
 DRAWS = 4000

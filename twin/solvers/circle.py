@@ -39,7 +39,7 @@ import cv2
 import numpy as np
 from scipy.optimize import least_squares
 
-from twin.errors import SolverError
+from twin.kernel.errors import SolverError
 
 METHODS = ("geometric", "paper")
 #: RANSAC inlier band on integer contour points [px] (they lie within ~0.7 px of the edge).

@@ -26,9 +26,9 @@ import numpy as np
 
 from scipy.spatial.transform import Rotation
 
-from twin.errors import SolverError
+from twin.kernel.errors import SolverError
 from twin.solvers import registration
-from twin.transforms import make_T
+from twin.kernel.transforms import make_T
 
 
 def _rx(a):

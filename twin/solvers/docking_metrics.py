@@ -29,7 +29,7 @@ import dataclasses
 
 import numpy as np
 
-from twin.transforms import rotation_angle, transform_points
+from twin.kernel.transforms import rotation_angle, transform_points
 
 W_POSITION = np.full(3, 1.0 / np.sqrt(3.0))
 W_ANGLE = np.full(5, 1.0 / np.sqrt(5.0))

@@ -22,7 +22,7 @@ from scipy.optimize import least_squares, minimize
 from scipy.spatial.transform import Rotation
 
 from twin.solvers import joints, plane_angles
-from twin.transforms import inv_T, transform_points
+from twin.kernel.transforms import inv_T, transform_points
 
 #: The optimiser's variables: ξ in µrad and µm, so that both are O(1..100) at a docking's scale.
 SCALE = 1e-6

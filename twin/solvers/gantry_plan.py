@@ -7,7 +7,7 @@ import dataclasses
 
 import numpy as np
 
-from twin.errors import SolverError
+from twin.kernel.errors import SolverError
 
 
 def feature_line_points(cad, lines: int, per_line: int, margin: float) -> tuple[np.ndarray, np.ndarray, list[str]]:

@@ -21,7 +21,7 @@ import dataclasses
 
 import numpy as np
 
-from twin.errors import SolverError
+from twin.kernel.errors import SolverError
 from twin.solvers.registration import check_points, fit_transform
 
 CONVENTIONS = ("position_vector", "coordinate_frame")

@@ -23,8 +23,8 @@ import dataclasses
 
 import numpy as np
 
-from twin.errors import SolverError
-from twin.hexapod.geometry import HexapodGeometry, leg_lengths
+from twin.kernel.errors import SolverError
+from twin.kernel.hexapod_geometry import HexapodGeometry, leg_lengths
 
 #: A direction of the parameters the poses determine worse than this (1σ) [m] is not separated:
 #: anchor and zero errors of a built machine are tens of µm, so a millimetre says nothing.

@@ -37,11 +37,11 @@ import dataclasses
 import numpy as np
 from scipy.optimize import least_squares
 
-from twin.errors import SolverError
+from twin.kernel.errors import SolverError
 from twin.solvers import variance_components
 from twin.solvers.joint_model import Design, Fork, Observations, Problem, Sigmas, column_groups, exp, jacobian
 from twin.solvers.uncertainty import pose_log
-from twin.transforms import inv_T
+from twin.kernel.transforms import inv_T
 
 __all__ = ["Design", "Fork", "Observations", "Result", "Sigmas", "applied", "propagated_covariance", "solve"]
 

@@ -8,10 +8,10 @@ import dataclasses
 
 import numpy as np
 
-from twin import igps_field
-from twin.errors import SolverError
+from twin.kernel import igps_field
+from twin.kernel.errors import SolverError
 from twin.solvers.rays import azimuth_elevation
-from twin.transforms import make_T, rotvec_to_matrix
+from twin.kernel.transforms import make_T, rotvec_to_matrix
 
 #: The plungers' measuring axis, fork frame (the hole axis).
 AXIS = np.array([0.0, 1.0, 0.0])
@@ -46,7 +46,7 @@ class Sigmas:
     cam_position: float        # a camera's hand-eye position, per axis [m]
     cam_angle: float           # [rad]
     principal_px: float        # its principal point, per axis [px]
-    field: float = 0.0         # each coefficient of a transmitter's systematic field (`twin.igps_field`) [rad]
+    field: float = 0.0         # each coefficient of a transmitter's systematic field (`twin.kernel.igps_field`) [rad]
     part_strain: float = 0.0   # the part's thermal scale − 1 (CTE × the shop's temperature band)
     fixture_strain: float = 0.0  # the fixture's
 

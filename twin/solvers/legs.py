@@ -1,5 +1,5 @@
 """The compensation step of the docking paper (eq. 17, SPEC §4.6) on top of the hexapod's
-kinematics (`twin.hexapod.geometry`): the leg increments K = L' − L of a pose change, and
+kinematics (`twin.kernel.hexapod_geometry`): the leg increments K = L' − L of a pose change, and
 the B steps it is executed in.
 
 The paper steps the leg lengths, L + (b/B)·K. The twin steps the pose instead
@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from twin.errors import SolverError
-from twin.hexapod.geometry import HexapodGeometry, check_workspace, leg_lengths
-from twin.transforms import interpolate_T
+from twin.kernel.errors import SolverError
+from twin.kernel.hexapod_geometry import HexapodGeometry, check_workspace, leg_lengths
+from twin.kernel.transforms import interpolate_T
 
 
 def leg_increments(geometry: HexapodGeometry, T_base_platform: np.ndarray,

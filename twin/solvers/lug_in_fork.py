@@ -15,7 +15,7 @@ import dataclasses
 import numpy as np
 
 from twin.solvers import monocular, plane_angles
-from twin.transforms import make_T, rotvec_to_matrix
+from twin.kernel.transforms import make_T, rotvec_to_matrix
 
 #: The estimate's components: α, γ [rad], Δa, Δb, Δc [m].
 KEYS = ("alpha", "gamma", "da", "db", "dc")

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from twin.errors import SolverError
-from twin.transforms import transform_points
+from twin.kernel.errors import SolverError
+from twin.kernel.transforms import transform_points
 
 
 def intrinsics(width_px: int, height_px: int, pixel_m: float, focal_m: float) -> np.ndarray:

@@ -12,7 +12,7 @@ import numpy as np
 
 from twin.solvers import compensation, lug_in_fork, plane_angles, registration
 from twin.solvers.rays import locate_averaged
-from twin.transforms import inv_T, make_T
+from twin.kernel.transforms import inv_T, make_T
 
 
 @dataclasses.dataclass(frozen=True)

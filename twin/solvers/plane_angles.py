@@ -18,7 +18,7 @@ import dataclasses
 
 import numpy as np
 
-from twin.errors import SolverError
+from twin.kernel.errors import SolverError
 
 #: Nominal face normal in the fork frame: the hole axis.
 N1 = np.array([0.0, 1.0, 0.0])

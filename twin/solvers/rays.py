@@ -11,7 +11,7 @@ import dataclasses
 
 import numpy as np
 
-from twin.errors import SolverError
+from twin.kernel.errors import SolverError
 
 #: Above this condition number of Σ A_i the rays are treated as parallel.
 MAX_CONDITION = 1e8

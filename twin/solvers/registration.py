@@ -25,7 +25,7 @@ import itertools
 
 import numpy as np
 
-from twin.errors import SolverError
+from twin.kernel.errors import SolverError
 from twin.solvers.quantiles import chi2_ppf, f_ppf
 
 MODELS = ("rigid", "similarity")

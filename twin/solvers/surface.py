@@ -1,6 +1,6 @@
 """Measured points against a triangulated CAD surface (gantry paper eq. 13–17, SPEC §5.7).
 
-The closest-point projection itself is `twin.mesh`; here are the paper's manufacturing
+The closest-point projection itself is `twin.kernel.mesh`; here are the paper's manufacturing
 error u, its Table 2 bands and the positioning accuracy.
 """
 
@@ -10,8 +10,8 @@ import dataclasses
 
 import numpy as np
 
-from twin.mesh import TriangleMesh
-from twin.paper import BANDS
+from twin.kernel.mesh import TriangleMesh
+from twin.kernel.paper import BANDS
 
 
 @dataclasses.dataclass(frozen=True)

@@ -25,7 +25,7 @@ import dataclasses
 
 import numpy as np
 
-from twin.errors import SolverError
+from twin.kernel.errors import SolverError
 
 METHODS = ("ga-aco+ls", "ga-aco", "nn+ls", "nn")
 NEIGHBOURS = 10

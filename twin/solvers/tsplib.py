@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from twin.errors import DataError
+from twin.kernel.errors import DataError
 
 
 def read_tsp(path: str | Path) -> tuple[str, np.ndarray]:

@@ -25,7 +25,7 @@ import numpy as np
 
 from twin.solvers import rays, registration
 from twin.solvers.quantiles import chi2_ppf
-from twin.transforms import inv_T, make_T, rotvec_from_matrix, rotvec_to_matrix
+from twin.kernel.transforms import inv_T, make_T, rotvec_from_matrix, rotvec_to_matrix
 
 #: Probability of a 1σ interval of a Gaussian, for the "1σ" of a non-Gaussian ΔP.
 ONE_SIGMA = 0.6827

@@ -7,8 +7,8 @@ import json
 from twin.jobs.common import add_run_arguments, outputs, progress_printer
 from twin.jobs.dock.report import DOCKED
 from twin.jobs.dock.run import run_dock
-from twin import paper
-from twin.paper import LOCAL
+from twin.kernel import paper
+from twin.kernel.paper import LOCAL
 
 #: What a study summarises: the true final errors.
 METRICS = ("final.true.position_error_mm", "final.true.angle_error_deg")

@@ -21,7 +21,7 @@ import numpy as np
 from twin.cell.compose import fork_fixture_spec
 from twin.cell.wing_part import wing_part_spec
 from twin.cell.layout import AsBuilt, Thermal
-from twin.transforms import inv_T, quat_wxyz_from_matrix
+from twin.kernel.transforms import inv_T, quat_wxyz_from_matrix
 
 #: Distances beyond this are not resolved [m]: only the approach matters.
 DIST_MAX = 0.02

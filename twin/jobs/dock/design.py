@@ -10,11 +10,11 @@ import dataclasses
 
 import numpy as np
 
-from twin import igps_field
+from twin.kernel import igps_field
 from twin.cell.compose import PLUNGER_TIP_RADIUS, plunger_geometry, plunger_mounts
 from twin.cell.layout import FeaturePoints
 from twin.solvers import docking_metrics, joint, joints, lug_in_fork, plane_angles, uncertainty
-from twin.transforms import make_T, transform_points
+from twin.kernel.transforms import make_T, transform_points
 
 
 @dataclasses.dataclass(frozen=True)
@@ -76,7 +76,7 @@ class DockDesign:
         forks = tuple(joint.Fork(o, self.plunger_mounts, self.plunger_zero_reach, self.lug_half_thickness, K,
                                  T_tw @ T_cam) for o, K, T_cam in zip(self.features.lug_holes, Ks, T_world_cams))
         fs, ig, dk = self.fork_sources, self.igps, self.dock
-        # the field is a nuisance of its own (its form, `twin.igps_field`): the angles' own 1σ is
+        # the field is a nuisance of its own (its form, `twin.kernel.igps_field`): the angles' own 1σ is
         # the sweep noise over √n
         white = lambda n: float(ig.angle_noise_rad / np.sqrt(n))  # noqa: E731
         sig = joint.Sigmas(angle_fixture=white(dk.fixture_igps_sweeps),

@@ -12,15 +12,15 @@ import functools
 
 import numpy as np
 
-from twin.errors import SolverError
-from twin.hexapod.geometry import forward_kinematics
+from twin.kernel.errors import SolverError
+from twin.kernel.hexapod_geometry import forward_kinematics
 from twin.instruments.suite import FIXTURE_RECEIVERS, RECEIVERS
 from twin.jobs.dock import in_position
 from twin.instruments.igps import SWEEP_PERIOD
 from twin.jobs.dock.safety import StopRun
 from twin.solvers import registration, uncertainty
 from twin.solvers.rays import averaged_angles, locate_averaged
-from twin.transforms import inv_T, make_T, transform_points
+from twin.kernel.transforms import inv_T, make_T, transform_points
 
 
 

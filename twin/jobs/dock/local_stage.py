@@ -11,7 +11,7 @@ import functools
 
 import numpy as np
 
-from twin.errors import SolverError
+from twin.kernel.errors import SolverError
 from twin.jobs.dock import in_position
 from twin.jobs.dock.design import PLUNGER_READS  # 1 ms apart: read at 1 kHz
 from twin.jobs.dock.global_stage import base_estimate, igps_pose
@@ -21,7 +21,7 @@ from twin.solvers import joint, legs, lug_in_fork, monocular, paper_local, plane
 from twin.solvers.circle import find_circle
 from twin.solvers.quantiles import chi2_ppf
 from twin.solvers.uncertainty import pose_log
-from twin.transforms import inv_T, transform_points
+from twin.kernel.transforms import inv_T, transform_points
 
 #: Each plunger measures along +y of its fork (the hole axis).
 PLUNGER_AXIS = np.array([0.0, 1.0, 0.0])

@@ -22,7 +22,7 @@ import numpy as np
 from twin.cell.base import compiled
 from twin.cell.compose import compose_cell
 from twin.cell.layout import FIXTURE_SURFACES, build_layout, check_reachable, fixture_surface
-from twin.errors import ScenarioError, TwinError
+from twin.kernel.errors import ScenarioError, TwinError
 from twin.instruments import sight
 from twin.instruments.cameras import intrinsics_from_model
 from twin.instruments.suite import FIXTURE_RECEIVERS, RECEIVERS
@@ -30,7 +30,7 @@ from twin.jobs.dock.design import dock_design
 from twin.jobs.dock.local_stage import paper_estimator
 from twin.solvers import chain, joint
 from twin.solvers.rays import azimuth_elevation
-from twin.transforms import T_MJCAM_CVCAM, T_from_mujoco, inv_T, quat_wxyz_from_matrix
+from twin.kernel.transforms import T_MJCAM_CVCAM, T_from_mujoco, inv_T, quat_wxyz_from_matrix
 
 #: A plunger's sleeve, radius [m] (models/mjcf/fork_fixture: the sleeve geoms).
 SLEEVE_RADIUS = 0.006

@@ -10,7 +10,7 @@ from twin.jobs.dock.global_stage import igps_pose, take_sweeps
 from twin.jobs.dock.safety import StopRun
 from twin.solvers import docking_metrics, plane_angles, registration
 from twin.solvers.rays import averaged_angles, locate_averaged
-from twin.transforms import inv_T, make_T, rotation_angle, transform_points
+from twin.kernel.transforms import inv_T, make_T, rotation_angle, transform_points
 
 
 def remeasure(run) -> None:

@@ -18,10 +18,10 @@ from pathlib import Path
 import numpy as np
 
 from twin.cell import build_cell
-from twin.errors import WorkspaceError
-from twin.hexapod.controller import LegController
-from twin.hexapod.drive import DriveLog, follow, settle
-from twin.hexapod.motion import quintic_path, ruckig_path
+from twin.kernel.errors import WorkspaceError
+from twin.controllers.hexapod.controller import LegController
+from twin.controllers.hexapod.drive import DriveLog, follow, settle
+from twin.controllers.hexapod.motion import quintic_path, ruckig_path
 from twin.instruments.suite import build_instruments
 from twin.jobs.dock.actual import actual, ratios
 from twin.jobs.dock.clearance import ClearanceWatch
@@ -35,9 +35,9 @@ from twin.jobs.dock.report import (DOCKED, STOPPED, DockReport, Stage, record_fo
                                    sign_off)
 from twin.jobs.dock.safety import ContactWatch, StopRun
 from twin.jobs.dock.truth import Truth
-from twin.signals import interrupted
+from twin.kernel.signals import interrupted
 from twin.solvers import uncertainty
-from twin.transforms import inv_T, transform_points
+from twin.kernel.transforms import inv_T, transform_points
 
 #: Simulated time between recorded poses and leg lengths [s]; the settle watch period.
 RECORD_PERIOD = 0.05

@@ -12,7 +12,7 @@ Two watches look at the lugs and their forks every 10 ms of every motion and set
 
 from __future__ import annotations
 
-from twin.errors import TwinError
+from twin.kernel.errors import TwinError
 
 
 class StopRun(TwinError):

@@ -1,6 +1,6 @@
 """The docking cell's switchable error sources, for `twin budget`: each with the scenario
 keys that switch it off (docs/error-sources.md gives every magnitude and its source), and the
-random streams a Sobol budget redraws (`twin.seeding.Streams`)."""
+random streams a Sobol budget redraws (`twin.kernel.seeding.Streams`)."""
 
 from __future__ import annotations
 

@@ -7,7 +7,7 @@ import numpy as np
 
 from twin.jobs.dock.clearance import lug_fork_pairs, smallest_distance
 from twin.solvers import floor, plane_angles
-from twin.transforms import inv_T, make_T, transform_points
+from twin.kernel.transforms import inv_T, make_T, transform_points
 
 
 class Truth:

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from twin.errors import SolverError
+from twin.kernel.errors import SolverError
 from twin.solvers import helmert
-from twin.transforms import make_T
+from twin.kernel.transforms import make_T
 
 #: Fixed reference pattern of the gantry frame (fractions of the X and Y strokes); beyond
 #: these, further references are drawn from a fixed-seed stream: a calibration routine.

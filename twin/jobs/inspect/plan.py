@@ -11,7 +11,7 @@ import dataclasses
 import numpy as np
 
 from twin.solvers import gantry_plan, tour
-from twin.transforms import transform_points
+from twin.kernel.transforms import transform_points
 
 #: Reach kept free at each end of the X stroke for the AGV's stopping error [m].
 STATION_MARGIN = 0.025

@@ -14,11 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-from twin.errors import TwinError
-from twin.mesh import TriangleMesh
-from twin.paper import BANDS
+from twin.kernel.errors import TwinError
+from twin.kernel.mesh import TriangleMesh
+from twin.kernel.paper import BANDS
 from twin.solvers import surface
-from twin.transforms import inv_T, pose_error, transform_points
+from twin.kernel.transforms import inv_T, pose_error, transform_points
 
 BAND_LABELS = ["0–0.2", "0.2–0.4", "0.4–0.6", "0.6–0.8", ">0.8"]
 

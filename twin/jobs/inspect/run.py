@@ -1,7 +1,7 @@
 """`twin inspect`: the gantry paper's AGV-and-gantry surface inspection, end to end in physics.
 
 1. **Plan** (`plan`): points, stations and tours from the CAD.
-2. **Drive** (`twin.agv.drive`): the AGV drives to each station on its velocity servos under
+2. **Drive** (`twin.controllers.agv.drive`): the AGV drives to each station on its velocity servos under
    tracker feedback and stops with a stopping error.
 3. **Frame** and **points** (`measure`): the gantry frame from reference points, then every
    point of the station's tour, closed on the tracker.
@@ -18,14 +18,14 @@ from pathlib import Path
 
 import numpy as np
 
-from twin.agv.drive import drive_to
-from twin.agv.gantry import HOME, GantryAxes
+from twin.controllers.agv.drive import drive_to
+from twin.controllers.agv.gantry import HOME, GantryAxes
 from twin.cell.inspection import build_inspection_cell, tooling_points
-from twin.errors import SolverError
+from twin.kernel.errors import SolverError
 from twin.instruments.suite import build_inspection_instruments
 from twin.jobs.inspect import measure, report
 from twin.jobs.inspect.plan import plan_inspection
-from twin.signals import interrupted
+from twin.kernel.signals import interrupted
 
 #: Simulated time between recorded poses [s].
 RECORD_PERIOD = 0.05

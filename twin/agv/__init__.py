@@ -1,3 +1,0 @@
-"""The inspection AGV's controllers: driving to a station under tracker feedback
-(`drive`) and the 3-axis gantry's moves (`gantry`). Like `twin.hexapod`, they move the
-mechanism only through its actuators."""
