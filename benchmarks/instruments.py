@@ -25,7 +25,8 @@ import numpy as np
 from twin.cell import build_cell
 from twin.instruments import offscreen
 from twin.instruments.cameras import Camera
-from twin.instruments.suite import RECEIVERS, build_instruments
+from twin.instruments.suite import RECEIVERS
+from twin.jobs.dock.instruments import docking_instruments
 from twin.scenario import load_scenario
 from twin.solvers.rays import locate_receivers
 
@@ -47,7 +48,7 @@ def main() -> None:
     args = ap.parse_args()
     s = load_scenario(ROOT / "scenarios" / "fork_lug_docking.toml")
     cell = build_cell(s)
-    ins = build_instruments(cell)
+    ins = docking_instruments(cell)
 
     print("rendering (EGL, llvmpipe), medians")
     setups = []

@@ -58,7 +58,7 @@ def main() -> None:
         T1[0, 3] -= 0.02  # 20 mm at 10 mm/s: ~3.8 s of simulated motion
         t = time.perf_counter()
         log = DriveLog()
-        move_to(cell, ctl, T0, T1, log=log)
+        move_to(cell, ctl, T0, T1, limits=cell.scenario.hexapod, log=log)
         drive_times.append((time.perf_counter() - t, log.sim_time))
     rows["hold"] = cell_times
 

@@ -29,14 +29,14 @@ t0 = time.perf_counter()
 os.environ.setdefault("MUJOCO_GL", "egl")
 import twin.jobs.dock  # noqa: F401
 from twin.cell import build_cell
-from twin.instruments.suite import build_instruments
+from twin.jobs.dock.instruments import docking_instruments
 from twin.jobs.dock.actual import actual
 from twin.jobs.dock.run import DockingRun, run_dock
 from twin.scenario import load_scenario
 out = {"imports": time.perf_counter() - t0}
 t = time.perf_counter(); s = load_scenario(sys.argv[1]); out["scenario"] = time.perf_counter() - t
 t = time.perf_counter(); cell = build_cell(actual(s), seed=1); out["cell (compose, compile)"] = time.perf_counter() - t
-t = time.perf_counter(); ins = build_instruments(cell); out["instruments (render targets, lens maps)"] = time.perf_counter() - t
+t = time.perf_counter(); ins = docking_instruments(cell); out["instruments (render targets, lens maps)"] = time.perf_counter() - t
 ins.close()
 t = time.perf_counter(); run = DockingRun(s, seed=1); full = time.perf_counter() - t; run.close()
 out["run set-up in all (cell, instruments, design, watch)"] = full

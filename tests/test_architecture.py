@@ -96,3 +96,30 @@ def test_every_registered_job_implements_the_protocol():
             assert impl.METRICS and set(impl.PAPER_LIMITS) <= set(impl.METRICS), job.name
     # the study can run both scenario kinds
     assert all(hasattr(JOBS[k].impl(), "trial") for k in SCHEMAS)
+
+
+def _reads_the_scenario(text: str) -> list[int]:
+    """Lines that take or read a whole scenario: a parameter named `scenario`, an attribute
+    `.scenario` (a cell's), or an import from twin.scenario."""
+    hits = []
+    for node in ast.walk(ast.parse(text)):
+        if isinstance(node, ast.arg) and node.arg == "scenario":
+            hits.append(node.lineno)
+        elif isinstance(node, ast.Attribute) and node.attr == "scenario":
+            hits.append(node.lineno)
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("twin.scenario"):
+            hits.append(node.lineno)
+    return hits
+
+
+def test_instruments_solvers_and_controllers_take_their_sections_not_the_scenario():
+    """Issue 42: each is handed the tables it reads (`[plungers]`, `[hexapod]`'s limits, …),
+    composed once by the job (`jobs/dock/instruments.py`). The cell's builders still take the
+    whole scenario (not yet: cell/ is the world composed from it)."""
+    found = {str(p.relative_to(ROOT)): lines for pkg in ("instruments", "solvers", "controllers")
+             for p in (TWIN / pkg).rglob("*.py") if (lines := _reads_the_scenario(p.read_text()))}
+    assert not found, found
+    # the check sees each kind when there is one
+    assert _reads_the_scenario("def f(scenario):\n    pass\n") == [1]
+    assert _reads_the_scenario("x = cell.scenario.hexapod\n") == [1]
+    assert _reads_the_scenario("from twin.scenario.dock import PlungerConfig\n") == [1]

@@ -96,15 +96,15 @@ def _dock_true_geometry(cell, ins):
     ins.plungers.retract(True)
     base = lambda T: inv_T(L.T_world_base_true) @ T @ inv_T(L.T_platform_part)  # noqa: E731
     T1 = base(L.T_world_fixture_true @ inv_T(L.T_world_part_target) @ L.T_world_part_standoff)
-    move_to(cell, ctl, L.T_base_platform_initial, T1, log=log)
-    move_to(cell, ctl, T1, base(L.T_world_fixture_true), log=log)
+    move_to(cell, ctl, L.T_base_platform_initial, T1, limits=cell.scenario.hexapod, log=log)
+    move_to(cell, ctl, T1, base(L.T_world_fixture_true), limits=cell.scenario.hexapod, log=log)
     ins.plungers.retract(False)
     settle(cell, 1.0, log=log)
 
 
 def test_lug_and_fork_face_tilts_show_up_in_that_forks_plunger_angles():
     from twin.cell.compose import plunger_mounts
-    from twin.instruments.suite import build_instruments
+    from twin.jobs.dock.instruments import docking_instruments
     from twin.jobs.dock.design import dock_design
     from twin.jobs.dock.local_stage import PLUNGER_AXIS, plunger_travels
     from twin.jobs.dock.truth import Truth
@@ -112,7 +112,7 @@ def test_lug_and_fork_face_tilts_show_up_in_that_forks_plunger_angles():
 
     scenario = _only(feature_angle_deg=0.02)
     cell = build_cell(scenario, seed=2)
-    ins = build_instruments(cell)
+    ins = docking_instruments(cell)
     try:
         _dock_true_geometry(cell, ins)
 
@@ -125,7 +125,7 @@ def test_lug_and_fork_face_tilts_show_up_in_that_forks_plunger_angles():
         truth = Truth(cell).forks()
         measured = []
         for k in range(3):
-            pts = plane_angles.contact_points(plunger_mounts(scenario), PLUNGER_AXIS, design.plunger_zero_reach,
+            pts = plane_angles.contact_points(plunger_mounts(scenario.part, scenario.forks), PLUNGER_AXIS, design.plunger_zero_reach,
                                               travel[k])
             f = plane_angles.face_angles(pts)
             measured.append((np.degrees(f.alpha), np.degrees(f.gamma)))
@@ -155,7 +155,7 @@ def test_default_final_attitude_is_the_one_its_as_built_faces_imply(dock_runs, s
     ab = build_cell(s, seed=seed).layout.as_built
     rotvecs = lambda Ts: np.array([Rotation.from_matrix(T[:3, :3]).as_rotvec() for T in Ts])  # noqa: E731
     w = rotvecs(ab.T_fork_dev) - rotvecs(ab.T_lug_dev)
-    mounts, axis = plunger_mounts(s), np.array([0.0, 1.0, 0.0])
+    mounts, axis = plunger_mounts(s.part, s.forks), np.array([0.0, 1.0, 0.0])
 
     def tilt(q):
         f = plane_angles.face_angles(plane_angles.contact_points(mounts, axis, 0.02, q))
@@ -282,7 +282,8 @@ def test_the_global_measurement_is_as_uncertain_as_its_sources_imply():
     (a source silently gone) or too large (an unexplained error) fails: the mean square must lie
     within the χ² bounds of 8 seeds, widened for the field's correlation [0.4, 2.5]."""
     from twin.instruments.calibration import calibrated_pose
-    from twin.instruments.suite import FIXTURE_RECEIVERS, RECEIVERS, build_instruments
+    from twin.instruments.suite import FIXTURE_RECEIVERS, RECEIVERS
+    from twin.jobs.dock.instruments import docking_instruments
     from twin.jobs.dock.design import dock_design
     from twin.solvers.rays import azimuth_elevation
     from twin.kernel.transforms import transform_points
@@ -293,7 +294,7 @@ def test_the_global_measurement_is_as_uncertain_as_its_sources_imply():
     emp, pred = [], []
     for seed in range(8):
         cell = build_cell(s, seed=seed)
-        ins = build_instruments(cell)
+        ins = docking_instruments(cell)
         try:
             design = dock_design(s, cell.layout)
             th = cell.layout.thermal

@@ -11,7 +11,7 @@ from twin.controllers.hexapod.drive import DriveLog, move_to, settle
 from twin.instruments.cameras import Camera
 from twin.instruments.encoders import Encoders
 from twin.instruments.reading import ReadingLog
-from twin.instruments.suite import build_instruments
+from twin.jobs.dock.instruments import docking_instruments
 from twin.instruments.tracker import LaserTracker
 from twin.solvers import rays
 from twin.solvers.circle import find_circle
@@ -44,16 +44,16 @@ def docked(ideal_scenario):
     """The cell with the lugs driven into their forks by the legs (true geometry: the test
     harness knows where the forks are), plungers released onto the lug faces."""
     cell = build_cell(ideal_scenario)
-    ins = build_instruments(cell)
+    ins = docking_instruments(cell)
     L = cell.layout
     ctl = LegController(cell.model, cell.data, L.hexapod_true)
     log = DriveLog()
     ctl.hold(L.T_base_platform_initial)
     ins.plungers.retract(True)
     T1 = _base_pose(cell, L.T_world_part_standoff)
-    move_to(cell, ctl, L.T_base_platform_initial, T1, log=log)
+    move_to(cell, ctl, L.T_base_platform_initial, T1, limits=cell.scenario.hexapod, log=log)
     T2 = _base_pose(cell, L.T_world_part_target)
-    move_to(cell, ctl, T1, T2, log=log)
+    move_to(cell, ctl, T1, T2, limits=cell.scenario.hexapod, log=log)
     ins.plungers.retract(False)
     settle(cell, 1.0, log=log)
     yield cell, ins, ctl, T2
@@ -64,7 +64,7 @@ def docked(ideal_scenario):
 
 def test_igps_angle_noise_matches_model(ideal_scenario):
     cell = build_cell(ideal_scenario, seed=11)
-    ins = build_instruments(cell)
+    ins = docking_instruments(cell)
     readings = [r for _ in range(70) for r in ins.igps.measure() if r.valid]
     err = np.array([r.measured - r.true for r in readings])
     sigma = ideal_scenario.igps.angle_noise_arcsec * ARCSEC
@@ -76,7 +76,7 @@ def test_igps_point_error_is_about_0_12_mm(ideal_scenario):
     """P_A3 seen by all 6 transmitters: 3-D RMS error of the ray intersection (true poses).
     (P_A1 and P_A2 are hidden from transmitter 1 by the fixture's frame wall at stand-off.)"""
     cell = build_cell(ideal_scenario, seed=12)
-    ins = build_instruments(cell)
+    ins = docking_instruments(cell)
     tx = {t.name: t.T_world_true for t in ins.igps.transmitters}
     truth = cell.data.site_xpos[cell.model.site("part/P_A3").id]
     errs = []
@@ -93,7 +93,7 @@ def test_igps_point_error_is_about_0_12_mm(ideal_scenario):
 
 def test_igps_calibrated_poses_differ_by_the_configured_error(ideal_scenario):
     cell = build_cell(ideal_scenario, seed=13)
-    ins = build_instruments(cell)
+    ins = docking_instruments(cell)
     dp = [t.T_world_calibrated[:3, 3] - t.T_world_true[:3, 3] for t in ins.igps.transmitters]
     assert 0 < np.abs(dp).max() < 6 * ideal_scenario.igps.calibration_position_error_mm * 1e-3
 
@@ -101,7 +101,7 @@ def test_igps_calibrated_poses_differ_by_the_configured_error(ideal_scenario):
 def test_occluded_receiver_and_smr_are_not_seen(ideal_scenario):
     """A block between transmitter 3 and P_A3, and between the tracker and one of two SMRs."""
     probe = build_cell(ideal_scenario, seed=7)
-    baseline = {(r.instrument, r.target) for r in build_instruments(probe).igps.measure() if not r.valid}
+    baseline = {(r.instrument, r.target) for r in docking_instruments(probe).igps.measure() if not r.valid}
     M1 = probe.data.xpos[probe.model.body("igps3/transmitter").id].copy()
     PA1 = probe.data.site_xpos[probe.model.site("part/P_A3").id].copy()
     head = probe.data.site_xpos[probe.model.site("tracker_head").id].copy()
@@ -117,7 +117,7 @@ def test_occluded_receiver_and_smr_are_not_seen(ideal_scenario):
             b.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01905, 0, 0], contype=0, conaffinity=0)
 
     cell = _custom_cell(ideal_scenario, edit)
-    ins = build_instruments(cell)
+    ins = docking_instruments(cell)
     readings = ins.igps.measure()
     blocked = [r for r in readings if not r.valid]
     assert {(r.instrument, r.target) for r in blocked} == baseline | {("igps3", "P_A3")}
@@ -200,7 +200,7 @@ def test_plungers_touch_and_noise_matches_model(docked, ideal_scenario):
     from twin.cell.compose import plunger_geometry
 
     travel = np.array([r.true[0] for r in readings[:12]])
-    assert np.abs(travel - plunger_geometry(ideal_scenario)["q_contact"]).max() < 1e-6
+    assert np.abs(travel - plunger_geometry(ideal_scenario.forks, ideal_scenario.plungers)["q_contact"]).max() < 1e-6
 
 
 def test_plunger_readings_follow_a_known_lug_motion_then_fault_out_of_stroke(docked):
@@ -211,7 +211,7 @@ def test_plunger_readings_follow_a_known_lug_motion_then_fault_out_of_stroke(doc
     finally:  # leave the cell docked for the tests after this one (tips out of the lug's way)
         ins.plungers.retract(True)
         settle(cell, 0.2, log=DriveLog())
-        move_to(cell, ctl, T_now[0], T_docked, log=DriveLog())
+        move_to(cell, ctl, T_now[0], T_docked, limits=cell.scenario.hexapod, log=DriveLog())
         ins.plungers.retract(False)
         settle(cell, 1.0, log=DriveLog())
 
@@ -223,7 +223,7 @@ def _plunger_motion(cell, ins, ctl, T_docked, T_now):
     # move the part +40 µm along the hole axis (towards the far-ear plungers' tips moving out)
     shift = make_T(p=[0.0, 40e-6, 0.0])
     T_new = _base_pose(cell, shift @ L.T_world_part_target)
-    move_to(cell, ctl, T_docked, T_new, log=DriveLog())
+    move_to(cell, ctl, T_docked, T_new, limits=cell.scenario.hexapod, log=DriveLog())
     T_now[0] = T_new
     settle(cell, 1.0, log=DriveLog())
     after = np.mean([[r.measured[0] for r in ins.plungers.measure()] for _ in range(50)], axis=0)
@@ -236,7 +236,7 @@ def _plunger_motion(cell, ins, ctl, T_docked, T_now):
     # back out of the fork until the lug clears all four tips (they sit 32 mm from the hole,
     # the lug reaches 40 mm beyond it): the tips extend to the end of their stroke
     T_out = _base_pose(cell, make_T(p=[0.12, 0.0, 0.0]) @ L.T_world_part_target)
-    move_to(cell, ctl, T_new, T_out, log=DriveLog())
+    move_to(cell, ctl, T_new, T_out, limits=cell.scenario.hexapod, log=DriveLog())
     T_now[0] = T_out
     settle(cell, 0.5, log=DriveLog())
     out = ins.plungers.measure()
@@ -247,7 +247,7 @@ def _plunger_motion(cell, ins, ctl, T_docked, T_now):
 
 def test_leg_encoders_quantise_to_their_resolution(ideal_scenario):
     cell = build_cell(ideal_scenario, seed=15)
-    ins = build_instruments(cell)
+    ins = docking_instruments(cell)
     L = cell.layout
     ctl = LegController(cell.model, cell.data, L.hexapod_true)
     T0 = L.T_base_platform_initial
@@ -388,7 +388,7 @@ def test_an_aoi_is_the_crop_of_the_whole_sensor(docked, ideal_scenario):
 def test_readings_are_bit_identical_under_a_seed(ideal_scenario):
     def run(seed):
         cell = build_cell(ideal_scenario, seed=seed)
-        ins = build_instruments(cell)
+        ins = docking_instruments(cell)
         log = ReadingLog(cell.seed)
         log.extend(ins.igps.measure())
         log.extend(ins.plungers.measure())

@@ -34,7 +34,7 @@ class Cell:
         f = feature_points(s)
         self.t_half = s.part.lug_thickness / 2.0
         self.zero_reach = 0.01
-        self.mounts = plunger_mounts(s)
+        self.mounts = plunger_mounts(s.part, s.forks)
         self.tx = {}
         for i, t in enumerate(s.igps.transmitters, start=1):
             yaw = np.radians(t.yaw_deg)

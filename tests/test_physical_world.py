@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from twin.cell import build_cell
-from twin.instruments.suite import RECEIVERS, build_instruments
+from twin.instruments.suite import RECEIVERS
+from twin.jobs.dock.instruments import docking_instruments
 from twin.scenario import load_scenario
 from twin.solvers.rays import locate_receivers
 
@@ -25,7 +26,7 @@ def _point_errors(s, n_sweeps, seeds):
     one, many = [], []
     for seed in seeds:
         cell = build_cell(s, seed=seed)
-        ins = build_instruments(cell)
+        ins = docking_instruments(cell)
         try:
             taken = [ins.igps.measure(list(RECEIVERS)) for _ in range(n_sweeps)]
             cal = ins.igps.calibrated_poses()
@@ -123,7 +124,7 @@ def test_the_igps_network_reads_a_warmed_mast_as_a_raised_receiver():
     errs = {}
     for drift in (th.drift_k_per_h, 0.0):
         cell = build_cell(load_scenario(DEFAULT, quiet | FIXED | {"thermal.drift_k_per_h": drift}), seed=0)
-        ins = build_instruments(cell)
+        ins = docking_instruments(cell)
         fix = locate_receivers([ins.igps.measure(["P_A3"])], ins.igps.calibrated_poses())["P_A3"][0].point
         errs[drift] = fix - cell.data.site_xpos[cell.model.site("part/P_A3").id]
         ins.close()
@@ -247,7 +248,7 @@ def test_a_plunger_reads_a_face_pushed_in_higher_than_extended_by_its_hysteresis
     s = load_scenario(DEFAULT, AS_BUILT_OFF | PHYSICS_OFF | {"plungers.noise_um": 0.0,
                                                               "plungers.hysteresis_um": band_um})
     cell = build_cell(s, seed=1)
-    ins = build_instruments(cell)
+    ins = docking_instruments(cell)
     try:
         _dock_true_geometry(cell, ins)
         L = cell.layout
@@ -261,12 +262,12 @@ def test_a_plunger_reads_a_face_pushed_in_higher_than_extended_by_its_hysteresis
             return np.array([x.measured[0] - x.true[0] for x in r])
         ctl.hold(base(0.0))
         settle(cell, 0.3, log=log)
-        move_to(cell, ctl, base(0.0), base(-30e-6), log=log)  # onto the plungers: tips pushed in
-        move_to(cell, ctl, base(-30e-6), base(0.0), log=log)  # back: the tips follow out
+        move_to(cell, ctl, base(0.0), base(-30e-6), limits=cell.scenario.hexapod, log=log)  # onto the plungers: tips pushed in
+        move_to(cell, ctl, base(-30e-6), base(0.0), limits=cell.scenario.hexapod, log=log)  # back: the tips follow out
         settle(cell, 0.3, log=log)
         extended = lag()
-        move_to(cell, ctl, base(0.0), base(30e-6), log=log)   # away from the plungers: tips follow out
-        move_to(cell, ctl, base(30e-6), base(0.0), log=log)   # back: tips pushed in
+        move_to(cell, ctl, base(0.0), base(30e-6), limits=cell.scenario.hexapod, log=log)   # away from the plungers: tips follow out
+        move_to(cell, ctl, base(30e-6), base(0.0), limits=cell.scenario.hexapod, log=log)   # back: tips pushed in
         settle(cell, 0.3, log=log)
         pushed = lag()
     finally:

@@ -79,8 +79,8 @@ def test_the_forks_predicted_covariance_matches_a_monte_carlo_of_its_sources():
 
     s = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "fork_lug_docking.toml")
     t_half = s.part.lug_thickness / 2.0
-    g = L.ForkGeometry(plunger_mounts(s), np.array([0.0, 1.0, 0.0]),
-                       plunger_geometry(s)["tip_centre"] + PLUNGER_TIP_RADIUS, t_half, np.eye(3), np.zeros(3))
+    g = L.ForkGeometry(plunger_mounts(s.part, s.forks), np.array([0.0, 1.0, 0.0]),
+                       plunger_geometry(s.forks, s.plungers)["tip_centre"] + PLUNGER_TIP_RADIUS, t_half, np.eye(3), np.zeros(3))
     K = intrinsics(s.camera.width_px, s.camera.height_px, s.camera.pixel_um * 1e-6, s.camera.focal_mm * 1e-3)
     # camera on +y looking at the hole along −y (its optical z), its x along the fork's x
     R_cam = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])

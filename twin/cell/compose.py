@@ -85,13 +85,13 @@ def hexapod_spec(s, layout: CellLayout) -> mujoco.MjSpec:
 PLUNGER_TIP_RADIUS = 0.0015
 
 
-def plunger_geometry(s) -> dict:
+def plunger_geometry(forks, plungers) -> dict:
     """Where a plunger's numbers come from (models/mjcf/fork_fixture/README.md).
 
     The plunger body sits on the far ear's outer face, z towards the lug. Reading q = tip
     travel from the retracted stop; retracted, the tip's front is `retract_clearance_mm`
     behind the ear's inner face; the nominal lug face is `clearance/2` beyond that face."""
-    f, pl = s.forks, s.plungers
+    f, pl = forks, plungers
     t = f.ear_thickness_mm * 1e-3
     clearance = pl.retract_clearance_mm * 1e-3
     tip_centre = t - clearance - PLUNGER_TIP_RADIUS
@@ -101,13 +101,13 @@ def plunger_geometry(s) -> dict:
             "stiffness": k, "springref": q_contact + pl.contact_force_n / k}
 
 
-def plunger_mounts(s) -> np.ndarray:
+def plunger_mounts(part, forks) -> np.ndarray:
     """(4, 3) design positions of a fork's plunger mounts in the fork frame: on the far ear's
     outer face, at `forks.plunger_radius_mm` about the hole, 45° off the fork axes; each
     plunger measures along +y (the hole axis)."""
-    gap = (s.part.lug_thickness_mm + s.forks.clearance_mm) * 1e-3
-    y_out = gap / 2.0 + s.forks.ear_thickness_mm * 1e-3
-    r = s.forks.plunger_radius_mm * 1e-3
+    gap = (part.lug_thickness_mm + forks.clearance_mm) * 1e-3
+    y_out = gap / 2.0 + forks.ear_thickness_mm * 1e-3
+    r = forks.plunger_radius_mm * 1e-3
     angles = [np.pi / 4.0 + j * np.pi / 2.0 for j in range(4)]
     return np.array([[r * np.cos(a), -y_out, r * np.sin(a)] for a in angles])
 
@@ -116,7 +116,7 @@ def fork_fixture_spec(s, layout: CellLayout) -> mujoco.MjSpec:
     """The fork fixture, forks at the lug positions; plungers, sleeves, cameras and the fixed
     side's iGPS receivers placed — the forks, plungers and receivers as built."""
     p, f, cam = s.part, s.forks, s.camera
-    pg = plunger_geometry(s)
+    pg = plunger_geometry(s.forks, s.plungers)
     spec = load("fork_fixture/fork_fixture.xml")
     replace_mesh(spec, "ear", *meshes.ear_plate(p, f))
     gap = (p.lug_thickness_mm + f.clearance_mm) * 1e-3
@@ -125,7 +125,7 @@ def fork_fixture_spec(s, layout: CellLayout) -> mujoco.MjSpec:
     y_ear = gap / 2.0 + t / 2.0
     y_out = gap / 2.0 + t
     back = meshes.EAR_BACK
-    mounts = plunger_mounts(s)
+    mounts = plunger_mounts(s.part, s.forks)
     sensor = (cam.width_px * cam.pixel_um * 1e-6, cam.height_px * cam.pixel_um * 1e-6)
     as_built = layout.as_built
     fixture = spec.body("fixture")

@@ -22,7 +22,6 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from twin.cell.compose import plunger_geometry
 from twin.instruments.reading import Reading, invalid
 
 QUANTITIES = ("travel_m",)
@@ -33,11 +32,12 @@ MIN_FORCE = 0.01
 
 
 class PlungerSet:
-    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, scenario, rng: np.random.Generator,
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, config, geometry: dict, rng: np.random.Generator,
                  forks: int = 3, per_fork: int = 4, prefix: str = "fixture/"):
+        """`config`: the `[plungers]` table; `geometry`: `cell.compose.plunger_geometry`'s."""
         self.model, self.data = model, data
-        self.config = scenario.plungers
-        self.geometry = plunger_geometry(scenario)
+        self.config = config
+        self.geometry = geometry
         self._noise = rng
         self.names = [f"fork{k}_plunger{j}" for k in range(1, forks + 1) for j in range(1, per_fork + 1)]
         self.sensor_adr = np.array([model.sensor_adr[model.sensor(f"{prefix}{n}_reading").id] for n in self.names])

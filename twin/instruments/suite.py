@@ -47,9 +47,22 @@ class InspectionInstruments:
         pass
 
 
-def build_instruments(cell, receivers: tuple[str, ...] | None = None) -> DockingInstruments:
-    """The docking cell's instruments."""
-    s, m, d, rng = cell.scenario, cell.model, cell.data, cell.streams
+@dataclasses.dataclass(frozen=True)
+class DockingSections:
+    """The scenario's sections the docking cell's instruments are built from (the job picks
+    them: `jobs.dock.instruments`); no instrument sees the whole scenario."""
+
+    igps: object            # [igps]
+    tracker: object         # [tracker]
+    plungers: object        # [plungers]
+    plunger_geometry: dict  # cell.compose.plunger_geometry of [forks] and [plungers]
+    camera: object          # [camera]
+    encoder_resolution: float   # [hexapod] encoder_resolution
+
+
+def build_instruments(cell, s: DockingSections, receivers: tuple[str, ...] | None = None) -> DockingInstruments:
+    """The docking cell's instruments, from their sections of the scenario."""
+    m, d, rng = cell.model, cell.data, cell.streams
     names = (receivers or RECEIVERS) + EVALUATION_RECEIVERS
     sites = {n: m.site(f"part/{n}").id for n in names} | {n: m.site(f"fixture/{n}").id for n in FIXTURE_RECEIVERS}
     thermal = cell.layout.thermal
@@ -57,7 +70,7 @@ def build_instruments(cell, receivers: tuple[str, ...] | None = None) -> Docking
              for k, tx in enumerate(s.igps.transmitters, start=1)}
     igps = IgpsNetwork(m, d, s.igps, rng.igps, sites, field_rng=rng.igps_field, thermal_shift=risen)
     tracker = LaserTracker(m, d, s.tracker, rng.tracker)
-    plungers = PlungerSet(m, d, s, rng.plungers)
+    plungers = PlungerSet(m, d, s.plungers, s.plunger_geometry, rng.plungers)
     if s.plungers.hysteresis_um:
         cell.observers.append(plungers.follow)
     cam_rngs = rng.cameras.spawn(len(CAMERAS))
@@ -72,7 +85,7 @@ def build_instruments(cell, receivers: tuple[str, ...] | None = None) -> Docking
                                principal_sigma_px=s.camera.calibration_principal_px,
                                distortion_sigma=s.camera.calibration_distortion,
                                aoi=s.camera.aoi_px if name.endswith("_measure") else None)
-    legs = Encoders(m, d, [f"hexapod/leg{k}_encoder" for k in range(1, 7)], s.hexapod.encoder_resolution)
+    legs = Encoders(m, d, [f"hexapod/leg{k}_encoder" for k in range(1, 7)], s.encoder_resolution)
     return DockingInstruments(igps, tracker, plungers, cameras, legs)
 
 
@@ -89,10 +102,11 @@ def _fork_calibration_frame(layout, k: int) -> np.ndarray | None:
     return design @ inv_T(as_built)
 
 
-def build_inspection_instruments(cell) -> InspectionInstruments:
-    """The inspection cell's instruments: the tracker and the gantry's axis encoders."""
-    s, m, d = cell.scenario, cell.model, cell.data
-    tracker = LaserTracker(m, d, s.tracker, cell.streams.tracker)
-    encoders = Encoders(m, d, [f"agv/gantry_{a}_encoder" for a in "xyz"], s.gantry.encoder_resolution,
+def build_inspection_instruments(cell, tracker_config, encoder_resolution: float) -> InspectionInstruments:
+    """The inspection cell's instruments: the tracker (`[tracker]`) and the gantry's axis
+    encoders (`[gantry] encoder_resolution`)."""
+    m, d = cell.model, cell.data
+    tracker = LaserTracker(m, d, tracker_config, cell.streams.tracker)
+    encoders = Encoders(m, d, [f"agv/gantry_{a}_encoder" for a in "xyz"], encoder_resolution,
                         scale_errors=cell.as_built.scale)
     return InspectionInstruments(tracker, encoders)

@@ -97,7 +97,7 @@ def calibrate(cell, controller, tracker, legs, rng: np.random.Generator, poses: 
             check_workspace(given, T_cmd, "calibration pose")
         except TwinError:
             continue   # drawn outside the machine's reach: draw again (the drawing says so)
-        move_to(cell, controller, T_prev, T_cmd, log=log)
+        move_to(cell, controller, T_prev, T_cmd, limits=cell.scenario.hexapod, log=log)
         settle(cell, cell.scenario.sim.settle_s, log=log)
         T_prev = T_cmd
         # the base is read again at every pose: it stands on the AGV's wheels, which give as the
@@ -109,7 +109,7 @@ def calibrate(cell, controller, tracker, legs, rng: np.random.Generator, poses: 
             continue
         T_meas.append(inv_T(fit_transform(d_b, m_b).T) @ fit_transform(d_p, m_p).T)
         q.append(legs.values())
-    move_to(cell, controller, T_prev, T_home, log=log)   # back to the start, on the geometry it moved with
+    move_to(cell, controller, T_prev, T_home, limits=cell.scenario.hexapod, log=log)   # back to the start, on the geometry it moved with
     settle(cell, cell.scenario.sim.settle_s, log=log)
     try:
         cal = identify(given, np.array(T_meas), np.array(q))

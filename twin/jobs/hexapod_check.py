@@ -139,7 +139,7 @@ def run_hexapod_check(scenario, *, poses: int = 20, geometry: str | None = None,
     for i, T_cmd in enumerate(random_poses(cell.streams.check_poses, poses, translation=translation,
                                            rotation=rotation, T_home=T_home)):
         check_workspace(given, T_cmd, f"check pose {i + 1}")
-        move_to(cell, controller, T_prev, T_cmd, log=log)
+        move_to(cell, controller, T_prev, T_cmd, limits=cell.scenario.hexapod, log=log)
         settle(cell, cell.scenario.sim.settle_s, log=log)
         T_true = cell.T_base_platform_true()
         # What kinematics alone predicts: the true legs at the commanded encoder values.

@@ -20,7 +20,7 @@ from twin.cell import build_cell
 from twin.jobs.dock.actual import actual
 from twin.kernel.errors import TwinError
 from twin.instruments.reading import ReadingLog
-from twin.instruments.suite import build_instruments
+from twin.jobs.dock.instruments import docking_instruments
 from twin.kernel.arguments import natural
 from twin.kernel.outdir import make_out_dir
 from twin.solvers.rays import locate_receivers
@@ -43,7 +43,7 @@ def run_measure(scenario, *, seed: int | None = None, out: Path | None = None) -
     if out is not None:
         make_out_dir(out)   # before anything is read
     cell = build_cell(actual(scenario), seed=seed)   # the instruments read the world as it is
-    ins = build_instruments(cell)
+    ins = docking_instruments(cell)
     try:
         log = ReadingLog(cell.seed)
         sweep = ins.igps.measure()

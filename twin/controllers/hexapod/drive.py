@@ -27,13 +27,13 @@ class DriveLog:
     joint_residual: bool = True
 
 
-def move_to(cell, controller: LegController, T_from: np.ndarray, T_to: np.ndarray, *,
+def move_to(cell, controller: LegController, T_from: np.ndarray, T_to: np.ndarray, *, limits,
             log: DriveLog, monitor_every: int = 10) -> float:
     """Move the platform from pose `T_from` to `T_to` (both in `base`) on the quintic path
-    within the scenario's leg limits; returns the path duration [s]."""
-    hx = cell.scenario.hexapod
-    path = quintic_path(controller.geometry, T_from, T_to, max_velocity=hx.max_velocity,
-                        max_acceleration=hx.max_acceleration, max_jerk=hx.max_jerk)
+    within the legs' `limits` (the `[hexapod]` table's max_velocity, max_acceleration and
+    max_jerk); returns the path duration [s]."""
+    path = quintic_path(controller.geometry, T_from, T_to, max_velocity=limits.max_velocity,
+                        max_acceleration=limits.max_acceleration, max_jerk=limits.max_jerk)
     follow(cell, controller, path, log=log, monitor_every=monitor_every)
     return path.duration
 

@@ -170,8 +170,8 @@ def dock_design(scenario, layout) -> DockDesign:
     return DockDesign(
         features=layout.features, T_world_target=layout.T_world_part_target,
         T_platform_part=layout.T_platform_part, T_base_platform_start=layout.T_base_platform_initial,
-        plunger_mounts=plunger_mounts(s),
-        plunger_zero_reach=plunger_geometry(s)["tip_centre"] + PLUNGER_TIP_RADIUS,
+        plunger_mounts=plunger_mounts(s.part, s.forks),
+        plunger_zero_reach=plunger_geometry(s.forks, s.plungers)["tip_centre"] + PLUNGER_TIP_RADIUS,
         lug_half_thickness=t_half, camera_depth=s.forks.camera_distance - t_half,
         hole_radius=s.part.hole_diameter / 2.0, agv_settle=s.agv.settle_s, igps=s.igps,
         mount_tolerance=s.as_built.receiver_mount, fork_sources=_fork_sources(s),

@@ -22,7 +22,7 @@ from twin.kernel.errors import WorkspaceError
 from twin.controllers.hexapod.controller import LegController
 from twin.controllers.hexapod.drive import DriveLog, follow, settle
 from twin.controllers.hexapod.motion import quintic_path, ruckig_path
-from twin.instruments.suite import build_instruments
+from twin.jobs.dock.instruments import docking_instruments
 from twin.jobs.dock.actual import actual, ratios
 from twin.jobs.dock.clearance import ClearanceWatch
 from twin.jobs.dock.design import dock_design, point_95
@@ -49,7 +49,7 @@ class DockingRun:
     def __init__(self, scenario, *, seed: int | None = None, recorder=None, progress=None, redraw=None):
         # the world is built as it actually is; the estimation knows only what is stated
         self.cell = build_cell(actual(scenario), seed=seed, redraw=redraw)
-        self.ins = build_instruments(self.cell)
+        self.ins = docking_instruments(self.cell)
         self.design = dock_design(scenario, self.cell.layout)
         self.truth = Truth(self.cell)
         self.rec = recorder

@@ -37,7 +37,7 @@ class InspectionRun:
         self.cell = build_inspection_cell(scenario, seed=seed, redraw=redraw)
         self.rec = recorder
         self.progress = progress or (lambda m: None)
-        ins = build_inspection_instruments(self.cell)
+        ins = build_inspection_instruments(self.cell, scenario.tracker, scenario.gantry.encoder_resolution)
         self.tracker, self.encoders = ins.tracker, ins.gantry_encoders
         self.r = scenario.gantry.smr_radius
         self.axes = GantryAxes(self.cell, self.step)
