@@ -58,11 +58,14 @@ FLUSH_SLICE_S = 0.5
 ENDING_FLUSH_S = 2.0
 
 
-#: The sinks that had not taken their recording by the deadline. rerun's client waits for such a
-#: sink without end when its stream is dropped (at the latest when the process exits), so the
-#: command's entry point ends the process without that wait once its outputs are written
-#: (`twin.front.cli.entry`).
+#: The sinks the process must not wait for at its exit: those that had not taken their recording by
+#: the deadline, and every viewer's stream. rerun's client waits for such a sink without end when
+#: its stream is dropped (at the latest when the process exits), so the command's entry point ends
+#: the process without that wait once its outputs are written (`twin.front.cli.entry`).
 ABANDONED: list[str] = []
+#: … and their recording streams, kept alive: a stream collected before the process ends waits in
+#: its `__del__` for the sink without end (seen: the run's report written, the command held there).
+_KEPT: list = []
 
 
 def warn(message: str) -> None:
@@ -202,6 +205,7 @@ class Recorder:
         deadline = ENDING_FLUSH_S if times_told() else FLUSH_DEADLINE_S
         end = time.monotonic() + deadline
         ABANDONED.append(self.sink)   # until it has taken everything (a signal may end the wait anywhere)
+        _KEPT.append(self.rec)
         while True:
             try:
                 self.rec.flush(timeout_sec=FLUSH_SLICE_S)
@@ -211,6 +215,10 @@ class Recorder:
                     warn(f"the recording sink {self.sink} had not taken the recording after "
                          f"{deadline:.0f} s ({str(exc).splitlines()[0]}); the recording is incomplete")
                     return
-        ABANDONED.remove(self.sink)
+        # A file has all of it. A viewer's stream stays listed (and alive) even when its flush
+        # returned: rerun's client may still hold the process at its exit for a viewer that
+        # accepted and never reads; what the flush delivered is delivered.
         if self.path is not None:
+            ABANDONED.remove(self.sink)
+            _KEPT.remove(self.rec)
             self.rec.disconnect()
