@@ -243,6 +243,16 @@ def test_a_line_reamed_joint_is_judged_by_its_ream_allowance():
         assert at["meets"] and not past["meets"]
     fit = joints.requirement_of(load_scenario(DEFAULT).joints.limit(), s.part.lug_thickness, s.joints.gap)
     assert fit.coaxiality == pytest.approx(20e-6, abs=1e-12)   # the default stays the pin's fit
+    assert (req.kind, fit.kind) == ("ream", "fit")
+    # the sign-off asks the question the requirement answers
+    from twin.reports.sign_off import verdict
+
+    so = {"joints_in": 2, "joints": 3, "kc": {"worst_mm": 0.1, "in_tolerance": True, "tolerance_mm": 0.2},
+          "believed": {}}
+    reamed = verdict({"status": "docked", "sign_off": so, "requirement": {"kind": "ream"}})
+    pinned = verdict({"status": "docked", "sign_off": so, "requirement": {"kind": "fit"}})
+    assert "2 of 3 joints' holes would clean up" in reamed and "pins" not in reamed
+    assert "2 of 3 pins would go in" in pinned
 
 
 @pytest.mark.parametrize("key, value, msg", [

@@ -68,6 +68,7 @@ class PinFit:
     lug_bore: tuple[float, float]
     ear_bore: tuple[float, float]
     text: str = ""        # the sizes as the drawing states them
+    kind = "fit"          # what the sign-off asks: will the pin go in
 
     def __post_init__(self):
         if self.pin[1] >= min(self.lug_bore[0], self.ear_bore[0]):
@@ -99,6 +100,7 @@ class ReamAllowance:
 
     allowance: float
     text: str = ""
+    kind = "ream"         # what the sign-off asks: will the reamer clean every hole up
 
     @property
     def radial_offset(self) -> float:

@@ -24,6 +24,13 @@ def _proven(b: dict, joints: int, req: dict) -> str:
     return out
 
 
+def _asked(r: dict) -> tuple[str, str]:
+    """The engineer's question and its answer's noun, by what the joint's requirement is."""
+    if (r.get("requirement") or {}).get("kind") == "ream":
+        return "Will the line-reaming clean every hole up?", "joints' holes would clean up"
+    return "Will the pins go in?", "pins would go in"
+
+
 def verdict(r: dict) -> str:
     """The run's first line: what the procedure did and what the sign-off says of it, one short
     sentence each (issue 40: "status: docked" below the tables while the headline said no pin
@@ -36,8 +43,8 @@ def verdict(r: dict) -> str:
     kc = so["kc"]
     accepted = so["joints_in"] == so["joints"] and kc["in_tolerance"]
     proven = so["believed"].get("joints_proven_in")
-    return (f"{done}. Sign-off: {'accepted' if accepted else 'rejected'}, {so['joints_in']} of {so['joints']} pins "
-            f"would go in, worst KC {_mm(kc['worst_mm'])} {'≤' if kc['in_tolerance'] else '>'} {_mm(kc['tolerance_mm'])}"
+    return (f"{done}. Sign-off: {'accepted' if accepted else 'rejected'}, {so['joints_in']} of {so['joints']} "
+            f"{_asked(r)[1]}, worst KC {_mm(kc['worst_mm'])} {'≤' if kc['in_tolerance'] else '>'} {_mm(kc['tolerance_mm'])}"
             + ("" if proven is None else f"; the cell's readings prove {proven} of {so['joints']} in") + ".")
 
 
@@ -49,7 +56,7 @@ def lines(r: dict) -> list[str]:
         return []
     w, b, kc = so["worst_joint"], so["believed"], so["kc"]
     req = r.get("requirement", {})
-    out = [f"Will the pins go in? {so['joints_in']} of {so['joints']} joints meet their requirement"
+    out = [f"{_asked(r)[0]} {so['joints_in']} of {so['joints']} joints meet their requirement"
            + (f" ({req['text']})" if req.get("text") else "") + ". "
            + f"Worst: fork {w['fork']}, radial offset {_mm(w['worst_coaxiality_mm'])}, "
            + (f"{_mm(-w['margins']['coaxiality_mm'])} over." if w["margins"]["coaxiality_mm"] < 0

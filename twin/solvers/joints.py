@@ -36,12 +36,13 @@ class Requirement:
     tilt: float           # the angle between the hole axes, at most
     gap: float            # the gap left between each lug face and its ear, at least
     source: str = ""      # what sets it, in words (the pin's fit)
+    kind: str = "fit"     # "fit": the pin into finished bores; "ream": the holes line-reamed after positioning
 
 
 def requirement_of(fit, lug_thickness: float, gap: float) -> Requirement:
     """The requirement a pin fit (`fits.PinFit`) or a ream allowance (`fits.ReamAllowance`) sets:
     its radial offset at each face, the tilt the same allows across the lug, and the stated gap."""
-    return Requirement(fit.radial_offset, fit.tilt(lug_thickness), gap, fit.text)
+    return Requirement(fit.radial_offset, fit.tilt(lug_thickness), gap, fit.text, fit.kind)
 
 
 @dataclasses.dataclass(frozen=True)

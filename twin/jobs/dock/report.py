@@ -127,7 +127,8 @@ def requirement(design) -> dict:
     # states coaxiality as its zone's diameter, twice that, and says so beside it
     out = {"coaxiality_mm": q.coaxiality * 1e3, "coaxiality_zone_diameter_mm": 2.0 * q.coaxiality * 1e3,
            "tilt_deg": float(np.degrees(q.tilt)), "gap_mm": q.gap * 1e3,
-           "kc_tolerance_mm": design.kc_tolerance * 1e3, "fit": q.source}
+           "kc_tolerance_mm": design.kc_tolerance * 1e3, "fit": q.source,
+           "kind": q.kind}
     out["text"] = (f"the lug-hole axis ≤ {out['coaxiality_mm']:.3f} mm (radial) from the ears' at each lug face "
                    f"(coaxiality Ø{out['coaxiality_zone_diameter_mm']:.3f} mm, ISO 1101)"
                    + (f", set by {q.source}" if q.source else "") + f"; axis tilt ≤ {out['tilt_deg']:.4f}°, "
