@@ -192,8 +192,10 @@ def _coverage(points: np.ndarray, centre: np.ndarray) -> float:
 
 def _noise_sigma(gray: np.ndarray) -> float:
     """The image's pixel noise σ [grey levels]: the robust spread of what a 2 px blur takes
-    out (edges are too few to move a median); never below a quantisation step's."""
-    hf = gray - cv2.GaussianBlur(gray, (0, 0), 2.0)
+    out (edges are too few to move a median), over every second pixel of every second row (the
+    medians of a full 1024 px frame cost 30 ms; a quarter of its pixels leave the estimate's own
+    spread at 0.2 %); never below a quantisation step's."""
+    hf = (gray - cv2.GaussianBlur(gray, (0, 0), 2.0))[::2, ::2]
     return max(float(1.4826 * np.median(np.abs(hf - np.median(hf)))), 0.3)
 
 

@@ -21,15 +21,36 @@ import numpy as np
 from twin.cell.compose import fork_fixture_spec
 from twin.cell.wing_part import wing_part_spec
 from twin.cell.layout import AsBuilt, Thermal
-from twin.kernel.transforms import inv_T, quat_wxyz_from_matrix
+from twin.kernel.transforms import inv_T, quat_wxyz_from_matrix, transform_points
 
 #: Distances beyond this are not resolved [m]: only the approach matters.
 DIST_MAX = 0.02
 #: A lug hole farther than this from its fork's [m] is out of reach of every ear (the lug box
 #: reaches 0.12 m from its hole, the fork's boxes 0.13 m): no distance query then.
 FAR = 0.3
-#: How often the watch looks [s]: every monitor call of the run (10 physics steps).
+#: How often the watch may look [s]: every monitor call of the run (10 physics steps).
 PERIOD = 0.01
+#: The share of the believed clearance's excess over the stop margin that the lugs may close
+#: before the watch looks again. A look is due only when the planned motion could have moved the
+#: lugs that far (`reach`), so no stop is missed, and the smallest clearance the watch records
+#: is within 1 / (1 - CLOSE_SHARE) = 4/3 of its excess over the margin.
+CLOSE_SHARE = 0.25
+
+
+def reach_radii(model: mujoco.MjModel, data: mujoco.MjData, geoms, centres: np.ndarray) -> np.ndarray:
+    """Each geom's reach [m] about its centre point (k, 3), world: the farthest its bounding
+    sphere (`geom_rbound`) extends from it; the kinematics must be current."""
+    return np.array([np.linalg.norm(data.geom_xpos[g] - c) + model.geom_rbound[g] for g, c in zip(geoms, centres)])
+
+
+def reach(R0: np.ndarray, c0: np.ndarray, R: np.ndarray, c: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """The farthest any point of k rigid bodies moves from their rotations R0 (..., k, 9) and
+    centre points c0 (..., k, 3) to R, c (the same shapes): (...), an upper bound on how much
+    any distance between them and a fixed body can close (a point at u from its centre moves by
+    |Δc + ΔR u| ≤ |Δc| + ‖ΔR‖_F |u|)."""
+    dR = np.sqrt(np.sum((R - R0) ** 2, axis=-1))
+    dc = np.sqrt(np.sum((c - c0) ** 2, axis=-1))
+    return np.max(dc + dR * radii, axis=-1)
 
 
 def lug_fork_pairs(model: mujoco.MjModel) -> list[tuple[int, int, str]]:
@@ -69,6 +90,10 @@ class DesignShadow:
         self.holes = design.features.lug_holes  # part frame = the forks' frame when docked
         self._quat = np.zeros(4)
         self.pairs = lug_fork_pairs(m)
+        # each lug box's reach about its hole, posed at the target (the part frame's identity)
+        self.clearance(np.eye(4))
+        self.radii = reach_radii(m, self.data, [g for g, _, _ in self.pairs[::3]],
+                                 transform_points(self.T_world_target, self.holes))
 
     def clearance(self, T_target_part: np.ndarray) -> tuple[float, str]:
         """Smallest lug–fork distance [m] (negative: overlap) with the part at `T_target_part`
@@ -95,6 +120,7 @@ class ClearanceWatch:
         self.path = None
         self.t0 = 0.0
         self.closest = np.inf  # the smallest clearance it believed, over the run
+        self._held: bytes | None = None   # the pose last looked at while holding still
         self._local = None  # (T_corr_world, T_bp at that measurement): the local stage's view
 
     def local_reference(self, T_corr_world: np.ndarray, T_bp: np.ndarray) -> None:
@@ -111,6 +137,16 @@ class ClearanceWatch:
         n = int(np.ceil(path.duration / PERIOD)) + 2
         self._ahead = self._believed(self._poses(path, np.arange(n) * PERIOD + self.latency))
         self._now = self._believed(self._poses(path, np.arange(n) * PERIOD))
+        self._due = 0   # the first check index at which the believed clearance could reach its floor
+        if self._ahead is not None:
+            # how far the lugs can have moved from the first check to each (the triangle
+            # inequality over consecutive checks' `reach`), for the schedule in `fault`
+            h, k = self.shadow.holes, len(self.shadow.holes)
+            R = np.repeat(self._ahead[:, None, :3, :3].reshape(n, 1, 9), k, axis=1)
+            c = self._ahead[:, None, :3, :3] @ h[None, :, :, None]
+            c = c[..., 0] + self._ahead[:, None, :3, 3]
+            step = reach(R[:-1], c[:-1], R[1:], c[1:], self.shadow.radii)
+            self._travel = np.concatenate([[0.0], np.cumsum(step)])
 
     @staticmethod
     def _poses(path, times: np.ndarray) -> np.ndarray:
@@ -148,14 +184,27 @@ class ClearanceWatch:
 
     def fault(self) -> str | None:
         """A stop when the clearance a stop would leave is below the margin *and closing*: a lug
-        that already sits 0.05 mm from an ear (the fork leaves 0.25 mm a side) may move away."""
-        T = self.believed_pose()
-        if T is None:
+        that already sits 0.05 mm from an ear (the fork leaves 0.25 mm a side) may move away.
+        Looks only when the believed motion since its last look could have closed a
+        `CLOSE_SHARE` of the clearance's excess over the margin (`reach` on the planned poses,
+        known for the whole motion), and, holding still, when what it believes changes."""
+        if self.path is None:
+            T = self.believed_pose()
+            if T is None or T.tobytes() == self._held:
+                return None   # holding still: nothing closes, and the same pose has been looked at
+            self._held = T.tobytes()
+            self.closest = min(self.closest, self.shadow.clearance(T)[0])
             return None
-        dist, where = self.shadow.clearance(T)
+        if self._ahead is None:
+            return None
+        i = min(max(int(round((self.run.cell.data.time - self.t0) / PERIOD)), 0), len(self._ahead) - 1)
+        if i < self._due:
+            return None
+        dist, where = self.shadow.clearance(self._ahead[i])
         self.closest = min(self.closest, dist)
-        if self.path is None:  # holding still: nothing closes
-            return None
+        # the next check: the first at which the lugs can have travelled the share of the excess
+        self._due = max(i + 1, int(np.searchsorted(self._travel, self._travel[i] + CLOSE_SHARE * (dist - self.margin),
+                                                   side="right")))
         if dist < self.margin and dist < self.shadow.clearance(self.believed_pose(ahead=0.0))[0]:
             return (f"collision watch: {where} {dist * 1e3:.3f} mm apart on the estimated pose "
                     f"{self.latency * 1e3:.0f} ms ahead (stop margin {self.margin * 1e3:.3f} mm)")
