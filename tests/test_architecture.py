@@ -94,6 +94,7 @@ def test_every_registered_job_implements_the_protocol():
         assert callable(impl.add_arguments) and callable(impl.run_cli), job.name
         if hasattr(impl, "trial"):
             assert impl.METRICS and set(impl.PAPER_LIMITS) <= set(impl.METRICS), job.name
+            assert isinstance(impl.WRITES_RUN_LOG, bool), job.name
     # the study can run both scenario kinds
     assert all(hasattr(JOBS[k].impl(), "trial") for k in SCHEMAS)
 

@@ -67,7 +67,7 @@ def test_a_run_into_an_old_folder_leaves_none_of_the_old_runs_outputs(tmp_path):
 
 def test_integer_keys_are_sweepable():
     """Issue 40: `--sweep dock.igps_sweeps=2,20` said "must be an integer, got 2.0"."""
-    from twin.studies.montecarlo import parse_sweeps
+    from twin.studies.sweeps import parse_sweeps
 
     assert parse_sweeps(["dock.igps_sweeps=2,20"]) == [(("dock.igps_sweeps", 2),), (("dock.igps_sweeps", 20),)]
     (point,), = parse_sweeps(["camera.downscale=0.5"])

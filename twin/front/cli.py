@@ -86,7 +86,7 @@ def _cmd_montecarlo(args) -> int:
         summary = run_study(args.scenario, trials=args.trials, seed=args.seed, out=out,
                             workers=args.workers or os.cpu_count() or 1, backend=args.backend,
                             address=args.address, sweeps=args.sweep, resume=args.resume,
-                            until_stable=args.until_stable, progress=progress)
+                            until_stable=args.until_stable, progress=progress, logs=args.logs)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -199,6 +199,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--until-stable", type=positive, metavar="TOL",
                    help="add trials in batches until the p95s are stable to TOL (relative, JCGM 101)")
     p.add_argument("--seed", type=natural, default=0, help="the study's seed")
+    p.add_argument("--logs", action="store_true",
+                   help="every trial writes its run log into OUT/logs (docking only; no truth: docs/runlog.md)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=_cmd_montecarlo)
 

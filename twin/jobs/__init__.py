@@ -26,14 +26,16 @@ class JobModule(Protocol):
     def run_cli(self, scenario, args: argparse.Namespace) -> int:
         """Run, write the outputs, print the summary; returns the exit status."""
 
-    def trial(self, scenario, seed: int, redraw: dict | None = None, out=None, record=None) -> dict:
+    def trial(self, scenario, seed: int, redraw: dict | None = None, out=None, record=None, log=None) -> dict:
         """One Monte Carlo trial: a flat row with "status", "reason", "ok" and the metrics
         (`redraw`: some random streams seeded apart, `twin.kernel.seeding.streams`; `out`, `record`:
-        its report and recording too, when a trial is run again to be looked at)."""
+        its report and recording too, when a trial is run again to be looked at; `log`: its run
+        log there, `record.runlog`, where the job writes one — else a `TwinError`)."""
 
     METRICS: tuple[str, ...]          # the row keys a study summarises (ECDF, p95, stability)
     LOOK_AGAIN: tuple[str, ...]       # the row keys whose worst trial a study names (`twin trial`)
     PAPER_LIMITS: dict[str, float]    # the paper's figure per metric, where it gives one
+    WRITES_RUN_LOG: bool              # its trial writes a run log when given one (`record.runlog`)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -15,7 +15,8 @@ from twin.kernel.outdir import make_out_dir
 #: before the next one writes (issue 40: a new report beside the old run's recording, frames and
 #: figures, so `twin view DIR` opened the wrong run). Only a folder holding a run's report.json
 #: is cleared, and only these names: nothing else of the user's is touched.
-RUN_OUTPUTS = ("report.json", "report.md", "*.rrd", "*.png", "*.jpg", "points.csv", "deviation_map.json")
+RUN_OUTPUTS = ("report.json", "report.md", "*.rrd", "*.png", "*.jpg", "points.csv", "deviation_map.json",
+               "runlog.jsonl")
 
 
 def add_run_arguments(p, job: str) -> None:

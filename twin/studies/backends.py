@@ -25,6 +25,7 @@ import sys
 import threading
 import time
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 from twin.kernel.errors import TwinError
 from twin.kernel.signals import times_told
@@ -41,6 +42,8 @@ class TrialSpec:
     #: the scenario's `twin.scenario.fingerprint` when the study started ("": not checked): a
     #: file edited while the study runs fails its later trials instead of mixing two scenarios
     fingerprint: str = ""
+    #: where the trial writes its run log (`record.runlog`, one file a trial; "": none)
+    log_dir: str = ""
 
 
 def run_trial(spec: TrialSpec, out=None, record=None) -> dict:
@@ -61,7 +64,11 @@ def run_trial(spec: TrialSpec, out=None, record=None) -> dict:
             raise ScenarioError(f"{spec.scenario}: changed since the study started (the scenario or a "
                                 f"file it names); its trials would mix two scenarios")
         job = for_scenario(scenario.job).impl()
-        row |= job.trial(scenario, spec.seed, dict(spec.redraw) or None, out=out, record=record)
+        log = None
+        if spec.log_dir:
+            Path(spec.log_dir).mkdir(parents=True, exist_ok=True)
+            log = Path(spec.log_dir) / f"point{spec.point}-trial{spec.index:05d}.jsonl"
+        row |= job.trial(scenario, spec.seed, dict(spec.redraw) or None, out=out, record=record, log=log)
     except TwinError as exc:
         row |= {"status": "failed", "reason": str(exc), "ok": False}
     except Exception as exc:  # a bug in one trial must not end the study; its row says what

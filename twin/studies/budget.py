@@ -41,7 +41,8 @@ import numpy as np
 
 from twin.kernel.errors import TwinError
 from twin.studies.journal import first_failures, open_journal, reason_class, run_specs
-from twin.studies.montecarlo import LocalBackend, RayBackend, TrialSpec, check_counts, share_ci, trial_seed
+from twin.studies.montecarlo import LocalBackend, RayBackend, TrialSpec, share_ci, trial_seed
+from twin.studies.sweeps import check_counts
 
 METHODS = ("oat", "without", "sobol")
 #: Bootstrap resamples for the `oat` intervals (and SALib's for `sobol`).

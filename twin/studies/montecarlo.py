@@ -18,7 +18,6 @@ Backends (`twin.studies.backends`): `local` (this process and a pool of spawned 
 from __future__ import annotations
 
 import io
-import itertools
 import json
 import math
 from pathlib import Path
@@ -29,6 +28,7 @@ from twin.studies.backends import LocalBackend, RayBackend, TrialSpec, run_trial
 from twin.kernel.errors import TwinError
 from twin.studies.journal import open_journal, run_specs
 from twin.studies.replay import look_again
+from twin.studies.sweeps import check_counts, parse_sweeps
 from twin.solvers import quantiles
 
 
@@ -40,39 +40,17 @@ def trial_seed(study_seed: int, index: int) -> int:
 
 # --------------------------------------------------------------------------- the study
 
-def parse_sweeps(sweeps: list[str]) -> list[tuple[tuple[str, float], ...]]:
-    """`KEY=V1,V2,…` (repeatable) → the cartesian product of sweep points."""
-    axes = []
-    for s in sweeps or []:
-        if "=" not in s:
-            raise TwinError(f"--sweep {s!r}: expected KEY=V1,V2,…")
-        key, values = s.split("=", 1)
-        try:
-            # an integer as written stays one: integer keys (dock.igps_sweeps) are sweepable
-            vals = [int(v) if v.strip().lstrip("+-").isdigit() else float(v) for v in values.split(",") if v.strip()]
-        except ValueError:
-            raise TwinError(f"--sweep {s!r}: the values must be numbers") from None
-        if not vals:
-            raise TwinError(f"--sweep {s!r}: no values")
-        axes.append([(key.strip(), v) for v in vals])
-    return [tuple(p) for p in itertools.product(*axes)] if axes else [()]
-
-
-def check_counts(trials, workers, lo: int, hi: int) -> None:
-    if isinstance(trials, bool) or not isinstance(trials, int) or not lo <= trials <= hi:
-        raise TwinError(f"--trials {trials!r} is not valid (valid: an integer from {lo} to {hi})")
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise TwinError(f"--workers {workers!r} is not valid (valid: an integer of at least 1)")
-
-
 def run_study(scenario: str, *, trials: int, seed: int, out: Path, workers: int = 1, backend: str = "local",
               address: str | None = None, sweeps: list[str] | None = None, resume: bool = False,
               until_stable: float | None = None, batch: int | None = None, progress=None,
-              max_trials: int = 100000) -> dict:
+              max_trials: int = 100000, logs: bool = False) -> dict:
+    """`logs`: every trial writes its run log (`record.runlog`: no truth) into OUT/logs."""
     from twin.scenario import fingerprint, load_scenario
 
     check_counts(trials, workers, 1, max_trials)
     base = load_scenario(scenario)  # fail early, one clear line, on a bad scenario
+    if logs and not _job(base.job).WRITES_RUN_LOG:
+        raise TwinError(f"--logs: {base.job} studies write no run logs yet (docs/runlog.md)")
     points = parse_sweeps(sweeps)
     for p in points:
         load_scenario(scenario, dict(p))
@@ -80,11 +58,13 @@ def run_study(scenario: str, *, trials: int, seed: int, out: Path, workers: int 
             "sweep_points": [dict(p) for p in points]}
     rows = open_journal(out, meta, resume, ("seed", "sweep_points", "scenario", "scenario_sha256"))
     done = {(r["point"], r["index"]) for r in rows}
+    log_dir = str((out / "logs").resolve()) if logs else ""   # a trial's run log: backends.run_trial
     be = RayBackend(workers, address) if backend == "ray" else LocalBackend(workers)
     try:
         n = trials
         while True:
-            specs = [TrialSpec(str(scenario), p, pi, i, trial_seed(seed, i), fingerprint=meta["scenario_sha256"])
+            specs = [TrialSpec(str(scenario), p, pi, i, trial_seed(seed, i), fingerprint=meta["scenario_sha256"],
+                               log_dir=log_dir)
                      for pi, p in enumerate(points) for i in range(n) if (pi, i) not in done]
             run_specs(out, specs, be, rows, progress)
             done |= {(s.point, s.index) for s in specs}

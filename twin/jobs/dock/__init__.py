@@ -31,6 +31,8 @@ LOOK_AGAIN = ("final.joints.true_worst_coaxiality_mm", "final.kc.true_worst_mm",
 SIGN_OFF = ("final.joints.true_worst_coaxiality_mm", "final.joints.believed_bound_95_worst_coaxiality_mm",
             "final.kc.true_worst_mm", "global.kc.true_worst_mm", "floor.hole_on_hole.kc_worst_mm",
             "floor.best_kcs.kc_worst_mm", "floor.excess_kc_mm")
+#: Its trials write a run log when asked (`record.runlog`, docs/runlog.md).
+WRITES_RUN_LOG = True
 #: Flags a study gives as the share of trials, with its interval.
 SHARES = ("final.joints.true_all_in", "final.joints.believed_all_in", "final.joints.proven_all_in",
           "final.kc.true_in_tolerance", "floor.no_pose_meets_every_requirement")
@@ -40,6 +42,9 @@ FORK_KEYS = ("alpha_deg", "gamma_deg", "da_mm", "db_mm", "dc_mm")
 
 def add_arguments(p) -> None:
     add_run_arguments(p, "dock")
+    p.add_argument("--log", action="store_true",
+                   help="write the run's log, what the cell's controller logs (readings, commands, the stated "
+                        "scenario; no truth: docs/runlog.md), to DIR/runlog.jsonl")
 
 
 def run_cli(scenario, args) -> int:
@@ -47,7 +52,8 @@ def run_cli(scenario, args) -> int:
 
     out, record = outputs(args, "dock")
     report = run_dock(scenario, seed=args.seed, out=out, record=record, spawn=args.spawn,
-                      connect=args.connect, progress=progress_printer(args))
+                      connect=args.connect, progress=progress_printer(args),
+                      log=out / "runlog.jsonl" if args.log else None)
     data = report.as_dict()
     if args.json:
         print(json.dumps(data, indent=2))
@@ -56,8 +62,8 @@ def run_cli(scenario, args) -> int:
     return 0 if report.status == DOCKED else 3
 
 
-def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None) -> dict:
-    r = run_dock(scenario, seed=seed, redraw=redraw, out=out, record=record)
+def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None, log=None) -> dict:
+    r = run_dock(scenario, seed=seed, redraw=redraw, out=out, record=record, log=log)
     row = {"status": r.status, "reason": r.reason, "iterations": r.iterations, "sim_time_s": r.sim_time,
            "shop.offset_k": r.shop["offset_k"], "shop.drift_k_per_h": r.shop["drift_k_per_h"]}
     stages = {st.name: st for st in r.stages}

@@ -82,6 +82,8 @@ def read_forks(run) -> tuple[np.ndarray, list, list]:
             raise StopRun(f"measurement camera of fork {k + 1}: {exc}") from None
         frames.append(frame)
         fits.append(fit)
+        if run.runlog is not None:   # the vision system's result, in the sensor's pixels
+            run.runlog.fit(frame.time, f"fixture/fork{k + 1}_measure", fit.centre + frame.origin_px, fit.radius, fit.rms)
         run.frames[k] = (frame.image, (fit.centre, fit.radius))  # the last, for the run's report
         if run.rec is not None:
             run.rec.at(run.cell.data.time)

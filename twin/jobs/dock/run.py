@@ -30,6 +30,7 @@ from twin.jobs.dock import in_position
 from twin.jobs.dock.global_stage import global_stage
 from twin.jobs.dock.local_stage import local_stage, moved_since_read
 from twin.jobs.dock.remeasure import remeasure
+from twin.jobs.dock.runlog import log_header, open_log
 from twin.jobs.hexapod_calibrate import before_docking
 from twin.jobs.dock.report import (DOCKED, STOPPED, DockReport, Stage, record_forks, record_static, requirement,
                                    sign_off)
@@ -46,10 +47,11 @@ RECORD_PERIOD = 0.05
 class DockingRun:
     """One docking run: the cell, its instruments, the leg controller and the estimates."""
 
-    def __init__(self, scenario, *, seed: int | None = None, recorder=None, progress=None, redraw=None):
+    def __init__(self, scenario, *, seed: int | None = None, recorder=None, progress=None, redraw=None, runlog=None):
         # the world is built as it actually is; the estimation knows only what is stated
         self.cell = build_cell(actual(scenario), seed=seed, redraw=redraw)
-        self.ins = docking_instruments(self.cell)
+        self.runlog = runlog   # record.runlog.RunLog: what the cell's controller logs (no truth)
+        self.ins = docking_instruments(self.cell, log=runlog)
         self.design = dock_design(scenario, self.cell.layout)
         self.truth = Truth(self.cell)
         self.rec = recorder
@@ -104,6 +106,9 @@ class DockingRun:
                         max_acceleration=hx.max_acceleration, max_jerk=hx.max_jerk, pivot=pivot)
             if self.watch is not None:
                 self.watch.start(path)
+            if self.runlog is not None:
+                self.runlog.command(self.cell.data.time, "move", what=what, T_base_platform_goal=T_bp_goal,
+                                    duration_s=path.duration)
             reason = follow(self.cell, self.ctl, path, log=self.log, monitor=self._monitor)
         except WorkspaceError as exc:
             raise StopRun(f"{what}: {exc}") from None
@@ -277,10 +282,14 @@ def _full_rank(cov) -> bool:
 
 
 def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, record: Path | None = None,
-             spawn: bool = False, connect: str | None = None, progress=None, redraw=None) -> DockReport:
-    """Run the docking; the report (and recording) are written even when the run stops."""
+             spawn: bool = False, connect: str | None = None, progress=None, redraw=None,
+             log: Path | None = None) -> DockReport:
+    """Run the docking; the report (and recording) are written even when the run stops. `log`:
+    write the run's log there as it goes (`record.runlog`: readings and commands, no truth)."""
     t0 = time.perf_counter()
-    run = DockingRun(scenario, seed=seed, progress=progress, redraw=redraw)
+    run = DockingRun(scenario, seed=seed, progress=progress, redraw=redraw, runlog=open_log(log))
+    if run.runlog is not None:
+        log_header(run, scenario)
     if record is not None or spawn or connect:
         from twin.cell.geometry import describe   # rerun's import (0.5 s) only when recording
         from twin.record import Recorder, blueprint
@@ -318,6 +327,9 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
         run.add_stage("at stop", {})
     finally:
         run.close()
+        if run.runlog is not None:
+            run.runlog.end(run.cell.data.time, status, reason)
+            run.runlog.close()
         if run.rec is not None:
             if run.forks_after is not None:
                 record_forks(run.rec, "after", run.forks_after)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+from twin.kernel.errors import TwinError
 from twin.jobs.common import add_run_arguments, outputs, progress_printer
 from twin.jobs.inspect.run import run_inspect
 
@@ -13,6 +14,8 @@ METRICS = ("positioning_rms_mm", "manufacturing_error_rms_diff_mm")
 LOOK_AGAIN = METRICS
 #: The paper gives no figure for these two (its 0.0555 mm is the norm of the mean error).
 PAPER_LIMITS: dict[str, float] = {}
+#: An inspection writes no run log yet (the docking does: docs/runlog.md).
+WRITES_RUN_LOG = False
 #: Row keys of a trial, beside status and reason.
 ROW_KEYS = ("points_measured", "fault_count", "positioning_accuracy_mm", "positioning_rms_mm",
             "manufacturing_error_rms_diff_mm", "points_per_minute", "max_error_mm", "min_error_mm")
@@ -35,7 +38,9 @@ def run_cli(scenario, args) -> int:
     return 0 if r["status"] == "inspected" else 3
 
 
-def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None) -> dict:
+def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None, log=None) -> dict:
+    if log is not None:
+        raise TwinError("--logs: an inspection writes no run log yet (docs/runlog.md)")
     r = run_inspect(scenario, seed=seed, redraw=redraw, out=out, record=record)
     row = {"status": r["status"], "reason": r["reason"], "sim_time_s": r["sim_time_s"]}
     for k in ROW_KEYS:
