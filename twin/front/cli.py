@@ -137,6 +137,20 @@ def _cmd_budget(args) -> int:
     return 0
 
 
+def _cmd_calibrate(args) -> int:
+    from twin.reports.calibrate import print_calibration
+    from twin.studies.calibrate.run import calibrate
+
+    out = Path(args.out) if args.out else Path("runs") / "calibrate"
+    result = calibrate(args.scenario, args.logs, out)
+    if args.json:
+        print(json.dumps(result, indent=2))
+    else:
+        print_calibration(result)
+        print(f"calibration {out / 'report.md'}, overlay {out / 'calibrated.toml'}")
+    return 0
+
+
 def _cmd_design(args) -> int:
     from twin.studies.design.run import run_design
     from twin.studies.design.search import OBJECTIVES
@@ -256,6 +270,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--save-as", metavar="FILE.toml", help="also write the design overlay here (e.g. scenarios/)")
     p.add_argument("--json", action="store_true", help="print the result as JSON instead of text")
     p.set_defaults(func=_cmd_design)
+
+    p = sub.add_parser("calibrate", help="learn the cell's error sources from its own run logs (`twin dock "
+                       "--log`, `twin montecarlo --logs`): each factor on its stated magnitude, with its 95 % interval, "
+                       "and a scenario overlay stating them")
+    p.add_argument("scenario", metavar="SCENARIO", help="the scenario the logs were run on (its fingerprint is checked)")
+    p.add_argument("logs", metavar="LOG", nargs="+", help="run logs (runlog.jsonl) of that cell")
+    p.add_argument("--out", help="output directory (default runs/calibrate)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.set_defaults(func=_cmd_calibrate)
 
     p = sub.add_parser("fit", help="best-fit transform mapping FROM points onto TO points "
                        "(CSV name,x,y,z in mm), with residuals and gross errors")

@@ -47,6 +47,23 @@ class Source:
 
 
 @dataclasses.dataclass(frozen=True)
+class Repeated:
+    """A source a run log observes by repetition (`twin calibrate`): the readings of the
+    instruments matching `instruments` (a regular expression), repeated at most `gap_s` apart
+    with no command between, scatter by the source's white noise alone (what else it holds is
+    fixed over the repeats); its stated 1σ is the scenario key `sigma_key` in `unit` [SI], read
+    to the scenario's `resolution_key` (none: not quantised). A set of fewer than `min_repeats`
+    is a read the procedure broke off, not counted."""
+    source: str
+    instruments: str
+    sigma_key: str
+    unit: float
+    gap_s: float
+    min_repeats: int
+    resolution_key: str | None = None
+
+
+@dataclasses.dataclass(frozen=True)
 class Job:
     name: str        # the sub-command, `twin NAME SCENARIO …`
     scenario: str    # the scenario schema it runs on (`job = "…"` in the file)

@@ -55,6 +55,13 @@ def _plain(value):
     return value
 
 
+def stated(scenario) -> dict:
+    """A scenario as its log's header states it: every section but `[actual]` (the world's), as
+    JSON's types, without the file's path (the same cell read from elsewhere states the same)."""
+    return json.loads(json.dumps({f.name: _plain(getattr(scenario, f.name)) for f in dataclasses.fields(scenario)
+                                  if f.name not in ("actual", "path")}))
+
+
 class RunLog:
     """Writes one run's log to `path`, a line a record, as the run goes (a stopped or
     interrupted run keeps what it logged)."""

@@ -43,12 +43,17 @@ def ratios(scenario) -> dict[str, float]:
             if hasattr(scenario.actual, src.name) and getattr(scenario.actual, src.name) != 1.0}
 
 
+def scaled_keys(scenario, source: str, ratio: float) -> dict:
+    """The magnitude keys of `source` (file units) at `ratio` times their values in `scenario`."""
+    src = next(s for s in SOURCES if s.name == source)
+    return {key: _scaled(key, _get(scenario, key), ratio) for key, off in src.off.items()
+            if not isinstance(off, str)}   # a switch (a model choice) is not a magnitude
+
+
 def actual(scenario):
     """The scenario the world is built from (the scenario itself where actual = stated)."""
-    out, scaled = scenario, ratios(scenario)
-    for src in (s for s in SOURCES if s.name in scaled):
-        for key, off in src.off.items():
-            if isinstance(off, str):   # a switch (a model choice), not a magnitude
-                continue
-            out = _with(out, key, _scaled(key, _get(scenario, key), scaled[src.name]))
+    out = scenario
+    for name, ratio in ratios(scenario).items():
+        for key, value in scaled_keys(scenario, name, ratio).items():
+            out = _with(out, key, value)
     return out

@@ -4,10 +4,9 @@ calibrations the cell was given."""
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
-from twin.record.runlog import RunLog
+from twin.record.runlog import RunLog, stated
 from twin.scenario import fingerprint
 
 
@@ -17,11 +16,10 @@ def open_log(path: Path | None) -> RunLog | None:
 
 def log_header(run, scenario) -> None:
     """The header: what the cell states and was told, known before its first reading."""
-    stated = {f.name: getattr(scenario, f.name) for f in dataclasses.fields(scenario) if f.name != "actual"}
     ins = run.ins
     cameras = {name: {"K": cam.K, "distortion": cam.dist, "T_world_cam": cam.T_world_cam_calibrated,
                       "aoi_px": cam.aoi} for name, cam in ins.cameras.items()}
     source = Path(scenario.path)
     run.runlog.header(job="dock", seed=run.cell.seed,
                       scenario={"path": str(source), "sha256": fingerprint(source) if source.is_file() else None},
-                      stated=stated, calibration={"igps_transmitters": ins.igps.calibrated_poses(), "cameras": cameras})
+                      stated=stated(scenario), calibration={"igps_transmitters": ins.igps.calibrated_poses(), "cameras": cameras})

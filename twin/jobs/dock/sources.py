@@ -4,7 +4,8 @@ random streams a Sobol budget redraws (`twin.kernel.seeding.Streams`)."""
 
 from __future__ import annotations
 
-from twin.jobs import Source
+from twin.jobs import Repeated, Source
+from twin.kernel.transforms import ARCSEC
 
 SOURCES = (
     Source("igps_noise", "iGPS angle noise, new every sweep", {"igps.angle_noise_arcsec": 0.0}),
@@ -36,6 +37,14 @@ SOURCES = (
            {"thermal.offset_k": 0.0, "thermal.drift_k_per_h": 0.0, "thermal.band_k": 0.0,
             "thermal.drift_band_k_per_h": 0.0}),
 )
+
+#: The sources a run log observes by repetition (`twin calibrate`): the iGPS's sweeps of a part
+#: held still (20 at the fixture, 20 at each local pitch reading; 40 Hz) and the plungers'
+#: averaged reads (20 at 1 kHz). Each is the source's white noise; its field, its calibration
+#: and the plungers' friction are fixed over the repeats. The other sources are fixed within a
+#: run, and a run log cannot tell them from each other by repetition.
+REPEATED = (Repeated("igps_noise", r"igps\d+", "igps.angle_noise_arcsec", ARCSEC, 0.03, 10),
+            Repeated("plungers", r"fork\d+_plunger\d+", "plungers.noise_um", 1e-6, 0.03, 10, "plungers.resolution_um"))
 
 #: The random streams a Sobol budget redraws (its factors), with what each one draws. The
 #: sources above without a stream (bending, offsets) are fixed for a scenario: they carry no
