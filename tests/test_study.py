@@ -182,6 +182,10 @@ def test_montecarlo_outputs_equal_the_golden_ones(tmp_path):
     assert so["final.joints.true_all_in"]["share"] == 1.0
     assert so["final.joints.true_all_in"]["share_ci95"] == pytest.approx([0.3976, 1.0], abs=1e-4)
     assert so["floor.hole_on_hole.kc_worst_mm"]["p95"] < 1e-6 < so["final.kc.true_worst_mm"]["p50"]
+    # each trial's outcome (issue 46): the perfect world docks right every time, silence at 0
+    outcomes = json.loads((tmp_path / "summary.json").read_text())["points"][0]["outcomes"]
+    assert {o: v["trials"] for o, v in outcomes.items()} == {"right": 4, "raised": 0, "silent": 0, "stopped": 0}
+    assert outcomes["silent"]["share_ci95"] == pytest.approx([0.0, 0.6024], abs=1e-4)
 
 
 def test_a_share_of_trials_comes_with_its_clopper_pearson_interval():

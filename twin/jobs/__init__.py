@@ -36,6 +36,7 @@ class JobModule(Protocol):
     LOOK_AGAIN: tuple[str, ...]       # the row keys whose worst trial a study names (`twin trial`)
     PAPER_LIMITS: dict[str, float]    # the paper's figure per metric, where it gives one
     WRITES_RUN_LOG: bool              # its trial writes a run log when given one (`record.runlog`)
+    OUTCOMES: tuple[str, ...]         # the values of a row's "outcome", in report order (() : none)
 
 
 @dataclasses.dataclass(frozen=True)

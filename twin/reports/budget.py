@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from twin.reports.resolution import figure, unit_of
+from twin.reports.study import outcome_line
 
 
 #: Each method as a table or figure names it.
@@ -26,6 +27,9 @@ def budget_table(result: dict) -> str:
              + (f", {result['dropped_trials']} dropped (a failed run)" if result["dropped_trials"] else "")]
     outcome = result.get("settings_outcome") or {}
     failing = any(o["failed"] for o in outcome.values())
+    if any(o.get("outcomes") for o in outcome.values()):
+        lines += ["", "outcomes per setting (share of its trials, Clopper–Pearson 95 %)"]
+        lines += [f"  {label:<28} {outcome_line(o['outcomes'])}" for label, o in outcome.items() if o.get("outcomes")]
     if failing:
         lines += _failures(result, outcome)
     for m, b in result["metrics"].items():

@@ -81,6 +81,20 @@ def _with_unit(key: str, value: float) -> str:
     return f"{value:g} mm" if key.endswith("_mm") else f"{value:g}°" if key.endswith("_deg") else f"{value:g}"
 
 
+#: Each outcome of a trial as the study names it (`jobs.dock.outcome`), the silent one first.
+OUTCOME_WORDS = {"silent": "docked wrong in silence", "raised": "docked wrong, the cell said so",
+                 "right": "docked right", "stopped": "stopped, its fault named"}
+
+
+def outcome_line(shares: dict) -> str:
+    """The outcomes' shares of a study point or a budget setting, silence first, each with its
+    Clopper–Pearson 95 % interval."""
+    order = sorted(shares, key=lambda o: o != "silent")
+    return "; ".join(f"{OUTCOME_WORDS.get(o, o)} {shares[o]['trials']} ({shares[o]['share'] * 100:.1f} % "
+                     f"[{shares[o]['share_ci95'][0] * 100:.1f}, {shares[o]['share_ci95'][1] * 100:.1f}])"
+                     for o in order)
+
+
 def print_study(summary: dict, scenario: str, seed: int, out, paper_limits: dict) -> None:
     """`paper_limits`: the job's figure per metric (`JobModule.PAPER_LIMITS`)."""
     within = " / ".join(_with_unit(k, v) for k, v in paper_limits.items())
@@ -90,6 +104,8 @@ def print_study(summary: dict, scenario: str, seed: int, out, paper_limits: dict
         print(f"  {sweep}: {e['succeeded']} of {e['trials']} trials succeeded"
               + (f", {e['share_within_paper'] * 100:.1f} % within the paper's {within}"
                  if "share_within_paper" in e else ""))
+        if e.get("outcomes"):
+            print(f"    outcomes: {outcome_line(e['outcomes'])}")
         for line in sign_off_lines(e):
             print(f"    {line}")
         if paper_limits and any(isinstance(st, dict) and "p95" in st for st in e.values()):

@@ -41,7 +41,7 @@ import numpy as np
 
 from twin.kernel.errors import TwinError
 from twin.studies.journal import first_failures, open_journal, reason_class, run_specs
-from twin.studies.montecarlo import LocalBackend, RayBackend, TrialSpec, share_ci, trial_seed
+from twin.studies.montecarlo import LocalBackend, RayBackend, TrialSpec, outcome_shares, share_ci, trial_seed
 from twin.studies.sweeps import check_counts
 
 METHODS = ("oat", "without", "sobol")
@@ -208,14 +208,15 @@ def run_budget(scenario: str, *, method: str, trials: int, seed: int, out: Path,
     finally:
         be.close()
     latest = {(r["point"], r["index"]): r for r in rows}
-    result = (_oat(chosen, settings, latest, trials, mod.METRICS, seed) if method != "sobol"
-              else _sobol(streams, latest, len(specs), mod.METRICS, seed))
+    outcomes = job.impl().OUTCOMES
+    result = (_oat(chosen, settings, latest, trials, mod.METRICS, seed, outcomes) if method != "sobol"
+              else _sobol(streams, latest, len(specs), mod.METRICS, seed, outcomes))
     result = {**meta, **result}
     write_outputs(out, result)
     return result
 
 
-def _oat(sources, settings, latest, trials, metrics, seed) -> dict:
+def _oat(sources, settings, latest, trials, metrics, seed, outcomes=()) -> dict:
     # paired: a trial index counts only where it ran in every setting
     ok = [i for i in range(trials) if all(latest.get((p, i), {}).get("ok") for p in range(len(settings)))]
     failed = trials - len(ok)
@@ -227,13 +228,14 @@ def _oat(sources, settings, latest, trials, metrics, seed) -> dict:
             per_metric[m] |= oat_adequacy(per_metric[m])
     by_setting = {st.label: [latest[(p, i)] for i in range(trials) if (p, i) in latest] for p, st in enumerate(settings)}
     return {"dropped_trials": failed, "paired_trials": len(ok), "metrics": per_metric,
-            "settings_outcome": {label: setting_outcome(rows, metrics) for label, rows in by_setting.items()},
+            "settings_outcome": {label: setting_outcome(rows, metrics, outcomes) for label, rows in by_setting.items()},
             "failure_ranking": failure_ranking(sources, by_setting)}
 
 
-def setting_outcome(rows: list[dict], metrics) -> dict:
-    """One setting on its own: how often it failed and why, and each metric over its trials
-    that docked — conditional on docking (a setting whose every trial fails has none)."""
+def setting_outcome(rows: list[dict], metrics, outcomes=()) -> dict:
+    """One setting on its own: how often it failed and why, each metric over its trials that
+    docked — conditional on docking (a setting whose every trial fails has none) — and the
+    share of each of the job's `outcomes` (right, raised, silent, stopped)."""
     fails = [r for r in rows if not r.get("ok")]
     reasons = collections.Counter(reason_class(r.get("reason")) for r in fails)
     first = first_failures(rows)   # each reason's first trial, to be run again (`twin trial`)
@@ -247,7 +249,7 @@ def setting_outcome(rows: list[dict], metrics) -> dict:
             "failure_rate_ci95": share_ci(len(fails), len(rows)) if rows else None,
             "reasons": dict(reasons.most_common()), "point": rows[0]["point"] if rows else None,
             "first_failed": {k: first[k]["index"] for k in reasons},
-            "conditional_on_docking": cond}
+            "conditional_on_docking": cond} | ({"outcomes": outcome_shares(rows, outcomes)} if outcomes and rows else {})
 
 
 def failure_ranking(sources, by_setting: dict[str, list[dict]]) -> list[dict]:
@@ -262,7 +264,7 @@ def failure_ranking(sources, by_setting: dict[str, list[dict]]) -> list[dict]:
     return sorted(out, key=lambda r: (-(r["failure_share_alone"] or 0.0), -r["failure_share_total"]))
 
 
-def _sobol(streams, latest, n_rows, metrics, seed) -> dict:
+def _sobol(streams, latest, n_rows, metrics, seed, outcomes=()) -> dict:
     # a failed evaluation breaks its base sample's block: the block goes, the rest stays paired
     per = len(streams) + 2
     n_base = n_rows // per
@@ -275,7 +277,7 @@ def _sobol(streams, latest, n_rows, metrics, seed) -> dict:
             per_metric[m] |= adequacy(per_metric[m], n_base)
     rows = [latest[(0, r)] for r in range(n_rows) if (0, r) in latest]
     return {"dropped_trials": n_base - len(blocks), "metrics": per_metric,
-            "settings_outcome": {"design": setting_outcome(rows, metrics)}}
+            "settings_outcome": {"design": setting_outcome(rows, metrics, outcomes)}}
 
 
 #: A Sobol index's 95 % interval half-width that still ranks sources: ±10 points of share.

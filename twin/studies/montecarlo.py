@@ -158,6 +158,14 @@ def share_ci(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
     return lo, hi
 
 
+def outcome_shares(rows: list[dict], outcomes: tuple[str, ...]) -> dict | None:
+    """Each outcome's count and share of all the trials, with its Clopper–Pearson interval."""
+    if not outcomes or not rows:
+        return None
+    counts = {o: sum(r.get("outcome") == o for r in rows) for o in outcomes}
+    return {o: {"trials": k, "share": k / len(rows), "share_ci95": share_ci(k, len(rows))} for o, k in counts.items()}
+
+
 def summarise(rows, points, job, meta) -> dict:
     out = {**meta, "points": []}
     for pi, p in enumerate(points):
@@ -165,6 +173,9 @@ def summarise(rows, points, job, meta) -> dict:
         ok = [r for r in rs if r.get("ok")]
         entry = {"sweep": dict(p), "trials": len(rs), "succeeded": len(ok), "failed": len(rs) - len(ok),
                  "failures": sorted({(r.get("reason") or r.get("status") or "?")[:120] for r in rs if not r.get("ok")})}
+        outcomes = outcome_shares(rs, _job(job).OUTCOMES)
+        if outcomes:
+            entry["outcomes"] = outcomes
         for key in _metric_keys(job):
             v = np.array([r[key] for r in ok if r.get(key) is not None], float)
             if len(v):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 from twin.jobs.common import add_run_arguments, outputs, progress_printer
+from twin.jobs.dock.outcome import OUTCOMES, outcome
 from twin.jobs.dock.report import DOCKED
 from twin.jobs.dock.run import run_dock
 from twin.kernel import paper
@@ -124,7 +125,8 @@ def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None
                         "floor.no_pose_meets_every_requirement": f["no_pose_meets_every_requirement"],
                         "floor.excess_kc_mm": f["excess_kc_mm"]})
     row["ok"] = r.status == DOCKED
+    row["outcome"] = outcome(row)
     return row
 
 
-__all__ = ["CALIBRATION", "CURVE", "LOOK_AGAIN", "METRICS", "PAPER_LIMITS", "SHARES", "SIGN_OFF", "add_arguments", "run_cli", "run_dock", "trial"]
+__all__ = ["CALIBRATION", "CURVE", "LOOK_AGAIN", "METRICS", "OUTCOMES", "PAPER_LIMITS", "SHARES", "SIGN_OFF", "add_arguments", "run_cli", "run_dock", "trial"]

@@ -16,6 +16,8 @@ LOOK_AGAIN = METRICS
 PAPER_LIMITS: dict[str, float] = {}
 #: An inspection writes no run log yet (the docking does: docs/runlog.md).
 WRITES_RUN_LOG = False
+#: An inspection's trials name no outcome beyond their status yet (issue 45's POD will).
+OUTCOMES: tuple[str, ...] = ()
 #: Row keys of a trial, beside status and reason.
 ROW_KEYS = ("points_measured", "fault_count", "positioning_accuracy_mm", "positioning_rms_mm",
             "manufacturing_error_rms_diff_mm", "points_per_minute", "max_error_mm", "min_error_mm")
