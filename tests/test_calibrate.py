@@ -112,6 +112,7 @@ def test_a_world_off_its_datasheet_is_learned_from_one_run_log(off_datasheet):
     assert actual(over).igps.angle_noise_arcsec == pytest.approx(actual(load_scenario(world)).igps.angle_noise_arcsec)
     assert actual(over).plungers.noise_um == pytest.approx(0.5)
     assert (off_datasheet / "out" / "report.md").read_text().count("| igps_noise |") == 1
+    assert (off_datasheet / "out" / "factors.png").stat().st_size > 10_000
 
 
 def test_logs_of_another_cell_or_a_bad_log_are_refused(off_datasheet, tmp_path, capsys):

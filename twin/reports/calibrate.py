@@ -20,6 +20,37 @@ def report_md(r: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def plot(path, r: dict) -> None:
+    """factors.png: each source's factor, prior against posterior — the prior's 0.3–3 as a grey
+    band, the posterior's median and 95 % interval as a point with its bar; the datasheet at 1."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(r["learned"])
+    lo, hi = r["prior"]["factor"]
+    fig, ax = plt.subplots(figsize=(6.0, 0.6 * len(names) + 1.4))
+    for y, name in enumerate(names):
+        f = r["learned"][name]["factor"]
+        ax.plot([lo, hi], [y, y], color="0.85", lw=10, solid_capstyle="butt", label="prior" if y == 0 else None)
+        ax.errorbar([f["median"]], [y], xerr=[[f["median"] - f["lo95"]], [f["hi95"] - f["median"]]], fmt="o",
+                    color="tab:blue", capsize=4, label="posterior: median, 95 %" if y == 0 else None)
+    ax.axvline(1.0, color="k", lw=0.8, ls="--", label="the datasheet")
+    ax.set_xscale("log")
+    ax.set_xlim(lo * 0.9, hi * 1.1)
+    ticks = [lo, 0.5, 1.0, 2.0, hi]
+    ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
+    ax.minorticks_off()
+    ax.set_yticks(range(len(names)), names)
+    ax.set_xlabel("factor on the stated magnitude (log scale)")
+    ax.set_title(f"what {len(r['logs'])} run log(s) say of the cell's sources", fontsize=10)
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def print_calibration(r: dict) -> None:
     for name, src in r["learned"].items():
         f = src["factor"]

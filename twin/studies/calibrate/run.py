@@ -86,12 +86,13 @@ def _value(s, dotted: str):
 
 
 def _write(out: Path, scenario: str, result: dict) -> None:
-    from twin.reports.calibrate import report_md
+    from twin.reports.calibrate import plot, report_md
     from twin.studies.design.overlay import overlay
 
     out.mkdir(parents=True, exist_ok=True)
     (out / "calibration.json").write_text(json.dumps(result, indent=2))
-    (out / "report.md").write_text(report_md(result))
+    (out / "report.md").write_text(report_md(result) + "\n![prior against posterior](factors.png)\n")
+    plot(out / "factors.png", result)
     values = {k: v for src in result["learned"].values() for k, v in (src["calibrated"] or {}).items()}
     comment = "learned by twin calibrate from the run logs (sha256):\n" + "\n".join(
         f"  {log['path']}: {log['sha256']}" for log in result["logs"])
