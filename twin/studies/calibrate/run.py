@@ -10,6 +10,7 @@ import hashlib
 import json
 from pathlib import Path
 
+from twin.jobs.dock.actual import scaled_keys
 from twin.kernel.errors import TwinError
 from twin.record.runlog import read_runlog, stated
 from twin.studies.calibrate.posterior import PRIOR, factor
@@ -28,7 +29,6 @@ def _sources(job: str):
 def calibrate(scenario: str, logs: list[str], out: Path | None = None) -> dict:
     """The learned factors (median, 95 % interval) and what the logs leave unlearned; with `out`,
     calibration.json, report.md and calibrated.toml written there."""
-    from twin.jobs.dock.actual import scaled_keys
     from twin.scenario import fingerprint, load_scenario
 
     s = load_scenario(scenario)
@@ -51,14 +51,13 @@ def calibrate(scenario: str, logs: list[str], out: Path | None = None) -> dict:
     learned = {}
     for rep in table.REPEATED:
         sc = sum((scatter(log.records, rep.instruments, rep.gap_s, rep.min_repeats) for log in read), NONE)
-        given = scaled_keys(s, rep.source, 1.0)
-        sigma = given[rep.sigma_key] * rep.unit
+        sigma = _value(s, rep.sigma_key) * rep.unit
         q = _value(s, rep.resolution_key) * rep.unit if rep.resolution_key else 0.0
         f = factor(sc, sigma, q)
-        learned[rep.source] = {"stated": {rep.sigma_key: given[rep.sigma_key]}, "dof": sc.dof, "sets": sc.sets,
+        learned[rep.source] = {"stated": {rep.sigma_key: _value(s, rep.sigma_key)}, "dof": sc.dof, "sets": sc.sets,
                                "scatter": {"squares_si": sc.squares, "sigma_si": sigma, "resolution_si": q},
                                "factor": {"median": f.median, "lo95": f.lo95, "hi95": f.hi95},
-                               "calibrated": _restated(s, rep.source, f.median, scaled_keys) if sc.dof else None}
+                               "calibrated": _restated(s, rep.source, f.median) if sc.dof else None}
     result = {"scenario": str(scenario), "scenario_sha256": sha,
               "logs": [{"path": str(p), "sha256": hashlib.sha256(Path(p).read_bytes()).hexdigest()} for p in logs],
               "prior": {"factor": list(PRIOR), "kind": "log-uniform"}, "learned": learned,
@@ -69,7 +68,7 @@ def calibrate(scenario: str, logs: list[str], out: Path | None = None) -> dict:
     return result
 
 
-def _restated(s, source: str, f: float, scaled_keys) -> dict:
+def _restated(s, source: str, f: float) -> dict:
     """The source's magnitudes stated as learned; where the scenario draws its world off its
     statement (`[actual]`, a twin's hidden world), the ratio rescaled so that the world stays
     the one the logs came from (a real cell has no `[actual]`: its world is the world)."""
