@@ -120,6 +120,19 @@ def test_every_argument_has_its_help_and_the_readme_names_it():
     assert not missing, f"the README's table lacks: {missing}"
 
 
+def test_the_top_level_help_and_every_commands_help_print(capsys):
+    """`twin --help` is a new user's first command; argparse %-formats every help string, and one
+    bare "95 % interval" (the calibrate command's) made it a traceback (stop 48)."""
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
+    assert main(["--help"]) == 0
+    text = capsys.readouterr().out
+    assert all(name in text for name in sub.choices), text
+    for name in sub.choices:
+        assert main([name, "--help"]) == 0, name
+        assert capsys.readouterr().out.startswith(f"usage: twin {name}"), name
+
+
 def test_help_shows_defaults_and_exit_statuses(capsys):
     assert main(["montecarlo", "--help"]) == 0
     text = capsys.readouterr().out

@@ -119,6 +119,11 @@ def test_every_recording_opens_on_the_simulated_clock(dock_recording, inspect_ru
 SETTLE_DEADLINE_S = 600.0
 POLL_S = 3.0
 STABLE_POLLS = 3
+#: A screenshot waits for the page to draw a frame; while the wasm viewer decodes the recording on a
+#: loaded machine, one frame has taken over 30 s (playwright's default timeout: the CI run of stop
+#: 48). A screenshot that does not come is a viewer still busy, not a failure: the poll goes on
+#: until SETTLE_DEADLINE_S.
+SHOT_TIMEOUT_S = 90.0
 
 
 def scene_share(img: np.ndarray, top: int = 40) -> float:
@@ -179,9 +184,12 @@ def settled_screenshot(rrd: Path, png: Path, figures, wants: dict[str, float], e
     whole recording: each of `figures(image)` at least its share in `wants`, and no figure
     changed over the last STABLE_POLLS screenshots. A viewer that has not got there by
     SETTLE_DEADLINE_S fails the test, naming the figures short of their share."""
+    from playwright.sync_api import TimeoutError as NoFrame
+
     from twin.front.view import WebViewer
 
     history: list[dict[str, float]] = []
+    stalls = 0
     with WebViewer(rrd, web_port=9191, grpc_port=9977, extra=extra) as viewer, sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=BROWSER, args=["--no-sandbox", "--use-angle=swiftshader",
                                                                      "--enable-unsafe-swiftshader"])
@@ -189,15 +197,24 @@ def settled_screenshot(rrd: Path, png: Path, figures, wants: dict[str, float], e
         t0 = time.monotonic()
         while True:   # the server takes a moment to listen
             try:
-                page.goto(viewer.url)
+                # "commit": the page's response has come; the wasm viewer's loading is what the
+                # poll below waits for, on a loaded machine longer than goto's 30 s
+                page.goto(viewer.url, wait_until="commit", timeout=SHOT_TIMEOUT_S * 1000)
                 break
             except Exception:
-                if time.monotonic() - t0 > 60:
+                if time.monotonic() - t0 > 120:
                     raise
                 time.sleep(1.0)
         while True:
             page.wait_for_timeout(POLL_S * 1000)
-            page.screenshot(path=str(png))
+            try:
+                page.screenshot(path=str(png), timeout=SHOT_TIMEOUT_S * 1000)
+            except NoFrame:
+                stalls += 1
+                if time.monotonic() - t0 > SETTLE_DEADLINE_S:
+                    pytest.fail(f"the viewer drew no frame for {SHOT_TIMEOUT_S:.0f} s at the deadline "
+                                f"({time.monotonic() - t0:.0f} s, {len(history)} screenshots, {stalls} stalled)")
+                continue
             history.append(figures(cv2.cvtColor(cv2.imread(str(png)), cv2.COLOR_BGR2RGB)))
             last = history[-STABLE_POLLS:]
             shown = all(last[-1][k] >= v for k, v in wants.items())
@@ -207,10 +224,10 @@ def settled_screenshot(rrd: Path, png: Path, figures, wants: dict[str, float], e
             if time.monotonic() - t0 > SETTLE_DEADLINE_S:
                 short = {k: round(history[-1][k], 4) for k, v in wants.items() if history[-1][k] < v}
                 pytest.fail(f"the viewer had not drawn the recording after {time.monotonic() - t0:.0f} s "
-                            f"({len(history)} screenshots): short of their share {short} (wanted {wants}); "
+                            f"({len(history)} screenshots, {stalls} stalled): short of their share {short} (wanted {wants}); "
                             f"the last screenshot is {png}")
         browser.close()
-    print(f"viewer settled after {time.monotonic() - t0:.0f} s ({len(history)} screenshots)")
+    print(f"viewer settled after {time.monotonic() - t0:.0f} s ({len(history)} screenshots, {stalls} stalled)")
     return history[-1]
 
 

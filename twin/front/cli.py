@@ -272,7 +272,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_design)
 
     p = sub.add_parser("calibrate", help="learn the cell's error sources from its own run logs (`twin dock "
-                       "--log`, `twin montecarlo --logs`): each factor on its stated magnitude, with its 95 % interval, "
+                       "--log`, `twin montecarlo --logs`): each factor on its stated magnitude, with its 95 %% interval, "
                        "and a scenario overlay stating them")
     p.add_argument("scenario", metavar="SCENARIO", help="the scenario the logs were run on (its fingerprint is checked)")
     p.add_argument("logs", metavar="LOG", nargs="+", help="run logs (runlog.jsonl) of that cell")
