@@ -151,6 +151,24 @@ def _cmd_calibrate(args) -> int:
     return 0
 
 
+def _cmd_capability(args) -> int:
+    from twin.reports.capability import text
+    from twin.studies.capability.run import run_capability
+
+    out = Path(args.out) if args.out else Path("runs") / "capability"
+    with progress_bar(args.json) as progress:
+        result = run_capability(args.scenario, runs=args.runs, trials=args.trials, seed=args.seed, out=out,
+                                workers=args.workers or os.cpu_count() or 1, backend=args.backend,
+                                address=args.address, resume=args.resume, target_pfa=args.max_false_accept / 100.0,
+                                progress=progress)
+    if args.json:
+        print((out / "capability.json").read_text())
+    else:
+        print(text(result))
+        print(f"capability {out / 'report.md'}, {out / 'oc.png'}")
+    return 0
+
+
 def _cmd_design(args) -> int:
     from twin.studies.design.run import run_design
     from twin.studies.design.search import OBJECTIVES
@@ -172,6 +190,15 @@ def _cmd_design(args) -> int:
     print_design(result, OBJECTIVES[args.objective][0])
     print(f"design {out / 'design.toml'}, report {out / 'report.md'}")
     return 0
+
+
+def _where_trials_run(p, out_help: str) -> None:
+    """A study's arguments for where its trials run and where it journals them."""
+    p.add_argument("--workers", type=count, help="parallel workers (default: the core count)")
+    p.add_argument("--backend", choices=("local", "ray"), default="local", help="where trials run: this machine, or a Ray cluster")
+    p.add_argument("--address", help="Ray cluster to join (ray backend)")
+    p.add_argument("--out", help=out_help)
+    p.add_argument("--resume", action="store_true", help="run only the trials missing from --out")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -203,11 +230,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("montecarlo", help="accuracy study over many full runs of the scenario's job")
     p.add_argument("scenario", metavar="SCENARIO", help="a scenario file (.toml)")
     p.add_argument("--trials", type=count, required=True, help="trials per sweep point")
-    p.add_argument("--workers", type=count, help="parallel workers (default: the core count)")
-    p.add_argument("--backend", choices=("local", "ray"), default="local", help="where trials run: this machine, or a Ray cluster")
-    p.add_argument("--address", help="Ray cluster to join (ray backend)")
-    p.add_argument("--out", help="study directory (default runs/montecarlo)")
-    p.add_argument("--resume", action="store_true", help="run only the trials missing from --out")
+    _where_trials_run(p, "study directory (default runs/montecarlo)")
     p.add_argument("--sweep", action="append", metavar="KEY=V1,V2,…",
                    help="run the study at each value of a numeric scenario key (repeatable)")
     p.add_argument("--until-stable", type=positive, metavar="TOL",
@@ -237,11 +260,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", choices=("oat", "without", "sobol"), default="oat",
                    help="oat: each source alone on and alone off; without: all on less each source; sobol: Sobol indices")
     p.add_argument("--list", action="store_true", help="list the job's sources and random streams, and exit")
-    p.add_argument("--workers", type=int, help="parallel workers (default: the core count)")
-    p.add_argument("--backend", choices=("local", "ray"), default="local", help="where trials run: this machine, or a Ray cluster")
-    p.add_argument("--address", help="Ray cluster to join (ray backend)")
-    p.add_argument("--out", help="budget directory (default runs/budget)")
-    p.add_argument("--resume", action="store_true", help="run only the trials missing from --out")
+    _where_trials_run(p, "budget directory (default runs/budget)")
     p.add_argument("--sources", help="comma-separated subset of the sources (oat, without) or streams (sobol)")
     p.add_argument("--seed", type=natural, default=0, help="the budget's seed")
     p.add_argument("--json", action="store_true", help="print the budget (or, with --list, the sources) as JSON")
@@ -270,6 +289,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--save-as", metavar="FILE.toml", help="also write the design overlay here (e.g. scenarios/)")
     p.add_argument("--json", action="store_true", help="print the result as JSON instead of text")
     p.set_defaults(func=_cmd_design)
+
+    p = sub.add_parser("capability", help="can the cell prove its decisions? A type-1 study of one as-built "
+                       "cell and the reproducibility over cells drawn anew: bias, repeatability, Cg, Cgk, %%GRR, "
+                       "TUR and each guard band's false accept and false reject risks (report.md, oc.png)")
+    p.add_argument("scenario", metavar="SCENARIO", help="a scenario file (.toml)")
+    p.add_argument("--runs", type=count, default=25, help="type-1 repeats on one as-built cell")
+    p.add_argument("--trials", type=count, default=100, help="cells drawn anew (reproducibility, the process)")
+    p.add_argument("--max-false-accept", type=float, default=2.0, metavar="PERCENT",
+                   help="the false accept risk a guard band is sought for (Z540.3: 2)")
+    _where_trials_run(p, "study directory (default runs/capability)")
+    p.add_argument("--seed", type=natural, default=0, help="the study's seed")
+    p.add_argument("--json", action="store_true", help="print capability.json instead of text")
+    p.set_defaults(func=_cmd_capability)
 
     p = sub.add_parser("calibrate", help="learn the cell's error sources from its own run logs (`twin dock "
                        "--log`, `twin montecarlo --logs`): each factor on its stated magnitude, with its 95 %% interval, "

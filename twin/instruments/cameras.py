@@ -131,14 +131,16 @@ class Camera:
                  pixel_noise: float, rng: np.random.Generator, position_sigma: float, angle_sigma: float,
                  mono: bool = False, calibrated_in: np.ndarray | None = None,
                  distortion=(0.0, 0.0, 0.0, 0.0), focal_sigma: float = 0.0, principal_sigma_px: float = 0.0,
-                 distortion_sigma: float = 0.0, aoi: tuple[int, int] | None = None):
+                 distortion_sigma: float = 0.0, aoi: tuple[int, int] | None = None,
+                 noise_rng: np.random.Generator | None = None):
         """`calibrated_in`: the frame the calibration reports the camera in, as a transform of
         world (a camera calibrated against its fork reports where it sits relative to the
         fork, placed at the fork's design pose); none: world itself. `distortion`: the lens
         as built (k1, k2, p1, p2); the `*_sigma` are the intrinsic calibration's residuals
         (relative focal length, principal point in full-resolution pixels, each coefficient).
         `aoi`: the read-out window (width, height) in full-resolution pixels, centred on the
-        sensor; none or zeros: the whole sensor."""
+        sensor; none or zeros: the whole sensor. `noise_rng`: the pixels' noise from it, the
+        calibration still `rng`'s (a type-1 study)."""
         self.model, self.data, self.name = model, data, name
         self.id = model.camera(name).id
         res = model.cam_resolution[self.id]
@@ -151,6 +153,8 @@ class Camera:
         self.pixel_noise = pixel_noise
         self.mono = mono
         calib_rng, self._noise = rng.spawn(2)
+        if noise_rng is not None:
+            self._noise = noise_rng
         mujoco.mj_kinematics(model, data)
         mujoco.mj_camlight(model, data)   # camera poses are not part of mj_kinematics
         T_true = self.T_world_cam_true() if calibrated_in is None else calibrated_in @ self.T_world_cam_true()

@@ -56,12 +56,15 @@ class Transmitter:
 class IgpsNetwork:
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, config, rng: np.random.Generator,
                  receivers: dict[str, int], field_rng: np.random.Generator | None = None,
-                 thermal_shift: dict[str, np.ndarray] | None = None):
+                 thermal_shift: dict[str, np.ndarray] | None = None, noise_rng: np.random.Generator | None = None):
         """`receivers`: receiver name → site id. Calibration errors and the systematic field
         are drawn here, once. `thermal_shift`: transmitter name → how far [m] its rotor has
-        moved since the network was calibrated (the calibration knows the old place)."""
+        moved since the network was calibrated (the calibration knows the old place).
+        `noise_rng`: the sweeps' noise from it, the calibration still `rng`'s (a type-1 study)."""
         self.model, self.data, self.config = model, data, config
         calib_rng, self._noise = rng.spawn(2)
+        if noise_rng is not None:
+            self._noise = noise_rng
         self.receivers = dict(receivers)
         self.sigma = config.angle_noise_arcsec * ARCSEC
         field_sigma = igps_field.coefficient_sigma(config.field_arcsec * ARCSEC)

@@ -68,14 +68,16 @@ def build_instruments(cell, s: DockingSections, receivers: tuple[str, ...] | Non
     thermal = cell.layout.thermal
     risen = {f"igps{k}": np.array([0.0, 0.0, thermal.mast_rise_at_start(tx.position_m[2])])
              for k, tx in enumerate(s.igps.transmitters, start=1)}
-    igps = IgpsNetwork(m, d, s.igps, rng.igps, sites, field_rng=rng.igps_field, thermal_shift=risen)
+    igps = IgpsNetwork(m, d, s.igps, rng.igps, sites, field_rng=rng.igps_field, thermal_shift=risen,
+                       noise_rng=rng.noise("igps"))
     tracker = LaserTracker(m, d, s.tracker, rng.tracker)
     plungers = PlungerSet(m, d, s.plungers, s.plunger_geometry, rng.plungers)
     if s.plungers.hysteresis_um:
         cell.observers.append(plungers.follow)
     cam_rngs = rng.cameras.spawn(len(CAMERAS))
+    noise_rngs = rng.noise("cameras", len(CAMERAS)) or [None] * len(CAMERAS)
     cameras = {}
-    for name, cam_rng in zip(CAMERAS, cam_rngs):
+    for name, cam_rng, noise_rng in zip(CAMERAS, cam_rngs, noise_rngs):
         cameras[name] = Camera(m, d, name, downscale=s.camera.downscale, pixel_noise=s.camera.pixel_noise,
                                rng=cam_rng, position_sigma=s.camera.calibration_position_error,
                                angle_sigma=s.camera.calibration_angle_error_rad,
@@ -84,7 +86,7 @@ def build_instruments(cell, s: DockingSections, receivers: tuple[str, ...] | Non
                                distortion=s.camera.distortion, focal_sigma=s.camera.calibration_focal,
                                principal_sigma_px=s.camera.calibration_principal_px,
                                distortion_sigma=s.camera.calibration_distortion,
-                               aoi=s.camera.aoi_px if name.endswith("_measure") else None)
+                               aoi=s.camera.aoi_px if name.endswith("_measure") else None, noise_rng=noise_rng)
     legs = Encoders(m, d, [f"hexapod/leg{k}_encoder" for k in range(1, 7)], s.encoder_resolution)
     return DockingInstruments(igps, tracker, plungers, cameras, legs)
 

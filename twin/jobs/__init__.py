@@ -65,12 +65,26 @@ class Repeated:
 
 
 @dataclasses.dataclass(frozen=True)
+class Decision:
+    """A conformity decision the cell makes from its own readings (`twin capability`): a figure
+    that cannot be negative held to an upper limit, accepted when its measured value plus its
+    expanded uncertainty is within it (ISO 14253-1). Each is a row key, in mm."""
+    name: str
+    text: str
+    measured: str    # the figure as the cell measures it
+    u95: str         # the cell's expanded uncertainty of it (95 %)
+    true: str        # the figure, true
+    limit: str       # the limit it is held to
+
+
+@dataclasses.dataclass(frozen=True)
 class Job:
     name: str        # the sub-command, `twin NAME SCENARIO …`
     scenario: str    # the scenario schema it runs on (`job = "…"` in the file)
     help: str
     module: str      # the `JobModule`
-    sources: str = ""  # its error sources for `twin budget`: SOURCES, STREAMS, METRICS
+    sources: str = ""  # its error sources for `twin budget`: SOURCES, STREAMS, METRICS (and for
+                       # `twin capability`: DECISIONS, RANDOM)
 
     def impl(self) -> JobModule:
         return importlib.import_module(self.module)

@@ -42,20 +42,43 @@ class Streams:
                                            # measurements draw what they drew with fixed holds)
     hexapod_calibration: np.random.Generator  # the poses `twin hexapod-check --calibrate` measures at
     remeasure: np.random.Generator         # the iGPS noise of the evaluation points' re-measurement
+    #: not a stream: the seeds of the instruments whose noise alone is drawn anew (`streams`'
+    #: "NAME.noise"), their calibration kept
+    noise_seeds: dict = dataclasses.field(default_factory=dict)
+
+    def noise(self, name: str, n: int | None = None):
+        """The noise generator of instrument stream `name` where its noise alone is redrawn (`n`:
+        that many, one per instrument of the stream, as `spawn` gives them); None: the
+        instrument's own, its stream's second child after its calibration."""
+        if name not in self.noise_seeds:
+            return None
+        seq = np.random.SeedSequence(self.noise_seeds[name])
+        return np.random.default_rng(seq) if n is None else [np.random.default_rng(c) for c in seq.spawn(n)]
+
+
+#: The streams whose instruments draw their calibration and their noise from it (first and second
+#: spawned child): `streams`' "NAME.noise" draws the noise anew and keeps the calibration, as
+#: repeating a measurement with the same calibrated instrument does (a type-1 study).
+NOISE_APART = ("igps", "cameras")
 
 
 def streams(seed: int, redraw: dict[str, int] | None = None) -> Streams:
     """The run's streams. `redraw` gives some consumers a seed of their own (an error budget's
-    Sobol design: that consumer's draws change, every other stays the run's)."""
-    names = [f.name for f in dataclasses.fields(Streams)]
-    unknown = set(redraw or {}) - set(names)
+    Sobol design: that consumer's draws change, every other stays the run's); "NAME.noise" (a
+    stream of `NOISE_APART`) the noise of its instruments alone."""
+    names = [f.name for f in dataclasses.fields(Streams) if f.name != "noise_seeds"]
+    whole = {k: v for k, v in (redraw or {}).items() if not k.endswith(".noise")}
+    apart = {k[:-len(".noise")]: v for k, v in (redraw or {}).items() if k.endswith(".noise")}
+    unknown = sorted(set(whole) - set(names)) + sorted(f"{k}.noise" for k in set(apart) - set(NOISE_APART))
     if unknown:
-        raise TwinError(f"no random stream named {sorted(unknown)[0]!r} (streams: {', '.join(names)})")
+        raise TwinError(f"no random stream named {unknown[0]!r} (streams: {', '.join(names)}; noise alone: "
+                        + ", ".join(f"{k}.noise" for k in NOISE_APART) + ")")
     children = np.random.SeedSequence(seed).spawn(len(names))
     for i, n in enumerate(names):
-        if n in (redraw or {}):
-            children[i] = np.random.SeedSequence(resolve_seed(0, redraw[n]))
-    return Streams(**{n: np.random.default_rng(c) for n, c in zip(names, children)})
+        if n in whole:
+            children[i] = np.random.SeedSequence(resolve_seed(0, whole[n]))
+    return Streams(**{n: np.random.default_rng(c) for n, c in zip(names, children)},
+                   noise_seeds={k: resolve_seed(0, v) for k, v in apart.items()})
 
 
 def resolve_seed(scenario_seed: int, seed: int | None) -> int:

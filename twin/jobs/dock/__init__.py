@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+
 from twin.jobs.common import add_run_arguments, outputs, progress_printer
 from twin.jobs.dock.outcome import OUTCOMES, outcome
 from twin.jobs.dock.report import DOCKED
@@ -89,6 +91,12 @@ def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None
                 row[f"forks_{label}.fork{entry['fork']}.predicted_1sigma.{k}"] = sd[k]
                 row[f"forks_{label}.fork{entry['fork']}.within_95.{k}"] = bool(
                     abs(entry["estimated"][k] - entry["true"][k]) <= 1.96 * sd[k])
+    for entry in r.forks_after or []:   # each joint's coaxiality as the cell decides it (`twin capability`)
+        t, e, key = entry["true"]["joint"], entry["estimated"]["joint"], f"final.joint{entry['fork']}"
+        row.update({f"{key}.true_coaxiality_mm": t["worst_coaxiality_mm"], f"{key}.true_in": t["meets"],
+                    f"{key}.measured_coaxiality_mm": e["worst_coaxiality_mm"]})
+        if "coaxiality_95_mm" in e:
+            row.update({f"{key}.coaxiality_95_mm": e["coaxiality_95_mm"], f"{key}.proven_in": e["proven_in"]})
     for name, c in ((final.compare or {}) if final else {}).items():   # each estimator on the same readings
         for k, v in c["estimate_error"].items():
             if k.startswith("within_95"):
@@ -113,6 +121,10 @@ def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None
                     "final.joints.believed_bound_95_worst_coaxiality_mm": b["worst_coaxiality_bound_95_mm"],
                     "final.kc.true_worst_mm": so["kc"]["worst_mm"], "final.kc.true_in_tolerance": so["kc"]["in_tolerance"],
                     "final.kc.believed_worst_mm": b.get("kc_worst_mm")})
+        kc_est = (final.kc or {}).get("estimated") if final else None
+        if kc_est and "predicted_95_mm" in kc_est:   # the 95 % of the point the cell finds worst
+            row["final.kc.believed_worst_95_mm"] = kc_est["predicted_95_mm"][int(np.argmax(kc_est["points_mm"]))]
+            row["final.kc.tolerance_mm"] = kc_est["tolerance_mm"]
         if r.requirement:
             row["final.joints.requirement_mm"] = r.requirement["coaxiality_mm"]
         f = so.get("floor")

@@ -4,7 +4,7 @@ random streams a Sobol budget redraws (`twin.kernel.seeding.Streams`)."""
 
 from __future__ import annotations
 
-from twin.jobs import Repeated, Source
+from twin.jobs import Decision, Repeated, Source
 from twin.kernel.transforms import ARCSEC
 
 SOURCES = (
@@ -68,3 +68,18 @@ METRICS = ("global.true.position_error_mm", "global.true.rotation_deg",
            "final.true.position_error_mm", "final.true.rotation_deg",
            # what the engineer signs off (issue 23): will the pins go in, are the KCs in tolerance
            "final.joints.true_worst_coaxiality_mm", "final.kc.true_worst_mm")
+
+#: What the cell decides from its readings (`twin capability`): each joint's coaxiality, the
+#: binding figure of the three a pin needs (tilt and gap are proven with it, `solvers.joints`),
+#: and the worst key characteristic.
+DECISIONS = tuple(
+    Decision(f"joint {k}", f"fork {k}: the lug-hole axis's radial offset from the ears' at its worse face",
+             f"final.joint{k}.measured_coaxiality_mm", f"final.joint{k}.coaxiality_95_mm",
+             f"final.joint{k}.true_coaxiality_mm", "final.joints.requirement_mm") for k in (1, 2, 3)) + (
+    Decision("worst KC", "the evaluation point farthest from its design position", "final.kc.believed_worst_mm",
+             "final.kc.believed_worst_95_mm", "final.kc.true_worst_mm", "final.kc.tolerance_mm"),)
+
+#: The instruments' random errors, as the redraws of a type-1 study (`twin.kernel.seeding.streams`):
+#: the iGPS's and the cameras' noise without their calibration, the plungers' noise, the tracker,
+#: the watches' and the re-measurement's readings. Everything else is the cell as built that day.
+RANDOM = ("igps.noise", "cameras.noise", "plungers", "tracker", "in_position", "remeasure")

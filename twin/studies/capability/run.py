@@ -1,0 +1,98 @@
+"""`twin capability SCENARIO`: the two studies of a measurement system's capability, run as one
+journal (`DIR/trials.jsonl`, `--resume`, `twin trial`): point 0, the type-1 study, `runs` dockings
+of one as-built cell (the seed of the reproducibility study's trial 0) with only the instruments'
+random errors drawn anew (the job's RANDOM redraws: the same calibrated instruments, as a shop
+repeats a measurement); point 1, the reproducibility study, `trials` cells drawn anew with the
+trial seeds of `twin montecarlo --seed S` (common seeds: its trial i is this study's)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from twin.kernel.errors import TwinError
+from twin.studies.backends import LocalBackend, RayBackend, TrialSpec
+from twin.studies.capability.analysis import REPRO, TYPE1, analyse
+from twin.studies.journal import open_journal, run_specs
+from twin.studies.montecarlo import trial_seed
+from twin.studies.sweeps import check_counts
+
+
+def redraw_seed(study_seed: int, repeat: int, stream: int) -> int:
+    """The seed of a type-1 repeat's redrawn stream: a branch of SeedSequence(S) apart from the
+    trials' (spawn key (1, repeat, stream); `trial_seed` uses (index,))."""
+    child = np.random.SeedSequence(study_seed, spawn_key=(1, repeat, stream))
+    return int(child.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
+
+
+def specs(scenario: str, fp: str, seed: int, runs: int, trials: int, random: tuple[str, ...]) -> list[TrialSpec]:
+    world = trial_seed(seed, 0)
+    one = [TrialSpec(scenario, (), TYPE1, i, world, tuple((k, redraw_seed(seed, i, j)) for j, k in enumerate(random)),
+                     fingerprint=fp) for i in range(runs)]
+    return one + [TrialSpec(scenario, (), REPRO, i, trial_seed(seed, i), fingerprint=fp) for i in range(trials)]
+
+
+def run_capability(scenario: str, *, runs: int, trials: int, seed: int, out: Path, workers: int = 1,
+                   backend: str = "local", address: str | None = None, resume: bool = False,
+                   target_pfa: float = 0.02, progress=None) -> dict:
+    from twin.jobs import for_scenario
+    from twin.scenario import fingerprint, load_scenario
+
+    check_counts(trials, workers, 2, 100000)
+    if isinstance(runs, bool) or not isinstance(runs, int) or not 2 <= runs <= 100000:
+        raise TwinError(f"--runs {runs!r} is not valid (valid: an integer from 2 to 100000)")
+    if not 0.0 < target_pfa < 0.5:
+        raise TwinError(f"--max-false-accept {target_pfa!r} is not valid (valid: a share above 0 and below 0.5)")
+    base = load_scenario(scenario)
+    job = for_scenario(base.job)
+    mod = job.budget()
+    decisions, random = getattr(mod, "DECISIONS", ()), getattr(mod, "RANDOM", ())
+    if not decisions:
+        raise TwinError(f"{scenario}: a {base.job} cell makes no decision `twin capability` can study "
+                        f"(a job lists them as DECISIONS)")
+    fp = fingerprint(scenario)
+    meta = {"kind": "capability", "scenario": str(scenario), "scenario_sha256": fp, "seed": seed, "job": base.job,
+            "runs": runs, "trials": trials, "world_seed": trial_seed(seed, 0), "redrawn": list(random),
+            "max_false_accept": target_pfa}
+    rows = open_journal(out, meta, resume, ("kind", "scenario", "scenario_sha256", "seed", "redrawn"))
+    done = {(r["point"], r["index"]) for r in rows}
+    todo = [s for s in specs(str(scenario), fp, seed, runs, trials, random) if (s.point, s.index) not in done]
+    be = RayBackend(workers, address) if backend == "ray" else LocalBackend(workers)
+    try:
+        run_specs(out, todo, be, rows, progress)
+    finally:
+        be.close()
+    latest = {(r["point"], r["index"]): r for r in rows}
+    rows = [latest[k] for k in sorted(latest) if (k[0] == TYPE1 and k[1] < runs) or (k[0] == REPRO and k[1] < trials)]
+    result = {**meta, "docked": {"type1": sum(bool(r.get("ok")) for r in rows if r["point"] == TYPE1),
+                                 "reproducibility": sum(bool(r.get("ok")) for r in rows if r["point"] == REPRO)},
+              "decisions": analyse(rows, decisions, target_pfa)}
+    write_outputs(out, result)
+    return result
+
+
+def write_outputs(out: Path, result: dict) -> None:
+    from twin.reports.capability import markdown
+    from twin.studies.capability.plot import oc_plot
+
+    slim = {**result, "decisions": [{k: v for k, v in d.items() if k != "oc"} for d in result["decisions"]]}
+    # strict JSON: a perfect measurement's ∞ (TUR, Cg) and an undefined figure are null
+    (out / "capability.json").write_text(json.dumps(_finite(slim), indent=1, allow_nan=False))
+    oc_plot(out / "oc.png", result)
+    (out / "report.md").write_text(markdown(result))
+
+
+def _finite(v):
+    if isinstance(v, dict):
+        return {k: _finite(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_finite(x) for x in v]
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v) if np.isfinite(v) else None
+    if isinstance(v, np.integer):
+        return int(v)
+    return v
