@@ -133,3 +133,28 @@ def test_capability_refuses_bad_input_in_one_line(tmp_path, capsys):
         assert main(argv) == 2, argv
         err = capsys.readouterr().err.strip()
         assert says in err and err.count("\n") == 0, err
+
+
+def test_doubling_the_instruments_random_errors_doubles_the_repeatability(tmp_path):
+    """In physics: two type-1 studies of the same as-built cell on common seeds, the second with
+    every instrument's random error doubled (the iGPS angle noise, the cameras' pixel noise, the
+    plungers' noise; stated so, and so in the world). Each decision's repeatability ratio has the
+    F distribution's interval on 9 and 9 degrees of freedom; 2 must lie in it (measured: 1.7–2.1)."""
+    noisy = tmp_path / "noisy.toml"
+    noisy.write_text(f'base = "{DEFAULT}"\n\n[igps]\nangle_noise_arcsec = 4.0\n\n[camera]\npixel_noise = 4.0\n\n'
+                     '[plungers]\nnoise_um = 2.0\n')
+    runs, res = 10, {}
+    for name, sc in (("base", DEFAULT), ("doubled", noisy)):
+        out = tmp_path / name
+        assert main(["capability", str(sc), "--runs", str(runs), "--trials", "2", "--workers", "1",
+                     "--out", str(out), "--json"]) == 0
+        res[name] = {d["name"]: d for d in json.loads((out / "capability.json").read_text())["decisions"]}
+    f_lo, f_hi = stats.f.ppf([0.025, 0.975], runs - 1, runs - 1)
+    ratios = []
+    for name, base in res["base"].items():
+        r = res["doubled"][name]["type1"]["repeatability"] / base["type1"]["repeatability"]
+        ratios.append(r)
+        assert r / np.sqrt(f_hi) <= 2.0 <= r / np.sqrt(f_lo), (name, r)
+        # the same cell: its bias (the persistent errors') barely moves while the noise doubles
+        assert abs(res["doubled"][name]["type1"]["bias"] - base["type1"]["bias"]) < 0.5 * abs(base["type1"]["bias"])
+    assert 1.4 < float(np.exp(np.mean(np.log(ratios)))) < 2.8, ratios

@@ -9,6 +9,7 @@ import dataclasses
 import numpy as np
 
 
+from twin.instruments.bore_probe import BoreProbe
 from twin.instruments.cameras import Camera
 from twin.instruments.encoders import Encoders
 from twin.instruments.igps import IgpsNetwork
@@ -33,6 +34,7 @@ class DockingInstruments:
     plungers: PlungerSet
     cameras: dict[str, Camera]
     leg_encoders: Encoders
+    bore_probe: BoreProbe | None = None   # where the scenario has one (`[bore_probe]`)
 
     def close(self) -> None:
         next(iter(self.cameras.values())).close()  # the pool is shared
@@ -58,6 +60,8 @@ class DockingSections:
     plunger_geometry: dict  # cell.compose.plunger_geometry of [forks] and [plungers]
     camera: object          # [camera]
     encoder_resolution: float   # [hexapod] encoder_resolution
+    bore_probe: object = None   # [bore_probe]
+    lug: tuple = ()             # [part] the lug's thickness and bore radius [m], for the bore probe
 
 
 def build_instruments(cell, s: DockingSections, receivers: tuple[str, ...] | None = None) -> DockingInstruments:
@@ -88,7 +92,9 @@ def build_instruments(cell, s: DockingSections, receivers: tuple[str, ...] | Non
                                distortion_sigma=s.camera.calibration_distortion,
                                aoi=s.camera.aoi_px if name.endswith("_measure") else None, noise_rng=noise_rng)
     legs = Encoders(m, d, [f"hexapod/leg{k}_encoder" for k in range(1, 7)], s.encoder_resolution)
-    return DockingInstruments(igps, tracker, plungers, cameras, legs)
+    probe = (BoreProbe(m, d, s.bore_probe, *s.lug, rng.bore_probe)
+             if s.bore_probe is not None and s.bore_probe.enabled else None)
+    return DockingInstruments(igps, tracker, plungers, cameras, legs, probe)
 
 
 def _fork_calibration_frame(layout, k: int) -> np.ndarray | None:

@@ -23,11 +23,11 @@ def headline(d: dict) -> str:
         return f"{d['name']}: not rated ({d['reason']})"
     t1, c = d["type1"], d["counted"]
     iso = next(v for k, v in d["risks"].items() if k.startswith("ISO"))
-    verdict = "capable" if t1["capable"] and d["tur_stated"] >= 4 else "not capable"
-    return (f"{d['name']}: {verdict}: TUR {_n(d['tur_stated'])} stated ({_n(d['tur_actual'])} as measured), "
-            f"Cg {_n(t1['cg'])}, Cgk {_n(t1['cgk'])} (1.33 asked); the cell's ISO 14253-1 decision: false accept "
-            f"{_pct(iso.get('false_accept'))}, false reject {_pct(iso.get('false_reject'))} (modelled); counted "
-            f"{c['false_accept']} and {c['false_reject']} of {c['n']} cells")
+    return (f"{d['name']}: {'capable' if d['capable'] else 'not capable'}: TUR {_n(d['tur_stated'])} stated "
+            f"({_n(d['tur_actual'])} as measured; 4 asked); type-1 Cg {_n(t1['cg'])}, Cgk {_n(t1['cgk'])} (Bosch asks "
+            f"1.33); the cell's ISO 14253-1 rule: false accept {_pct(iso.get('false_accept'))} (of those accepted "
+            f"{_pct(iso.get('out_of_accepted'))}), false reject {_pct(iso.get('false_reject'))} of all parts, "
+            f"modelled; counted {c['false_accept']} and {c['false_reject']} of {c['n']} cells")
 
 
 def text(result: dict) -> str:
@@ -46,8 +46,10 @@ def markdown(result: dict) -> str:
            f"of `twin montecarlo --seed {result['seed']}`); {result['docked']['reproducibility']} docked. A measurement's "
            "error is measured − true, the twin's truth standing in for a calibrated master.", "",
            "## The answer", ""] + [f"- {headline(d)}" for d in result["decisions"]]
-    out += ["", "Capable: Cg and Cgk ≥ 1.33 (Bosch booklet 10) and TUR ≥ 4 (the stated U). TUR = L / U: the "
-            "distance from the nominal 0 to the limit over the expanded uncertainty (95 %).", "",
+    out += ["", "Capable: a TUR of at least 4 on the U the cell states (ANSI/NCSL Z540.3's older rule; TUR = L / U, "
+            "the distance from the nominal 0 to the limit over the expanded uncertainty, 95 %). Bosch booklet 10's "
+            "Cg and Cgk ≥ 1.33 ask more: a repeatability of at most 1/40 of the tolerance. The risks are global "
+            "(shares of all parts) unless said: \"of those accepted\" is the share of accepted parts that are out.", "",
             "## Type-1 study and reproducibility", "",
             "| decision | limit L | U stated | bias | repeatability s [95 %] | Cg | Cgk | σ_GRR | σ parts | %GRR | ndc | U as measured | TUR stated | TUR measured |",
             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -72,14 +74,18 @@ def markdown(result: dict) -> str:
         if "reason" in d:
             continue
         c, s = d["counted"], d["specific"]
-        out += [f"### {d['name']}: {d['text']}", "", "| guard band | A | accepted | false accept | false reject |",
-                "|---|---|---|---|---|"]
+        out += [f"### {d['name']}: {d['text']}", "",
+                "| guard band | A | accepted | false accept | out of those accepted | false reject |",
+                "|---|---|---|---|---|---|"]
         for name, r in d["risks"].items():
             if r["acceptance_limit"] is None:
-                out.append(f"| {name} | none (TUR ≤ 1) | | | |")
+                out.append(f"| {name} | none (TUR ≤ 1) | | | | |")
+            elif r.get("no_reading_passes"):
+                out.append(f"| {name} | {_um(r['acceptance_limit'])}: no reading passes | 0 | 0 | – | "
+                           f"{_pct(r['false_reject'])} (every part in) |")
             else:
                 out.append(f"| {name} | {_um(r['acceptance_limit'])} | {_pct(r['accepted'])} | "
-                           f"{_pct(r['false_accept'])} | {_pct(r['false_reject'])} |")
+                           f"{_pct(r['false_accept'])} | {_pct(r['out_of_accepted'])} | {_pct(r['false_reject'])} |")
         out += ["", f"The cell's own decisions over the {c['n']} docked cells: {c['accepted']} accepted, "
                 f"{c['truly_in']} truly in; false accept {c['false_accept']} ({_pct(c['false_accept_share'])}, 95 % "
                 f"[{_pct(c['false_accept_ci'][0])}, {_pct(c['false_accept_ci'][1])}]), false reject {c['false_reject']} "

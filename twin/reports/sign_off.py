@@ -21,6 +21,9 @@ def _proven(b: dict, joints: int, req: dict) -> str:
     if limit is not None and b["least_coaxiality_95_mm"] > limit:
         out += (f", and no reading can: its 95 % of the radial offset, {_mm(b['least_coaxiality_95_mm'])} at the "
                 f"best joint, exceeds the {_mm(limit)} allowed")
+    if "probe_coaxiality_proven_in" in b:
+        out += (f"; its bore probe proves the coaxiality of {b['probe_coaxiality_proven_in']} of {joints} in "
+                f"(its 95 %: {_mm(b['probe_coaxiality_95_mm'])})")
     return out
 
 

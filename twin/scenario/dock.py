@@ -171,6 +171,24 @@ class PlungerConfig(Section):
 
 
 @dataclasses.dataclass(frozen=True)
+class BoreProbeConfig(Section):
+    """A bore probe through each fork's ear bores after the docking (`instruments/bore_probe.py`;
+    issue 44): the joint's coaxiality read directly. Off unless enabled. Its probes are contact
+    probes of the plungers' class (Keyence GT2-S5: SPEC §3, accuracy ~1 µm); the mandrel's
+    centring in the ears is assumed (an expanding arbor; docs/capability.md sweeps it)."""
+
+    enabled: bool = _f(default=False, doc="read every joint with the probe once the docking has ended")
+    noise_um: float = _f(lo=0.0, hi=100.0, default=1.0, doc="1σ of a probe's reading (the plungers' class)")
+    resolution_um: float = _f(lo=0.0, hi=100.0, default=0.1, doc="quantisation step of a reading (0: none)")
+    centring_um: float = _f(lo=0.0, hi=1000.0, default=2.0,
+                            doc="1σ per axis of the mandrel's axis from the ears' at an insertion (assumed)")
+    reach_mm: float = _f(lo=0.0, hi=20.0, lo_open=True, default=0.5,
+                         doc="the mandrel's radial room in the lug bore: a lug further off stops it")
+    station_margin_mm: float = _f(lo=0.0, hi=100.0, default=3.0,
+                                  doc="each probe station inside its lug face by this much")
+
+
+@dataclasses.dataclass(frozen=True)
 class DockConfig(Section):
     trajectory: str = _f(choices=("ruckig", "quintic"),
                          doc="global-stage time law: jerk-limited ruckig or the paper's quintic")
@@ -357,6 +375,7 @@ class DockScenario(ScenarioBase):
     joints: JointsConfig = _f()
     actual: ActualConfig = _f()
     in_position: InPositionConfig = _f()
+    bore_probe: BoreProbeConfig = _f(default=BoreProbeConfig())
 
 
 #: The named points a docking cell's files hold (SPEC §2): the part's, and the fixed side's.

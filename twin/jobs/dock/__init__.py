@@ -97,6 +97,11 @@ def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None
                     f"{key}.measured_coaxiality_mm": e["worst_coaxiality_mm"]})
         if "coaxiality_95_mm" in e:
             row.update({f"{key}.coaxiality_95_mm": e["coaxiality_95_mm"], f"{key}.proven_in": e["proven_in"]})
+        pr = entry.get("probe")
+        if pr and "fault" not in pr:   # the bore probe's reading of it (`jobs/dock/verify.py`)
+            row.update({f"{key}.probe_coaxiality_mm": pr["worst_coaxiality_mm"],
+                        f"{key}.probe_coaxiality_95_mm": pr["coaxiality_95_mm"],
+                        f"{key}.probe_true_coaxiality_mm": pr["true_worst_coaxiality_mm"]})
     for name, c in ((final.compare or {}) if final else {}).items():   # each estimator on the same readings
         for k, v in c["estimate_error"].items():
             if k.startswith("within_95"):

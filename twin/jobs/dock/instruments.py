@@ -15,7 +15,8 @@ def sections(s) -> DockingSections:
     """The sections of a docking scenario its instruments read."""
     return DockingSections(igps=s.igps, tracker=s.tracker, plungers=s.plungers,
                            plunger_geometry=plunger_geometry(s.forks, s.plungers), camera=s.camera,
-                           encoder_resolution=s.hexapod.encoder_resolution)
+                           encoder_resolution=s.hexapod.encoder_resolution, bore_probe=s.bore_probe,
+                           lug=(s.part.lug_thickness, s.part.hole_diameter / 2.0))
 
 
 def docking_instruments(cell, receivers: tuple[str, ...] | None = None, log=None) -> DockingInstruments:
@@ -28,6 +29,7 @@ def docking_instruments(cell, receivers: tuple[str, ...] | None = None, log=None
         ins, igps=Logged(ins.igps, log, cell.data), tracker=Logged(ins.tracker, log, cell.data),
         plungers=Logged(ins.plungers, log, cell.data, ins.plungers.names, ["lug_face"] * len(ins.plungers.names),
                         "travel_m"),
+        bore_probe=Logged(ins.bore_probe, log, cell.data) if ins.bore_probe is not None else None,
         leg_encoders=Logged(ins.leg_encoders, log, cell.data, ins.leg_encoders.names,
                             [n.removesuffix("_encoder") for n in ins.leg_encoders.names], "position_m"))
 

@@ -162,6 +162,10 @@ def sign_off(forks_after: list[dict] | None, final: Stage | None, floor: dict | 
     if all("proven_in" in j for j in est):   # what its readings prove, by ISO 14253-1's rule
         out["believed"]["joints_proven_in"] = sum(j["proven_in"] for j in est)
         out["believed"]["least_coaxiality_95_mm"] = min(j["coaxiality_95_mm"] for j in est)
+    probed = [f.get("probe") for f in forks_after]
+    if all(p and "fault" not in p for p in probed):   # the bore probe's reading (`jobs/dock/verify.py`)
+        out["believed"]["probe_coaxiality_proven_in"] = sum(p["proven_coaxiality"] for p in probed)
+        out["believed"]["probe_coaxiality_95_mm"] = max(p["coaxiality_95_mm"] for p in probed)
     if kc_est:
         out["believed"]["kc_worst_mm"] = kc_est["worst_mm"]
         if "predicted_95_mm" in kc_est:

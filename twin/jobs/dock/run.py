@@ -29,7 +29,7 @@ from twin.jobs.dock.design import dock_design, point_95
 from twin.jobs.dock import in_position
 from twin.jobs.dock.global_stage import global_stage
 from twin.jobs.dock.local_stage import local_stage, moved_since_read
-from twin.jobs.dock.remeasure import remeasure
+from twin.jobs.dock.verify import after_docking
 from twin.jobs.dock.runlog import log_header, open_log
 from twin.jobs.hexapod_calibrate import before_docking
 from twin.jobs.dock.report import (DOCKED, STOPPED, DockReport, Stage, record_forks, record_static, requirement,
@@ -313,7 +313,7 @@ def run_dock(scenario, *, seed: int | None = None, out: Path | None = None, reco
         walls["global"] = time.perf_counter() - t
         t = time.perf_counter()
         status, reason = local_stage(run)
-        remeasure(run)
+        after_docking(run)
         moved_since_read(run)
         walls["local"] = time.perf_counter() - t
         run.floor = run.truth.floor(run.design)

@@ -11,6 +11,8 @@ from twin.studies.capability import gauge, risk
 from twin.studies.montecarlo import share_ci
 
 TYPE1, REPRO = 0, 1
+#: The TUR a decision is called capable at (ANSI/NCSL Z540.3's older 4:1 rule).
+TUR_CAPABLE = 4.0
 
 
 def _pairs(rows, d) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -30,6 +32,18 @@ def _counted(m, t, u, lim) -> dict:
             "false_reject": fr, "false_reject_share": fr / n if n else None, "false_reject_ci": share_ci(fr, n) if n else None}
 
 
+def _risks(t, limit: float, a: float, bias: float, sigma: float) -> dict:
+    """A guard band's global risks; at A ≤ 0 no reading of a figure ≥ 0 passes (nothing is accepted,
+    every part in is rejected: exactly, where the normal model would let negative readings pass)."""
+    if not np.isfinite(a):
+        return {"acceptance_limit": None}
+    if a <= 0:
+        return {"acceptance_limit": a, "no_reading_passes": True, "accepted": 0.0, "false_accept": 0.0,
+                "false_reject": float(np.mean(t <= limit)), "truly_in": float(np.mean(t <= limit)),
+                "out_of_accepted": None}
+    return {"acceptance_limit": a, **risk.global_risks(t, limit, a, bias, sigma)}
+
+
 def decision(rows, d, target_pfa: float) -> dict:
     """One decision's figures [mm inside; the caller rounds]. None where a study has too few runs."""
     one = [r for r in rows if r["point"] == TYPE1]
@@ -45,12 +59,13 @@ def decision(rows, d, target_pfa: float) -> dict:
     rep = gauge.reproducibility(m, t)
     bias, sigma = rep["bias"], rep["sigma_grr"]
     limits = risk.acceptance_limits(limit, u_stated, target_pfa, t, bias, sigma)
-    risks = {name: ({"acceptance_limit": a, **risk.global_risks(t, limit, a, bias, sigma)} if np.isfinite(a)
-                    else {"acceptance_limit": None}) for name, a in limits.items()}
+    risks = {name: _risks(t, limit, a, bias, sigma) for name, a in limits.items()}
     x = float(np.median(m1))
     return {"name": d.name, "text": d.text, "limit": limit, "u95_stated": u_stated, "u95_stated_type1": float(np.median(u1)),
             "type1": t1s, "reproducibility": rep,
             "tur_stated": gauge.tur(limit, u_stated), "tur_actual": gauge.tur(limit, rep["actual_u95"]),
+            # the verdict: Z540.3's 4:1 on the U the cell states (the type-1 and risk figures beside it)
+            "capable": bool(gauge.tur(limit, u_stated) >= TUR_CAPABLE),
             "risks": risks, "counted": _counted(m, t, u, lim),
             "specific": {"measured": x, "true_median": float(np.median(t1)),
                          # as the cell states its measurement (unbiased, U = 1.96 σ) and as it is
@@ -60,4 +75,5 @@ def decision(rows, d, target_pfa: float) -> dict:
 
 
 def analyse(rows, decisions, target_pfa: float) -> list[dict]:
-    return [decision(rows, d, target_pfa) for d in decisions]
+    """Each decision the cell made in some run (one whose instrument it lacks, none)."""
+    return [decision(rows, d, target_pfa) for d in decisions if any(d.measured in r for r in rows)]

@@ -26,7 +26,7 @@ def oc_plot(png: Path, result: dict) -> None:
         t = np.array(d["oc"]["true"])
         y = np.linspace(0.0, max(2.0 * lim, float(t.max()) * 1.05), 400)
         for name, r in d["risks"].items():
-            if r["acceptance_limit"] is not None:
+            if r["acceptance_limit"] is not None and not r.get("no_reading_passes"):
                 ax.plot(y, accept_probability(y, r["acceptance_limit"], rep["bias"], rep["sigma_grr"]), lw=1.2,
                         label=name.split(" (")[0])
         acc = np.array(d["oc"]["accepted"], float)

@@ -7,6 +7,7 @@ equally: the expectation over the simulated process, exactly, not a fitted curve
 P_acc(y) = Φ((A − y − b) / σ):
 - global false accept (consumer's) risk: E[1(Y > L) P_acc(Y)], §9.5.2;
 - global false reject (producer's) risk: E[1(Y ≤ L) (1 − P_acc(Y))];
+- conditional false accept (§9.5.3): the global one over P(accepted), the share of accepted parts out;
 - specific risk of one measured value x (§9.3, the measurement alone): P(Y > L | x) = 1 − Φ((L − x + b) / σ).
 Guard bands from the TUR (`sun`: Sandia's suncal, `guardband_tur`): RSS, Dobbert's managed
 guard band (PFA ≤ 2 % whatever the process), NCSLI RP-10; ISO 14253-1's (A = L − U) is the
@@ -34,9 +35,11 @@ def global_risks(true_values, limit: float, a: float, bias: float, sigma: float)
     y = np.asarray(true_values, float)
     p = accept_probability(y, a, bias, sigma)
     out = y > limit
-    return {"false_accept": float(np.mean(np.where(out, p, 0.0))),
-            "false_reject": float(np.mean(np.where(out, 0.0, 1.0 - p))),
-            "accepted": float(np.mean(p)), "truly_in": float(np.mean(~out))}
+    fa, acc = float(np.mean(np.where(out, p, 0.0))), float(np.mean(p))
+    return {"false_accept": fa, "false_reject": float(np.mean(np.where(out, 0.0, 1.0 - p))),
+            "accepted": acc, "truly_in": float(np.mean(~out)),
+            # of the parts accepted, the share out (JCGM 106's conditional risk: the sign-off's)
+            "out_of_accepted": fa / acc if acc > 0 else None}
 
 
 def specific_risk(measured: float, limit: float, bias: float, sigma: float) -> float:
