@@ -158,3 +158,45 @@ def test_doubling_the_instruments_random_errors_doubles_the_repeatability(tmp_pa
         # the same cell: its bias (the persistent errors') barely moves while the noise doubles
         assert abs(res["doubled"][name]["type1"]["bias"] - base["type1"]["bias"]) < 0.5 * abs(base["type1"]["bias"])
     assert 1.4 < float(np.exp(np.mean(np.log(ratios)))) < 2.8, ratios
+
+
+def test_every_catalogue_entry_names_its_source_and_is_a_valid_overlay():
+    from twin.instruments.catalogue import read
+    from twin.scenario import load_scenario
+
+    entries = read()
+    assert len(entries) >= 5 and {e.kind for e in entries} == {"joint_probe"}
+    for e in entries:
+        assert e.source.strip() and e.price_basis.strip() and e.text.strip(), e.name
+        sc = load_scenario(DEFAULT, e.keys)    # every key exists and is in range
+        for k, v in e.keys.items():
+            table, key = k.split(".")
+            assert getattr(getattr(sc, table), key) == v, (e.name, k)
+    assert min(entries, key=lambda e: e.price_class).name == "none"
+
+
+def test_a_catalogue_entry_without_a_source_is_named(tmp_path):
+    from twin.instruments.catalogue import read
+    from twin.kernel.errors import ScenarioError
+
+    bad = tmp_path / "c.toml"
+    bad.write_text('[[instrument]]\nname = "x"\nkind = "joint_probe"\ntext = "t"\nkeys = { "bore_probe.enabled" = true }\n'
+                   'price_class = 1\nprice_basis = "b"\n')
+    with pytest.raises(ScenarioError, match=r"instrument\[0\] \(x\): missing source"):
+        read(bad)
+
+
+def test_the_cheapest_capable_entry_is_chosen_or_the_closest_named():
+    from twin.studies.capability.choose import cheapest
+
+    rated = [{"name": "none", "worst_tur": 0.3, "capable": False}, {"name": "a", "worst_tur": 3.7, "capable": False},
+             {"name": "b", "worst_tur": 6.2, "capable": True}, {"name": "c", "worst_tur": 8.1, "capable": True}]
+    assert cheapest(rated) == {"chosen": "b", "capable": True}
+    short = cheapest(rated[:2])
+    assert short["chosen"] is None and short["closest"] == "a" and short["tur_short_by"] == pytest.approx(0.3)
+
+
+def test_choose_names_an_unknown_kind_in_one_line(tmp_path, capsys):
+    assert main(["capability", str(DEFAULT), "--choose", "camera", "--out", str(tmp_path / "c")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "no such kind" in err and "joint_probe" in err and err.count("\n") == 0

@@ -152,20 +152,20 @@ def _cmd_calibrate(args) -> int:
 
 
 def _cmd_capability(args) -> int:
-    from twin.reports.capability import text
+    from twin.reports.capability import choice_text, text
+    from twin.studies.capability.choose import choose
     from twin.studies.capability.run import run_capability
 
     out = Path(args.out) if args.out else Path("runs") / "capability"
+    study = dict(runs=args.runs, trials=args.trials, seed=args.seed, workers=args.workers or os.cpu_count() or 1,
+                 backend=args.backend, address=args.address, resume=args.resume, out=out,
+                 target_pfa=args.max_false_accept / 100.0)
     with progress_bar(args.json) as progress:
-        result = run_capability(args.scenario, runs=args.runs, trials=args.trials, seed=args.seed, out=out,
-                                workers=args.workers or os.cpu_count() or 1, backend=args.backend,
-                                address=args.address, resume=args.resume, target_pfa=args.max_false_accept / 100.0,
-                                progress=progress)
-    if args.json:
-        print((out / "capability.json").read_text())
-    else:
-        print(text(result))
-        print(f"capability {out / 'report.md'}, {out / 'oc.png'}")
+        result = (choose(args.scenario, args.choose, progress=progress, **study) if args.choose
+                  else run_capability(args.scenario, progress=progress, **study))
+    name = "choice.json" if args.choose else "capability.json"
+    print((out / name).read_text() if args.json else (choice_text(result) if args.choose else text(result))
+          + f"\ncapability {out / (name if args.choose else 'report.md')}")
     return 0
 
 
@@ -290,14 +290,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the result as JSON instead of text")
     p.set_defaults(func=_cmd_design)
 
-    p = sub.add_parser("capability", help="can the cell prove its decisions? A type-1 study of one as-built "
-                       "cell and the reproducibility over cells drawn anew: bias, repeatability, Cg, Cgk, %%GRR, "
-                       "TUR and each guard band's false accept and false reject risks (report.md, oc.png)")
+    p = sub.add_parser("capability", help="can the cell prove its decisions? Type-1 and reproducibility studies: bias, "
+                       "repeatability, Cg, Cgk, %%GRR, TUR, each guard band's false accept and reject (report.md, oc.png)")
     p.add_argument("scenario", metavar="SCENARIO", help="a scenario file (.toml)")
     p.add_argument("--runs", type=count, default=25, help="type-1 repeats on one as-built cell")
     p.add_argument("--trials", type=count, default=100, help="cells drawn anew (reproducibility, the process)")
-    p.add_argument("--max-false-accept", type=float, default=2.0, metavar="PERCENT",
-                   help="the false accept risk a guard band is sought for (Z540.3: 2)")
+    p.add_argument("--max-false-accept", type=float, default=2.0, metavar="PERCENT", help="the false accept a guard band is sought for")
+    p.add_argument("--choose", metavar="KIND", help="prove each catalogue instrument of KIND (joint_probe): the cheapest capable")
     _where_trials_run(p, "study directory (default runs/capability)")
     p.add_argument("--seed", type=natural, default=0, help="the study's seed")
     p.add_argument("--json", action="store_true", help="print capability.json instead of text")

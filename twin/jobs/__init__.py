@@ -75,6 +75,7 @@ class Decision:
     u95: str         # the cell's expanded uncertainty of it (95 %)
     true: str        # the figure, true
     limit: str       # the limit it is held to
+    figure: str = ""  # what it decides (decisions of one figure by other instruments share it; "": its name)
 
 
 @dataclasses.dataclass(frozen=True)

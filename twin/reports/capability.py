@@ -97,3 +97,19 @@ def markdown(result: dict) -> str:
             "Each decision's probability of acceptance against the true value under each guard band; the dots are "
             "the cell's own decisions (0 rejected, 1 accepted) over the reproducibility study's cells.", ""]
     return "\n".join(out)
+
+
+def choice_text(result: dict) -> str:
+    """`--choose`: each entry cheapest first, its worst joint's TUR, and the choice."""
+    lines = [f"which {result['kind']} makes the joints' decisions capable ({result['scenario']}, seed {result['seed']}; "
+             "TUR ≥ 4 on the stated U, each entry proven by its own type-1 and reproducibility study on common seeds):"]
+    for e in result["entries"]:
+        per = ", ".join(f"{k} {_n(j['tur_stated'])} ({_n(j['tur_actual'])} measured)" for k, j in e["joints"].items())
+        lines.append(f"  {e['name']} (price class {e['price_class']}): {'capable' if e['capable'] else 'not capable'}; "
+                     f"TUR {per}")
+    if result["capable"]:
+        lines.append(f"the cheapest capable: {result['chosen']}")
+    else:
+        lines.append(f"none in the catalogue is; the closest, {result['closest']}, misses a TUR of 4 by "
+                     f"{result['tur_short_by']:.2f}")
+    return "\n".join(lines)

@@ -75,12 +75,12 @@ METRICS = ("global.true.position_error_mm", "global.true.rotation_deg",
 DECISIONS = tuple(
     Decision(f"joint {k}", f"fork {k}: the lug-hole axis's radial offset from the ears' at its worse face",
              f"final.joint{k}.measured_coaxiality_mm", f"final.joint{k}.coaxiality_95_mm",
-             f"final.joint{k}.true_coaxiality_mm", "final.joints.requirement_mm") for k in (1, 2, 3)) + (
+             f"final.joint{k}.true_coaxiality_mm", "final.joints.requirement_mm", f"joint {k}") for k in (1, 2, 3)) + (
     Decision("worst KC", "the evaluation point farthest from its design position", "final.kc.believed_worst_mm",
              "final.kc.believed_worst_95_mm", "final.kc.true_worst_mm", "final.kc.tolerance_mm"),) + tuple(
     Decision(f"joint {k}, bore probe", f"fork {k}'s coaxiality as the bore probe reads it (`[bore_probe]`)",
              f"final.joint{k}.probe_coaxiality_mm", f"final.joint{k}.probe_coaxiality_95_mm",
-             f"final.joint{k}.probe_true_coaxiality_mm", "final.joints.requirement_mm") for k in (1, 2, 3))
+             f"final.joint{k}.probe_true_coaxiality_mm", "final.joints.requirement_mm", f"joint {k}") for k in (1, 2, 3))
 
 #: The instruments' random errors, as the redraws of a type-1 study (`twin.kernel.seeding.streams`):
 #: the iGPS's and the cameras' noise without their calibration, the plungers' noise, the tracker,

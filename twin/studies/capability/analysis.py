@@ -51,7 +51,8 @@ def decision(rows, d, target_pfa: float) -> dict:
     m1, t1, u1, l1 = _pairs(one, d)
     m, t, u, lim = _pairs(many, d)
     if m1.size < 2 or m.size < 2:
-        return {"name": d.name, "text": d.text, "runs_docked": int(m1.size), "cells_docked": int(m.size),
+        return {"name": d.name, "figure": d.figure or d.name, "text": d.text, "runs_docked": int(m1.size),
+                "cells_docked": int(m.size),
                 "reason": "fewer than 2 docked runs in the type-1 or the reproducibility study"}
     limit = float(np.median(lim))
     u_stated = float(np.median(u))
@@ -61,7 +62,7 @@ def decision(rows, d, target_pfa: float) -> dict:
     limits = risk.acceptance_limits(limit, u_stated, target_pfa, t, bias, sigma)
     risks = {name: _risks(t, limit, a, bias, sigma) for name, a in limits.items()}
     x = float(np.median(m1))
-    return {"name": d.name, "text": d.text, "limit": limit, "u95_stated": u_stated, "u95_stated_type1": float(np.median(u1)),
+    return {"name": d.name, "figure": d.figure or d.name, "text": d.text, "limit": limit, "u95_stated": u_stated, "u95_stated_type1": float(np.median(u1)),
             "type1": t1s, "reproducibility": rep,
             "tur_stated": gauge.tur(limit, u_stated), "tur_actual": gauge.tur(limit, rep["actual_u95"]),
             # the verdict: Z540.3's 4:1 on the U the cell states (the type-1 and risk figures beside it)

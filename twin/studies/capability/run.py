@@ -27,16 +27,19 @@ def redraw_seed(study_seed: int, repeat: int, stream: int) -> int:
     return int(child.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
 
 
-def specs(scenario: str, fp: str, seed: int, runs: int, trials: int, random: tuple[str, ...]) -> list[TrialSpec]:
+def specs(scenario: str, fp: str, seed: int, runs: int, trials: int, random: tuple[str, ...],
+          overrides: tuple = ()) -> list[TrialSpec]:
     world = trial_seed(seed, 0)
-    one = [TrialSpec(scenario, (), TYPE1, i, world, tuple((k, redraw_seed(seed, i, j)) for j, k in enumerate(random)),
-                     fingerprint=fp) for i in range(runs)]
-    return one + [TrialSpec(scenario, (), REPRO, i, trial_seed(seed, i), fingerprint=fp) for i in range(trials)]
+    one = [TrialSpec(scenario, overrides, TYPE1, i, world,
+                     tuple((k, redraw_seed(seed, i, j)) for j, k in enumerate(random)), fingerprint=fp)
+           for i in range(runs)]
+    return one + [TrialSpec(scenario, overrides, REPRO, i, trial_seed(seed, i), fingerprint=fp) for i in range(trials)]
 
 
 def run_capability(scenario: str, *, runs: int, trials: int, seed: int, out: Path, workers: int = 1,
                    backend: str = "local", address: str | None = None, resume: bool = False,
-                   target_pfa: float = 0.02, progress=None) -> dict:
+                   target_pfa: float = 0.02, progress=None, overrides: dict | None = None) -> dict:
+    """`overrides`: scenario keys set for every trial (a catalogue entry, `choose`)."""
     from twin.jobs import for_scenario
     from twin.scenario import fingerprint, load_scenario
 
@@ -44,8 +47,8 @@ def run_capability(scenario: str, *, runs: int, trials: int, seed: int, out: Pat
     if isinstance(runs, bool) or not isinstance(runs, int) or not 2 <= runs <= 100000:
         raise TwinError(f"--runs {runs!r} is not valid (valid: an integer from 2 to 100000)")
     if not 0.0 < target_pfa < 0.5:
-        raise TwinError(f"--max-false-accept {target_pfa!r} is not valid (valid: a share above 0 and below 0.5)")
-    base = load_scenario(scenario)
+        raise TwinError(f"--max-false-accept {target_pfa * 100:g} is not valid (valid: a percentage above 0 and below 50)")
+    base = load_scenario(scenario, overrides)
     job = for_scenario(base.job)
     mod = job.budget()
     decisions, random = getattr(mod, "DECISIONS", ()), getattr(mod, "RANDOM", ())
@@ -55,10 +58,11 @@ def run_capability(scenario: str, *, runs: int, trials: int, seed: int, out: Pat
     fp = fingerprint(scenario)
     meta = {"kind": "capability", "scenario": str(scenario), "scenario_sha256": fp, "seed": seed, "job": base.job,
             "runs": runs, "trials": trials, "world_seed": trial_seed(seed, 0), "redrawn": list(random),
-            "max_false_accept": target_pfa}
-    rows = open_journal(out, meta, resume, ("kind", "scenario", "scenario_sha256", "seed", "redrawn"))
+            "max_false_accept": target_pfa, "overrides": dict(overrides or {})}
+    rows = open_journal(out, meta, resume, ("kind", "scenario", "scenario_sha256", "seed", "redrawn", "overrides"))
     done = {(r["point"], r["index"]) for r in rows}
-    todo = [s for s in specs(str(scenario), fp, seed, runs, trials, random) if (s.point, s.index) not in done]
+    todo = [s for s in specs(str(scenario), fp, seed, runs, trials, random, tuple(sorted((overrides or {}).items())))
+            if (s.point, s.index) not in done]
     be = RayBackend(workers, address) if backend == "ray" else LocalBackend(workers)
     try:
         run_specs(out, todo, be, rows, progress)
@@ -79,16 +83,17 @@ def write_outputs(out: Path, result: dict) -> None:
 
     slim = {**result, "decisions": [{k: v for k, v in d.items() if k != "oc"} for d in result["decisions"]]}
     # strict JSON: a perfect measurement's ∞ (TUR, Cg) and an undefined figure are null
-    (out / "capability.json").write_text(json.dumps(_finite(slim), indent=1, allow_nan=False))
+    (out / "capability.json").write_text(json.dumps(strict(slim), indent=1, allow_nan=False))
     oc_plot(out / "oc.png", result)
     (out / "report.md").write_text(markdown(result))
 
 
-def _finite(v):
+def strict(v):
+    """`v` for strict JSON: numpy scalars as Python's, ∞ and NaN as null."""
     if isinstance(v, dict):
-        return {k: _finite(x) for k, x in v.items()}
+        return {k: strict(x) for k, x in v.items()}
     if isinstance(v, (list, tuple)):
-        return [_finite(x) for x in v]
+        return [strict(x) for x in v]
     if isinstance(v, (bool, np.bool_)):
         return bool(v)
     if isinstance(v, (float, np.floating)):
