@@ -155,7 +155,13 @@ def test_the_headline_says_what_the_cells_readings_prove_and_when_none_could():
     r = _sign_off_report(0.208, 0, True) | {"requirement": {"coaxiality_mm": 0.020}}
     r["sign_off"]["believed"] |= {"joints_proven_in": 0, "least_coaxiality_95_mm": 0.071}
     assert lines(r)[0].endswith("(worst 0.076 mm, at most 0.147 mm at 95 %); its readings prove 0 of 3 in (ISO "
-                                "14253-1: inside the limits by their 95 %), and no reading can: its 95 % of the "
-                                "radial offset, 0.071 mm at the best joint, exceeds the 0.020 mm allowed.")
+                                "14253-1: inside the limits by their 95 %), and no reading of its instruments can: its "
+                                "95 % of the radial offset, 0.071 mm at the best joint, exceeds the 0.020 mm allowed; "
+                                "what would: a probe through the ear bores (`twin capability --choose joint_probe`).")
+    # with a bore probe, what it proves instead of what would (issue 44)
+    r["sign_off"]["believed"] |= {"probe_coaxiality_proven_in": 1, "probe_coaxiality_95_mm": 0.0053}
+    assert lines(r)[0].endswith("exceeds the 0.020 mm allowed; its bore probe proves the coaxiality of 1 of 3 in "
+                                "(its 95 %: 0.005 mm).")
+    del r["sign_off"]["believed"]["probe_coaxiality_proven_in"]
     r["sign_off"]["believed"] |= {"joints_proven_in": 2, "least_coaxiality_95_mm": 0.004}
     assert lines(r)[0].endswith("its readings prove 2 of 3 in (ISO 14253-1: inside the limits by their 95 %).")

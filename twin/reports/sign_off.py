@@ -19,8 +19,10 @@ def _proven(b: dict, joints: int, req: dict) -> str:
     out = f"; its readings prove {b['joints_proven_in']} of {joints} in (ISO 14253-1: inside the limits by their 95 %)"
     limit = req.get("coaxiality_mm")
     if limit is not None and b["least_coaxiality_95_mm"] > limit:
-        out += (f", and no reading can: its 95 % of the radial offset, {_mm(b['least_coaxiality_95_mm'])} at the "
-                f"best joint, exceeds the {_mm(limit)} allowed")
+        out += (f", and no reading of its instruments can: its 95 % of the radial offset, "
+                f"{_mm(b['least_coaxiality_95_mm'])} at the best joint, exceeds the {_mm(limit)} allowed"
+                + ("" if "probe_coaxiality_proven_in" in b else
+                   "; what would: a probe through the ear bores (`twin capability --choose joint_probe`)"))
     if "probe_coaxiality_proven_in" in b:
         out += (f"; its bore probe proves the coaxiality of {b['probe_coaxiality_proven_in']} of {joints} in "
                 f"(its 95 %: {_mm(b['probe_coaxiality_95_mm'])})")
