@@ -45,7 +45,8 @@ def _risks(t, limit: float, a: float, bias: float, sigma: float) -> dict:
 
 
 def decision(rows, d, target_pfa: float) -> dict:
-    """One decision's figures [mm inside; the caller rounds]. None where a study has too few runs."""
+    """One decision's figures [mm inside; the caller rounds]; where a study has too few docked runs,
+    the reason instead."""
     one = [r for r in rows if r["point"] == TYPE1]
     many = [r for r in rows if r["point"] == REPRO]
     m1, t1, u1, l1 = _pairs(one, d)
