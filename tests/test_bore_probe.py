@@ -59,6 +59,14 @@ def test_in_physics_a_perfect_probe_reads_the_truth_and_the_stated_one_within_it
     assert all(e <= u for e in errors) and max(errors) > 2e-4, errors   # within U, and not the truth itself
     b = stated.headline_figures()["believed"]
     assert b["probe_coaxiality_proven_in"] == sum(f["probe"]["proven_coaxiality"] for f in stated.forks_after)
+    # a study's row: each joint as the probe reads it, and whether it reads them all in (outcome's RAISED)
+    from twin.jobs.dock import trial
+    from twin.scenario import load_scenario
+
+    row = trial(load_scenario(tmp_path / "probe.toml"), 4)
+    read = [row[f"final.joint{k}.probe_coaxiality_mm"] for k in (1, 2, 3)]
+    assert read == pytest.approx([f["probe"]["worst_coaxiality_mm"] for f in stated.forks_after], abs=1e-12)
+    assert row["final.joints.probe_all_in"] == all(v <= row["final.joints.requirement_mm"] for v in read)
 
 
 def test_a_lug_beyond_the_mandrels_reach_is_named_not_read(tmp_path):

@@ -25,6 +25,9 @@ RIGHT = {"ok": True, "final.joints.true_all_in": True, "final.kc.true_in_toleran
     ({"final.joints.true_all_in": False, "final.joints.believed_all_in": False}, "raised"),
     ({"final.kc.true_in_tolerance": False, "final.adjustment.global_test_passed": False}, "raised"),
     ({"final.kc.true_in_tolerance": False, "final.adjustment.global_test_passed": True}, "silent"),
+    # a bore probe that reads a joint out raises it, though the estimate believes it in (issue 44)
+    ({"final.joints.true_all_in": False, "final.joints.probe_all_in": False}, "raised"),
+    ({"final.joints.true_all_in": False, "final.joints.probe_all_in": True}, "silent"),
 ])
 def test_each_trial_has_one_outcome(change, expected):
     assert outcome(RIGHT | change) == expected

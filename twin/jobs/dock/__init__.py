@@ -102,6 +102,9 @@ def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None
             row.update({f"{key}.probe_coaxiality_mm": pr["worst_coaxiality_mm"],
                         f"{key}.probe_coaxiality_95_mm": pr["coaxiality_95_mm"],
                         f"{key}.probe_true_coaxiality_mm": pr["true_worst_coaxiality_mm"]})
+    probed = [row.get(f"final.joint{e['fork']}.probe_coaxiality_mm") for e in r.forks_after or []]
+    if probed and all(v is not None for v in probed) and r.requirement:   # what the bore probe reads of them all
+        row["final.joints.probe_all_in"] = all(v <= r.requirement["coaxiality_mm"] for v in probed)
     for name, c in ((final.compare or {}) if final else {}).items():   # each estimator on the same readings
         for k, v in c["estimate_error"].items():
             if k.startswith("within_95"):

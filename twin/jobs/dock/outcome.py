@@ -4,8 +4,8 @@ metrology cell, and the one a study's shares lead with.
 
 A docked run is *wrong* when the truth says a joint is out of its requirement, a KC is out of
 its tolerance, or its final true error lies outside the 95 % the cell predicted (ΔP or the
-rotation); the cell *raised* it when its own readings said so: a joint out by its estimate, or
-the joint adjustment's global test failed. A healthy cell is silent in about 5 % of its runs by
+rotation); the cell *raised* it when its own readings said so: a joint out by its estimate or by its
+bore probe's reading, or the joint adjustment's global test failed. A healthy cell is silent in about 5 % of its runs by
 the last rule alone: that is what a 95 % prediction means.
 """
 
@@ -16,8 +16,9 @@ OUTCOMES = ("right", "raised", "silent", "stopped")
 #: The row's flags that make a docked run wrong when False (the truth, reports only).
 WRONG = ("final.joints.true_all_in", "final.kc.true_in_tolerance", "final.estimate_error.within_95",
          "final.estimate_error.within_95_rotation")
-#: The row's flags by which the cell itself says something is wrong, when False.
-RAISED = ("final.joints.believed_all_in", "final.adjustment.global_test_passed")
+#: The row's flags by which the cell itself says something is wrong, when False (the bore probe's
+#: reading where the cell has one: a joint it reads out of its limit).
+RAISED = ("final.joints.believed_all_in", "final.adjustment.global_test_passed", "final.joints.probe_all_in")
 
 
 def outcome(row: dict) -> str:
