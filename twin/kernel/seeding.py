@@ -82,6 +82,13 @@ def streams(seed: int, redraw: dict[str, int] | None = None) -> Streams:
                    noise_seeds={k: resolve_seed(0, v) for k, v in apart.items()})
 
 
+def child_seed(seed: int, *key: int) -> int:
+    """The 63-bit seed of the child of SeedSequence(seed) at spawn key `key` (a study's trial, a
+    type-1 repeat's redrawn stream): the same key, the same seed, whatever else was spawned."""
+    child = np.random.SeedSequence(seed, spawn_key=key)
+    return int(child.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
+
+
 def resolve_seed(scenario_seed: int, seed: int | None) -> int:
     """The run's seed: the one asked for, else the scenario's; a bad one is a user error."""
     if seed is None:

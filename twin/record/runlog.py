@@ -27,6 +27,7 @@ import math
 from pathlib import Path
 
 from twin.kernel.errors import DataError
+from twin.kernel.jsonable import plain
 
 SCHEMA = "twin.runlog"
 VERSION = 1
@@ -38,27 +39,10 @@ KEYS = {"header": ("schema", "version", "job", "seed", "scenario", "stated", "ca
         "end": ("t_s", "status", "reason")}
 
 
-def _plain(value):
-    """JSON's types from dataclasses, numpy arrays and scalars, tuples; NaN as null."""
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if hasattr(value, "tolist"):
-        return _plain(value.tolist())
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, Path):
-        return str(value)
-    return value
-
-
 def stated(scenario) -> dict:
     """A scenario as its log's header states it: every section but `[actual]` (the world's), as
     JSON's types, without the file's path (the same cell read from elsewhere states the same)."""
-    return json.loads(json.dumps({f.name: _plain(getattr(scenario, f.name)) for f in dataclasses.fields(scenario)
+    return json.loads(json.dumps({f.name: plain(getattr(scenario, f.name)) for f in dataclasses.fields(scenario)
                                   if f.name not in ("actual", "path")}))
 
 
@@ -71,7 +55,7 @@ class RunLog:
         self._f = self.path.open("w", encoding="utf-8")
 
     def _write(self, record: str, /, **fields) -> None:
-        self._f.write(json.dumps({"record": record} | _plain(fields), allow_nan=False) + "\n")
+        self._f.write(json.dumps({"record": record} | plain(fields), allow_nan=False) + "\n")
 
     def header(self, *, job: str, seed: int, scenario: dict, stated, calibration: dict) -> None:
         self._write("header", schema=SCHEMA, version=VERSION, job=job, seed=seed, scenario=scenario, stated=stated,

@@ -40,8 +40,8 @@ from pathlib import Path
 import numpy as np
 
 from twin.kernel.errors import TwinError
-from twin.studies.journal import first_failures, open_journal, reason_class, run_specs
-from twin.studies.montecarlo import LocalBackend, RayBackend, TrialSpec, outcome_shares, share_ci, trial_seed
+from twin.studies.journal import first_failures, open_journal, reason_class, run_missing
+from twin.studies.montecarlo import TrialSpec, outcome_shares, share_ci, trial_seed
 from twin.studies.sweeps import check_counts
 
 METHODS = ("oat", "without", "sobol")
@@ -200,13 +200,7 @@ def run_budget(scenario: str, *, method: str, trials: int, seed: int, out: Path,
     # may ask for more trials; a sobol design depends on its N
     rows = open_journal(out, meta, resume, ("kind", "scenario", "scenario_sha256", "seed", "method") +
                         (("settings",) if method != "sobol" else ("streams", "trials")))
-    done = {(r["point"], r["index"]) for r in rows}
-    todo = [s for s in specs if (s.point, s.index) not in done]
-    be = RayBackend(workers, address) if backend == "ray" else LocalBackend(workers)
-    try:
-        run_specs(out, todo, be, rows, progress)
-    finally:
-        be.close()
+    run_missing(out, specs, rows, workers, backend, address, progress)
     latest = {(r["point"], r["index"]): r for r in rows}
     outcomes = job.impl().OUTCOMES
     result = (_oat(chosen, settings, latest, trials, mod.METRICS, seed, outcomes) if method != "sobol"

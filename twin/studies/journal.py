@@ -94,3 +94,18 @@ def first_failures(rows: list[dict]) -> dict[str, dict]:
 
 
 __all__ = ["first_failures", "open_journal", "read_journal", "reason_class", "run_specs"]
+
+
+def run_missing(out: Path, specs, rows: list, workers: int, backend: str = "local", address: str | None = None,
+                progress=None) -> None:
+    """Run the `specs` whose (point, index) the journal's `rows` lack, on the backend named (its
+    pool ended however the run ends), journaling each into `rows` (`run_specs`)."""
+    from twin.studies.backends import LocalBackend, RayBackend
+
+    done = {(r["point"], r["index"]) for r in rows}
+    todo = [s for s in specs if (s.point, s.index) not in done]
+    be = RayBackend(workers, address) if backend == "ray" else LocalBackend(workers)
+    try:
+        run_specs(out, todo, be, rows, progress)
+    finally:
+        be.close()

@@ -26,6 +26,7 @@ import numpy as np
 
 from twin.studies.backends import LocalBackend, RayBackend, TrialSpec, run_trial  # noqa: F401
 from twin.kernel.errors import TwinError
+from twin.kernel.seeding import child_seed
 from twin.studies.journal import open_journal, run_specs
 from twin.studies.replay import look_again
 from twin.studies.sweeps import check_counts, parse_sweeps
@@ -34,8 +35,7 @@ from twin.solvers import quantiles
 
 def trial_seed(study_seed: int, index: int) -> int:
     """The seed of trial `index`: child `index` of SeedSequence(study_seed), as a 63-bit int."""
-    child = np.random.SeedSequence(study_seed, spawn_key=(index,))
-    return int(child.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
+    return child_seed(study_seed, index)
 
 
 # --------------------------------------------------------------------------- the study

@@ -91,6 +91,7 @@ def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None
                 row[f"forks_{label}.fork{entry['fork']}.predicted_1sigma.{k}"] = sd[k]
                 row[f"forks_{label}.fork{entry['fork']}.within_95.{k}"] = bool(
                     abs(entry["estimated"][k] - entry["true"][k]) <= 1.96 * sd[k])
+    probed = []   # each joint's coaxiality as the bore probe reads it, where it read every one
     for entry in r.forks_after or []:   # each joint's coaxiality as the cell decides it (`twin capability`)
         t, e, key = entry["true"]["joint"], entry["estimated"]["joint"], f"final.joint{entry['fork']}"
         row.update({f"{key}.true_coaxiality_mm": t["worst_coaxiality_mm"], f"{key}.true_in": t["meets"],
@@ -102,8 +103,8 @@ def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None
             row.update({f"{key}.probe_coaxiality_mm": pr["worst_coaxiality_mm"],
                         f"{key}.probe_coaxiality_95_mm": pr["coaxiality_95_mm"],
                         f"{key}.probe_true_coaxiality_mm": pr["true_worst_coaxiality_mm"]})
-    probed = [row.get(f"final.joint{e['fork']}.probe_coaxiality_mm") for e in r.forks_after or []]
-    if probed and all(v is not None for v in probed) and r.requirement:   # what the bore probe reads of them all
+            probed.append(pr["worst_coaxiality_mm"])
+    if probed and len(probed) == len(r.forks_after) and r.requirement:   # what the bore probe reads of them all
         row["final.joints.probe_all_in"] = all(v <= r.requirement["coaxiality_mm"] for v in probed)
     for name, c in ((final.compare or {}) if final else {}).items():   # each estimator on the same readings
         for k, v in c["estimate_error"].items():

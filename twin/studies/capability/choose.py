@@ -15,7 +15,8 @@ from pathlib import Path
 
 from twin.instruments.catalogue import of_kind
 from twin.studies.capability.analysis import TUR_CAPABLE
-from twin.studies.capability.run import run_capability, strict
+from twin.kernel.jsonable import plain
+from twin.studies.capability.run import run_capability
 
 
 def joints(result: dict) -> dict[str, dict]:
@@ -56,5 +57,5 @@ def choose(scenario: str, kind: str, *, out: Path, **study) -> dict:
                                      "risks_iso": next(v for n, v in d["risks"].items() if n.startswith("ISO"))}
                                  for k, d in sorted(js.items())}})
     result = {"scenario": str(scenario), "kind": kind, "seed": study.get("seed"), "entries": rated, **cheapest(rated)}
-    (out / "choice.json").write_text(json.dumps(strict(result), indent=1, allow_nan=False))
+    (out / "choice.json").write_text(json.dumps(plain(result), indent=1, allow_nan=False))
     return result

@@ -10,12 +10,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
-
 from twin.kernel.errors import TwinError
-from twin.studies.backends import LocalBackend, RayBackend, TrialSpec
+from twin.kernel.jsonable import plain
+from twin.kernel.seeding import child_seed
+from twin.studies.backends import TrialSpec
 from twin.studies.capability.analysis import REPRO, TYPE1, analyse
-from twin.studies.journal import open_journal, run_specs
+from twin.studies.journal import open_journal, run_missing
 from twin.studies.montecarlo import trial_seed
 from twin.studies.sweeps import check_counts
 
@@ -23,8 +23,7 @@ from twin.studies.sweeps import check_counts
 def redraw_seed(study_seed: int, repeat: int, stream: int) -> int:
     """The seed of a type-1 repeat's redrawn stream: a branch of SeedSequence(S) apart from the
     trials' (spawn key (1, repeat, stream); `trial_seed` uses (index,))."""
-    child = np.random.SeedSequence(study_seed, spawn_key=(1, repeat, stream))
-    return int(child.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
+    return child_seed(study_seed, 1, repeat, stream)
 
 
 def specs(scenario: str, fp: str, seed: int, runs: int, trials: int, random: tuple[str, ...],
@@ -60,14 +59,8 @@ def run_capability(scenario: str, *, runs: int, trials: int, seed: int, out: Pat
             "runs": runs, "trials": trials, "world_seed": trial_seed(seed, 0), "redrawn": list(random),
             "max_false_accept": target_pfa, "overrides": dict(overrides or {})}
     rows = open_journal(out, meta, resume, ("kind", "scenario", "scenario_sha256", "seed", "redrawn", "overrides"))
-    done = {(r["point"], r["index"]) for r in rows}
-    todo = [s for s in specs(str(scenario), fp, seed, runs, trials, random, tuple(sorted((overrides or {}).items())))
-            if (s.point, s.index) not in done]
-    be = RayBackend(workers, address) if backend == "ray" else LocalBackend(workers)
-    try:
-        run_specs(out, todo, be, rows, progress)
-    finally:
-        be.close()
+    run_missing(out, specs(str(scenario), fp, seed, runs, trials, random, tuple(sorted((overrides or {}).items()))),
+                rows, workers, backend, address, progress)
     latest = {(r["point"], r["index"]): r for r in rows}
     rows = [latest[k] for k in sorted(latest) if (k[0] == TYPE1 and k[1] < runs) or (k[0] == REPRO and k[1] < trials)]
     result = {**meta, "docked": {"type1": sum(bool(r.get("ok")) for r in rows if r["point"] == TYPE1),
@@ -83,21 +76,7 @@ def write_outputs(out: Path, result: dict) -> None:
 
     slim = {**result, "decisions": [{k: v for k, v in d.items() if k != "oc"} for d in result["decisions"]]}
     # strict JSON: a perfect measurement's ∞ (TUR, Cg) and an undefined figure are null
-    (out / "capability.json").write_text(json.dumps(strict(slim), indent=1, allow_nan=False))
+    (out / "capability.json").write_text(json.dumps(plain(slim), indent=1, allow_nan=False))
     oc_plot(out / "oc.png", result)
     (out / "report.md").write_text(markdown(result))
 
-
-def strict(v):
-    """`v` for strict JSON: numpy scalars as Python's, ∞ and NaN as null."""
-    if isinstance(v, dict):
-        return {k: strict(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [strict(x) for x in v]
-    if isinstance(v, (bool, np.bool_)):
-        return bool(v)
-    if isinstance(v, (float, np.floating)):
-        return float(v) if np.isfinite(v) else None
-    if isinstance(v, np.integer):
-        return int(v)
-    return v
