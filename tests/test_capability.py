@@ -129,10 +129,13 @@ def test_capability_refuses_bad_input_in_one_line(tmp_path, capsys):
                         "makes no decision"),
                        (["capability", str(DEFAULT), "--max-false-accept", "60", "--out", str(tmp_path / "b")],
                         "--max-false-accept"),
-                       (["capability", str(DEFAULT), "--runs", "1", "--out", str(tmp_path / "c")], "--runs 1")):
+                       (["capability", str(DEFAULT), "--runs", "1", "--out", str(tmp_path / "c")], "--runs 1"),
+                       (["capability", str(DEFAULT), "--choose", "joint_probe", "--runs", "1", "--out", str(tmp_path / "d")],
+                        "--runs 1")):
         assert main(argv) == 2, argv
         err = capsys.readouterr().err.strip()
         assert says in err and err.count("\n") == 0, err
+        assert not (tmp_path / argv[argv.index("--out") + 1].split("/")[-1]).exists(), argv   # nothing left behind
 
 
 def test_doubling_the_instruments_random_errors_doubles_the_repeatability(tmp_path):
@@ -200,3 +203,4 @@ def test_choose_names_an_unknown_kind_in_one_line(tmp_path, capsys):
     assert main(["capability", str(DEFAULT), "--choose", "camera", "--out", str(tmp_path / "c")]) == 2
     err = capsys.readouterr().err.strip()
     assert "no such kind" in err and "joint_probe" in err and err.count("\n") == 0
+    assert not (tmp_path / "c").exists()

@@ -16,7 +16,7 @@ from pathlib import Path
 from twin.instruments.catalogue import of_kind
 from twin.studies.capability.analysis import TUR_CAPABLE
 from twin.kernel.jsonable import plain
-from twin.studies.capability.run import run_capability
+from twin.studies.capability.run import check_arguments, run_capability
 
 
 def joints(result: dict) -> dict[str, dict]:
@@ -42,6 +42,7 @@ def cheapest(rated: list[dict]) -> dict:
 def choose(scenario: str, kind: str, *, out: Path, **study) -> dict:
     from twin.scenario import load_scenario
 
+    check_arguments(study.get("runs"), study.get("trials"), study.get("workers", 1), study.get("target_pfa", 0.02))
     entries = of_kind(kind)
     for e in entries:   # every entry a valid scenario first: one clear line before any run
         load_scenario(scenario, e.keys)

@@ -35,6 +35,15 @@ def specs(scenario: str, fp: str, seed: int, runs: int, trials: int, random: tup
     return one + [TrialSpec(scenario, overrides, REPRO, i, trial_seed(seed, i), fingerprint=fp) for i in range(trials)]
 
 
+def check_arguments(runs, trials, workers, target_pfa) -> None:
+    """A study's counts and its sought risk, each a clear line before anything is made."""
+    check_counts(trials, workers, 2, 100000)
+    if isinstance(runs, bool) or not isinstance(runs, int) or not 2 <= runs <= 100000:
+        raise TwinError(f"--runs {runs!r} is not valid (valid: an integer from 2 to 100000)")
+    if not 0.0 < target_pfa < 0.5:
+        raise TwinError(f"--max-false-accept {target_pfa * 100:g} is not valid (valid: a percentage above 0 and below 50)")
+
+
 def run_capability(scenario: str, *, runs: int, trials: int, seed: int, out: Path, workers: int = 1,
                    backend: str = "local", address: str | None = None, resume: bool = False,
                    target_pfa: float = 0.02, progress=None, overrides: dict | None = None) -> dict:
@@ -42,11 +51,7 @@ def run_capability(scenario: str, *, runs: int, trials: int, seed: int, out: Pat
     from twin.jobs import for_scenario
     from twin.scenario import fingerprint, load_scenario
 
-    check_counts(trials, workers, 2, 100000)
-    if isinstance(runs, bool) or not isinstance(runs, int) or not 2 <= runs <= 100000:
-        raise TwinError(f"--runs {runs!r} is not valid (valid: an integer from 2 to 100000)")
-    if not 0.0 < target_pfa < 0.5:
-        raise TwinError(f"--max-false-accept {target_pfa * 100:g} is not valid (valid: a percentage above 0 and below 50)")
+    check_arguments(runs, trials, workers, target_pfa)
     base = load_scenario(scenario, overrides)
     job = for_scenario(base.job)
     mod = job.budget()
