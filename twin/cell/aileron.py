@@ -20,6 +20,7 @@ import dataclasses
 
 import numpy as np
 
+from twin.kernel.errors import ScenarioError
 from twin.kernel.mesh import TriangleMesh
 from twin.kernel.paper import BANDS
 
@@ -35,6 +36,8 @@ class Aileron:
     waves: np.ndarray        # (WAVES, 4): kx, ky, phase, amplitude of the smooth field
     defects: np.ndarray      # (n, 4): x, y, amplitude [m], radius [m]
     quantile_map: tuple | None = None  # (smooth-field quantiles, target |δ| quantiles, signs)
+    dents: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 4)))  # (n, 4): x, y, depth, footprint radius [m]
+    dent_shape: str = "gaussian"
 
     # --- nominal geometry ------------------------------------------------------------
     def chord(self, x):
@@ -73,6 +76,8 @@ class Aileron:
         x, y = np.asarray(x, float), np.asarray(y, float)
         for dx, dy, amp, rad in self.defects:
             g = g + amp * np.exp(-((x - dx) ** 2 + (y - dy) ** 2) / (2 * rad ** 2))
+        for dx, dy, depth, rad in self.dents:
+            g = g - depth * dent_profile(np.hypot(x - dx, y - dy) / rad, self.dent_shape)
         return g
 
     def z_true(self, x, y):
@@ -125,6 +130,35 @@ def build_aileron(part, deviation, rng: np.random.Generator) -> Aileron:
         src = np.quantile(g, q)
         qmap = (src, dst, None)
     return Aileron(part.span_m, part.root_chord_m, part.tip_chord_m, part.camber_height_m, waves, defects, qmap)
+
+
+def dent_profile(rho, shape: str):
+    """A dent's depth as a share of its deepest, at `rho` footprint radii from its centre: a
+    Gaussian whose footprint radius is 2σ (e^−2 = 13.5 % of the depth there), or a paraboloid cap
+    that ends at its footprint."""
+    rho = np.asarray(rho, float)
+    if shape == "cap":
+        return np.clip(1.0 - rho ** 2, 0.0, None)
+    return np.exp(-2.0 * rho ** 2)
+
+
+def draw_dents(a: Aileron, cfg, rng: np.random.Generator, max_draws: int = 10000) -> np.ndarray:
+    """`cfg.count` dents (the scenario's [dents]) at places drawn uniformly over the skin, each
+    footprint log-uniform in `cfg.radius`; footprints apart (no two overlap: a hit names one
+    dent). (n, 4): x, y, depth, footprint radius [m]."""
+    lo, hi = cfg.radius
+    m = cfg.edge_margin
+    out: list[list[float]] = []
+    for _ in range(max_draws):
+        if len(out) == cfg.count:
+            return np.array(out).reshape(-1, 4)
+        r = float(np.exp(rng.uniform(np.log(lo), np.log(hi))))
+        x = rng.uniform(m, a.span - m)
+        y = rng.uniform(0.0, 1.0) * float(a.chord(x))
+        if not a.inside(x, y, m) or any(np.hypot(x - d[0], y - d[1]) < r + d[3] for d in out):
+            continue
+        out.append([x, y, cfg.depth, r])
+    raise ScenarioError(f"dents: {cfg.count} dents of footprint up to {hi * 1e3:g} mm do not fit apart on the skin")
 
 
 def _samples(a: Aileron, n: int, rng: np.random.Generator):

@@ -13,7 +13,7 @@ import dataclasses
 import mujoco
 import numpy as np
 
-from twin.cell.aileron import Aileron, build_aileron
+from twin.cell.aileron import Aileron, build_aileron, draw_dents
 from twin.cell.base import CellBase, compiled
 from twin.cell.compose import add_obstacles, shop_floor
 from twin.cell.mjcf import load, set_pose
@@ -173,6 +173,9 @@ def build_inspection_cell(scenario, *, seed: int | None = None, redraw: dict | N
     seed = resolve_seed(scenario.seed, seed)
     rng = streams(seed, redraw)
     aileron = build_aileron(scenario.part, scenario.deviation, rng.surface)
+    if scenario.dents.count:
+        aileron = dataclasses.replace(aileron, dents=draw_dents(aileron, scenario.dents, rng.dents),
+                                      dent_shape=scenario.dents.shape)
     as_built = draw_as_built(scenario.as_built, rng.inspection_as_built)
     spec = compose_inspection(scenario, aileron, as_built)
     model, data = compiled(spec, scenario.path)

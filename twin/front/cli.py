@@ -19,6 +19,7 @@ from pathlib import Path
 
 from twin.kernel.arguments import Parser, count, natural, port, positive, quiet_stdout, version
 from twin.kernel.errors import TwinError
+from twin.front import pod
 from twin.jobs import JOBS
 from twin.studies.progress import progress_bar
 
@@ -59,22 +60,13 @@ def _cmd_info(args) -> int:
     return 0
 
 
-def _cmd_fit(args) -> int:
-    from twin.front.tools import fit
+def _tool(name: str):
+    """The command of a tool of `twin.front.tools` (imported when it runs: fit, circle, tour)."""
+    def run(args) -> int:
+        from twin.front import tools
 
-    return fit(args)
-
-
-def _cmd_circle(args) -> int:
-    from twin.front.tools import circle
-
-    return circle(args)
-
-
-def _cmd_tour(args) -> int:
-    from twin.front.tools import tour
-
-    return tour(args)
+        return getattr(tools, name)(args)
+    return run
 
 
 def _cmd_montecarlo(args) -> int:
@@ -302,6 +294,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print capability.json instead of text")
     p.set_defaults(func=_cmd_capability)
 
+    pod.add_parser(sub, _where_trials_run)
+
     p = sub.add_parser("calibrate", help="learn the cell's error sources from its own run logs (`twin dock "
                        "--log`, `twin montecarlo --logs`): each factor on its stated magnitude, with its 95 %% interval, "
                        "and a scenario overlay stating them")
@@ -321,7 +315,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="known per-axis measurement noise for the gross-error test "
                         "(default: estimated from the points)")
     p.add_argument("--json", action="store_true", help="print the result as JSON instead of text")
-    p.set_defaults(func=_cmd_fit)
+    p.set_defaults(func=_tool("fit"))
 
     p = sub.add_parser("circle", help="centre and radius of the hole edge in an image (pixels)")
     p.add_argument("image", metavar="IMAGE", help="an image file (PNG, JPEG, …)")
@@ -330,7 +324,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="final fit: free-radius geometric, or the paper's radius-constrained "
                         "(default: paper with --radius-px, geometric without)")
     p.add_argument("--json", action="store_true", help="print the result as JSON instead of text")
-    p.set_defaults(func=_cmd_circle)
+    p.set_defaults(func=_tool("circle"))
 
     p = sub.add_parser("tour", help="shortest closed tour through points (CSV name,x,y,z in mm)")
     p.add_argument("points", metavar="POINTS.csv", help="the points to visit (name,x,y,z in mm)")
@@ -339,7 +333,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "nn: nearest neighbour")
     p.add_argument("--seed", type=natural, default=0, help="the search's seed")
     p.add_argument("--json", action="store_true", help="print the result as JSON instead of text")
-    p.set_defaults(func=_cmd_tour)
+    p.set_defaults(func=_tool("tour"))
 
     p = sub.add_parser("view", help="open a run's recording in rerun's viewer (--web: served on 127.0.0.1)")
     p.add_argument("recording", metavar="DIR|FILE.rrd", help="a recording, or a run folder holding one")

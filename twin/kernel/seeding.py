@@ -43,6 +43,7 @@ class Streams:
     hexapod_calibration: np.random.Generator  # the poses `twin hexapod-check --calibrate` measures at
     remeasure: np.random.Generator         # the iGPS noise of the evaluation points' re-measurement
     bore_probe: np.random.Generator        # the bore probe's readings and its mandrel's centring
+    dents: np.random.Generator             # where the inspected skin's dents are, and their sizes
     #: not a stream: the seeds of the instruments whose noise alone is drawn anew (`streams`'
     #: "NAME.noise"), their calibration kept
     noise_seeds: dict = dataclasses.field(default_factory=dict)

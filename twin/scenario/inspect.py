@@ -86,6 +86,23 @@ class InspectionAsBuiltConfig(Section):
     gantry_scale_ppm: float = _f(lo=0.0, hi=1e4, doc="each gantry axis's encoder scale")
 
 
+@dataclasses.dataclass(frozen=True)
+class DentsConfig(Section):
+    """Dents drawn into the as-built skin (issue 45's POD): `count` of them a run, each at a place
+    drawn uniformly over the skin (the run's "dents" stream), its footprint radius log-uniform in
+    `radius_mm`, all `depth_mm` deep (into the skin). Apart from the smooth field and from
+    `deviation.defects`; none by default. The truth knows them; nothing the cell does reads them."""
+
+    count: int = _f(lo=0, hi=50, default=0, doc="dents a run (0: none)")
+    depth_mm: float = _f(lo=0.0, hi=10.0, lo_open=True, default=0.5, doc="each dent's depth along the inward normal")
+    radius_mm: tuple[float, ...] = _f(length=2, lo=0.5, hi=500.0, default=(5.0, 80.0),
+                                      doc="[lo, hi] of the footprint radius, drawn log-uniform")
+    shape: str = _f(choices=("gaussian", "cap"), default="gaussian",
+                    doc="gaussian: depth·exp(−2ρ²/r²) (the footprint radius r is 2σ); cap: a paraboloid, "
+                        "depth·(1 − ρ²/r²) inside r")
+    edge_margin_mm: float = _f(lo=0.0, hi=500.0, default=20.0, doc="dent centres stay this far inside the edges")
+
+
 @dataclasses.dataclass(frozen=True, kw_only=True)
 class InspectionScenario(ScenarioBase):
     """An inspection scenario (job = "inspect"), parsed."""
@@ -97,6 +114,7 @@ class InspectionScenario(ScenarioBase):
     gantry: GantryConfig = _f()
     plan: PlanConfig = _f()
     as_built: InspectionAsBuiltConfig = _f()
+    dents: DentsConfig = _f(default=DentsConfig())
 
 
 def check(s: InspectionScenario) -> None:
@@ -107,6 +125,10 @@ def check(s: InspectionScenario) -> None:
     if s.deviation.band_shares and (len(s.deviation.band_shares) != 5
                                     or abs(sum(s.deviation.band_shares) - 1.0) > 1e-3):
         raise ScenarioError(f"{src}: deviation.band_shares must be 5 shares summing to 1")
+    if s.dents.radius_mm[0] > s.dents.radius_mm[1]:
+        raise ScenarioError(f"{src}: dents.radius_mm must be [lo, hi] with lo ≤ hi")
+    if 2 * s.dents.edge_margin_mm * 1e-3 >= s.part.tip_chord_m:
+        raise ScenarioError(f"{src}: dents.edge_margin_mm leaves no room for a dent on the {s.part.tip_chord_m * 1e3:g} mm tip chord")
     if s.part.tip_chord_m > s.part.root_chord_m:
         raise ScenarioError(f"{src}: part.tip_chord_m must not exceed part.root_chord_m (a tapered part)")
 

@@ -16,7 +16,8 @@ LOOK_AGAIN = METRICS
 PAPER_LIMITS: dict[str, float] = {}
 #: An inspection writes no run log yet (the docking does: docs/runlog.md).
 WRITES_RUN_LOG = False
-#: An inspection's trials name no outcome beyond their status yet (issue 45's POD will).
+#: An inspection's trials name no outcome beyond their status (their defects found or missed are
+#: `twin pod`'s: the rows' defect{k}.* and false_calls).
 OUTCOMES: tuple[str, ...] = ()
 #: Row keys of a trial, beside status and reason.
 ROW_KEYS = ("points_measured", "fault_count", "positioning_accuracy_mm", "positioning_rms_mm",
@@ -48,6 +49,18 @@ def trial(scenario, seed: int, redraw: dict | None = None, out=None, record=None
     for k in ROW_KEYS:
         row[k] = r.get(k)
     row["ok"] = r["status"] == "inspected"
+    return row | defect_row(r.get("detection"))
+
+
+def defect_row(detection: dict | None) -> dict:
+    """A trial's local defects as flat row keys (`twin pod` reads them): each defect's kind,
+    footprint radius, depth and whether the cell called it; the calls and the false calls."""
+    if detection is None:
+        return {"calls": None, "false_calls": None}
+    row = {"calls": len(detection["calls"]), "false_calls": detection["false_calls"],
+           "call_threshold": detection["threshold"]}
+    for k, d in enumerate(detection["defects"]):
+        row |= {f"defect{k}.{key}": d[key] for key in ("kind", "radius_mm", "depth_mm", "found")}
     return row
 
 

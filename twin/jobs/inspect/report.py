@@ -14,7 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from twin.kernel.errors import TwinError
+from twin.jobs.inspect import detect
+from twin.kernel.errors import SolverError, TwinError
 from twin.kernel.mesh import TriangleMesh
 from twin.kernel.paper import BANDS
 from twin.solvers import surface
@@ -85,7 +86,51 @@ def post_process(run, results) -> dict:
                     "noise": bool(me.noise[i])}
         rows.append(row)
     out["points"] = rows
+    if ok:
+        out["detection"] = _detection(run, results, ok, me, proj_p)
     return out
+
+
+def _detection(run, results, ok, me, proj_true) -> dict:
+    """The cell's calls (`detect`, from its own points and stated data), then the truth: each
+    local defect of the skin found or missed (a call of its sign with a point inside its
+    footprint), and each call that is no defect's (a false call)."""
+    s, c = run.s, run.cell
+    xy_plan = detect.product_xy(run.T_world_product_est, np.array([r.nominal for r in results]))
+    try:
+        rule = detect.make_rule(s.part, s.deviation, s.tracker, run.tracker.T_world_head[:3, 3], xy_plan,
+                                np.array([r.nominal for r in results]), np.array([r.normal for r in results]),
+                                [r.name for r in results])
+    except SolverError as exc:   # a plan too sparse to judge: said, and nothing called
+        rule = None
+        why = str(exc)
+    pos = {r.name: i for i, r in enumerate(results)}
+    u = np.zeros(len(results))
+    measured = np.zeros(len(results), bool)
+    true_xy = np.full((len(results), 2), np.nan)
+    for i, r in enumerate(ok):
+        if not me.noise[i]:
+            u[pos[r.name]], measured[pos[r.name]] = me.error[i], True
+        true_xy[pos[r.name]] = proj_true[i, :2]
+    found = detect.detect(rule, u, measured, xy_plan) if rule is not None else \
+        {"rule": None, "not_judged": why, "false_call_rate": None, "null_parts": 0, "threshold": None, "calls": []}
+    a = c.aileron
+    truth = [("dent", d[0], d[1], -d[2], d[3]) for d in a.dents] + \
+            [("planted", d[0], d[1], d[2], 2.0 * d[3]) for d in a.defects]   # a planted Gaussian's footprint: 2σ
+    defects, owned = [], set()
+    for kind, x, y, depth, radius in truth:
+        near = [k for k, call in enumerate(found["calls"])
+                if any(np.hypot(*(true_xy[i] - (x, y))) <= radius for i in call["point_indices"])]
+        owned.update(near)   # a call inside a footprint is the defect's, of either sign: not a false one
+        # found: by a call of its own sign (a line's fit may answer a dent with a bump beside it)
+        same = [k for k in near if (found["calls"][k]["z"] < 0) == (depth < 0)]
+        defects.append({"kind": kind, "x_mm": float(x * 1e3), "y_mm": float(y * 1e3), "depth_mm": float(depth * 1e3),
+                        "radius_mm": float(radius * 1e3), "found": bool(same)})
+    for k, call in enumerate(found["calls"]):
+        call["false_call"] = k not in owned
+        del call["point_indices"]
+    return found | {"defects": defects, "found": sum(d["found"] for d in defects),
+                    "false_calls": sum(call["false_call"] for call in found["calls"])}
 
 
 def registration(run) -> dict:

@@ -1,0 +1,134 @@
+"""A plan designed to a required a90/95 (issue 45, item 4): the feature lines and points a line that
+meet it in the least inspection time, by prediction, proven afterwards by POD studies of the
+design and the scenario's own plan on common seeds (`run_design`).
+
+The prediction simulates no mechanism. It draws the scenario's stated product (its smooth form
+error) with the scenario's [dents], reads them at a candidate plan's points as the SMR would (a
+ball of the SMR's radius lowered onto the skin touches a dent's rim before its floor: the reading
+is the ball's lowest reach, found along the line through the dent's centre) with the tracker's
+stated noise, and calls them by the cell's own rule (`jobs.inspect.detect`, its null drawn for
+that plan). Its hit/miss data, as many dents as the proving study will have, give the predicted
+a90/95 by the same GLM; the median over `REPLICATES` such studies is the prediction. A plan's time
+is its points at the scenario's measured rate (`SECONDS_PER_POINT` unless a study measured it)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from twin.cell.aileron import build_aileron, dent_profile, draw_dents
+from twin.cell.inspection import T_world_product
+from twin.jobs.inspect import detect
+from twin.kernel.transforms import transform_points
+from twin.solvers.gantry_plan import feature_line_points
+from twin.studies.pod import analysis
+
+#: Predicted studies a candidate's a90/95 is the median of.
+REPLICATES = 5
+#: Simulated seconds a point takes in the paper's plan (the default inspection: 204 points, 243 s
+#: of simulated time, seed 3 of scenarios/aileron_pod.toml: AGV drives and frames included).
+SECONDS_PER_POINT = 1.19
+#: The candidates: feature lines and points a line.
+LINES = tuple(range(12, 41, 2))
+POINTS = (17, 21, 25, 29)
+
+
+def ball_reading(depth_at, rho0: np.ndarray, radius: float) -> np.ndarray:
+    """How deep a ball of `radius` reads a radially symmetric dent (its depth `depth_at(ρ)` ≥ 0)
+    when lowered at `rho0` from the dent's centre: min over t of depth(|ρ0 + t|) + the ball's rise
+    at t, along the line through the centre [m]."""
+    t = np.linspace(-radius, radius, 801)   # 48 µm apart for the SMR: the rim found to 0.3 % of a 0.5 mm depth
+    rise = radius - np.sqrt(radius ** 2 - t ** 2)
+    return np.min(depth_at(np.abs(rho0[:, None] + t[None, :])) + rise[None, :], axis=1)
+
+
+@dataclasses.dataclass(frozen=True)
+class Candidate:
+    feature_lines: int
+    points_per_line: int
+    points: int
+    minutes: float
+    a90_mm: float | None
+    a90_95_mm: float | None
+    replicates: list
+
+
+def _plan(s, lines: int, per_line: int):
+    cad = build_aileron(s.part, s.deviation, np.random.default_rng(0))
+    xy3, normals, names = feature_line_points(cad, lines, per_line, s.plan.edge_margin)
+    T = T_world_product(s)
+    return cad, xy3, transform_points(T, xy3), normals @ T[:3, :3].T, names
+
+
+def predict(s, lines: int, per_line: int, dents_in_study: int, seed: int, seconds_per_point: float) -> Candidate:
+    """The predicted a90/95 and time of the plan of `lines` × `per_line` points on scenario `s`."""
+    cad, xy3, world, normals, names = _plan(s, lines, per_line)
+    xy = xy3[:, :2]
+    head = np.asarray(s.tracker.position_m, float)
+    rule = detect.make_rule(s.part, s.deviation, s.tracker, head, xy, world, normals, names)
+    stated = dataclasses.replace(s.deviation, defects=())
+    sigma = detect.normal_sigma(s.tracker, head, world, normals)
+    rng = np.random.default_rng(seed)
+    parts = int(np.ceil(dents_in_study / s.dents.count))
+    reps = []
+    for _ in range(REPLICATES):
+        a, hit = [], []
+        for _ in range(parts):
+            skin = build_aileron(s.part, stated, rng)
+            dents = draw_dents(cad, s.dents, rng)
+            u = skin.deviation(xy[:, 0], xy[:, 1]) + sigma * rng.standard_normal(len(xy))
+            for x, y, depth, r in dents:
+                rho = np.hypot(xy[:, 0] - x, xy[:, 1] - y)
+                near = rho < r + s.gantry.smr_radius
+                u[near] -= ball_reading(lambda q: depth * dent_profile(q / r, s.dents.shape), rho[near],
+                                        s.gantry.smr_radius)
+            found = detect.detect(rule, u, np.ones(len(xy), bool), xy)["calls"]
+            called = {i for c in found if c["z"] < 0 for i in (names.index(n) for n in c["points"])}   # a dent's sign
+            for x, y, depth, r in dents:
+                a.append(r * 1e3)
+                hit.append(any(np.hypot(xy[i, 0] - x, xy[i, 1] - y) <= r for i in called))
+        f = analysis.fit(np.array(a), np.array(hit))
+        reps.append((f.get("a90_mm"), f.get("a90_95_mm")))
+    n = lines * per_line
+    return Candidate(lines, per_line, n, n * seconds_per_point / 60.0, _median([r[0] for r in reps]),
+                     _median([r[1] for r in reps]), reps)
+
+
+def _median(values: list) -> float | None:
+    """The median of the replicates; None (not reached) counts as the largest, so a plan whose
+    bound most replicates do not reach has none."""
+    ranked = sorted(values, key=lambda v: np.inf if v is None else v)
+    return ranked[len(ranked) // 2]
+
+
+def choose(s, require_mm: float, dents_in_study: int, seed: int, seconds_per_point: float = SECONDS_PER_POINT,
+           progress=None) -> dict:
+    """The candidates in order of their time, each predicted, until the first whose predicted
+    a90/95 meets `require_mm`: the plan chosen (or none, the closest named)."""
+    cands = sorted(((L, P) for L in LINES for P in POINTS), key=lambda c: (c[0] * c[1], c[0]))
+    seen = []
+    for L, P in cands:
+        c = predict(s, L, P, dents_in_study, seed, seconds_per_point)
+        seen.append(c)
+        if progress:
+            progress(f"plan {L} × {P}: predicted a90/95 {c.a90_95_mm if c.a90_95_mm is None else round(c.a90_95_mm, 1)} mm")
+        if c.a90_95_mm is not None and c.a90_95_mm <= require_mm:
+            return {"require_a90_95_mm": require_mm, "chosen": dataclasses.asdict(c),
+                    "candidates": [dataclasses.asdict(x) for x in seen]}
+    best = min(seen, key=lambda x: np.inf if x.a90_95_mm is None else x.a90_95_mm)
+    return {"require_a90_95_mm": require_mm, "chosen": None, "closest": dataclasses.asdict(best),
+            "candidates": [dataclasses.asdict(x) for x in seen]}
+
+
+def overlay_text(scenario: str, out_dir, chosen: dict, require_mm: float) -> str:
+    """The designed plan as a scenario overlay on `scenario` (its base relative to `out_dir`)."""
+    import os
+
+    base = os.path.relpath(os.path.abspath(scenario), os.path.abspath(out_dir))
+    return (f"# Made by `twin pod {scenario} --require {require_mm:g}`: the plan of least predicted time whose\n"
+            f"# predicted a90/95 meets {require_mm:g} mm (predicted {chosen['a90_95_mm']:.1f} mm, "
+            f"{chosen['minutes']:.1f} min).\n"
+            f'base = "{base}"\nname = "{os.path.basename(scenario).removesuffix(".toml")}, plan designed to a90/95 '
+            f'{require_mm:g} mm"\n\n[plan]\nfeature_lines = {chosen["feature_lines"]}\n'
+            f'points_per_line = {chosen["points_per_line"]}\n')
