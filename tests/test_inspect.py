@@ -149,3 +149,15 @@ def test_a_target_before_its_surface_point_still_has_a_station():
     row = trial(sc, trial_seed(15, 3))
     assert row["ok"], row["reason"]
     assert row["points_measured"] == 12
+
+
+def test_the_two_planted_defects_are_called_where_they_are(default_run):
+    """Issue 45: the ideal inspection's two planted defects (a 0.8 mm bump of σ 20 mm at 400, 200 mm
+    and a 0.6 mm dent of σ 15 mm at 1100, 150 mm) are each called on the feature line that
+    crosses them, by a call of their sign, and nothing else is; report.md lists both."""
+    rc, r, out = default_run
+    d = r["detection"]
+    assert [(c["kind"], c["line"], c["false_call"]) for c in d["calls"]] == [("bump", 4, False), ("dent", 9, False)]
+    assert [(x["kind"], x["depth_mm"], x["found"]) for x in d["defects"]] == [("planted", 0.8, True), ("planted", -0.6, True)]
+    assert d["false_calls"] == 0 and 4.0 < d["threshold"] < 5.5
+    assert "## Local defects" in (out / "report.md").read_text()

@@ -238,6 +238,17 @@ def inspect(r: dict, out: Path) -> Path:
                         [[b, e, t, p] for b, e, t, p in zip(r["bands_mm"], r["bands_estimated_percent"],
                                                               r["bands_true_percent"], paper.BAND_SHARES_PERCENT)])
         lines += [f"RMS(estimated − true manufacturing error) {r['manufacturing_error_rms_diff_mm']:.4f} mm.", ""]
+    d = r.get("detection")
+    if d and d["threshold"] is not None:
+        lines += ["## Local defects (issue 45)", "", f"Called by the cell: a point whose residual from its feature line's "
+                  f"robust polynomial exceeds {d['threshold']:.2f} of its stated σ (a defect-free part is called with the "
+                  f"stated {d['false_call_rate'] * 100:.0f} %). `twin pod` says how likely a dent of each size is found.", ""]
+        lines += _table(["call", "at x, y mm (product)", "points", "z", "truth"],
+                        [[c["kind"], f"{c['x_mm']:.0f}, {c['y_mm']:.0f}", ", ".join(c["points"]), f"{c['z']:+.1f}",
+                          "false call" if c["false_call"] else "a defect's"] for c in d["calls"]])
+        lines += _table(["defect (truth)", "at x, y mm", "depth mm", "footprint radius mm", "found"],
+                        [[x["kind"], f"{x['x_mm']:.0f}, {x['y_mm']:.0f}", f"{x['depth_mm']:+.2f}", f"{x['radius_mm']:.0f}",
+                          "yes" if x["found"] else "**missed**"] for x in d["defects"]])
     if (out / "deviation_map.png").exists():
         lines += ["## Deviation map (the paper's Fig. 10): measured | true", "", "![deviation map](deviation_map.png)", ""]
     path = out / "report.md"

@@ -30,7 +30,19 @@ def print_inspect(r: dict, scenario: str, out, record) -> None:
         ppm = r["points_per_minute"]
         lo, hi = paper.POINTS_PER_MINUTE
         print(f"{ppm:.1f} points per minute of simulated time (paper {lo}–{hi})" if ppm else "")
+    if r.get("detection"):
+        print(defects_line(r["detection"]))
     for t in r["tours"]:
         print(f"station {t['station']}: {t['points']} points, tour {t['length_mm']:.1f} mm ({t['method']})")
     print(f"{r['sim_time_s']:.1f} s simulated in {r['wall_time_s']:.1f} s; {out / 'report.json'}, "
           f"{out / 'points.csv'}" + (f", {record}" if record else ""))
+
+
+def defects_line(d: dict) -> str:
+    """What the cell called (its own), then what the truth says of it."""
+    if d["threshold"] is None:
+        return f"local defects: not judged ({d['not_judged']})"
+    calls = "; ".join(f"{c['kind']} at {c['x_mm']:.0f}, {c['y_mm']:.0f} mm ({', '.join(c['points'])})" for c in d["calls"])
+    return (f"local defects: {len(d['calls'])} called (|z| > {d['threshold']:.2f}, stated false-call rate "
+            f"{d['false_call_rate'] * 100:.0f} % a part){': ' + calls if calls else ''}; truth: {d['found']} of "
+            f"{len(d['defects'])} defects found, {d['false_calls']} false calls")
