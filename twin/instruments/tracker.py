@@ -38,6 +38,15 @@ def cartesian(rtp: np.ndarray) -> np.ndarray:
     return rho * np.array([np.cos(ph) * np.cos(th), np.cos(ph) * np.sin(th), np.sin(ph)])
 
 
+def mpe_sigmas(config, rho):
+    """The tracker's standard uncertainties at range `rho` [m] (radial along the beam, transverse
+    across it) from its stated MPE (A + B·ρ, at coverage k): the noise it reads with, and what a
+    procedure may state of it."""
+    k = config.mpe_coverage_k
+    return ((config.radial_mpe_um + config.radial_mpe_um_per_m * rho) * 1e-6 / k,
+            (config.transverse_mpe_um + config.transverse_mpe_um_per_m * rho) * 1e-6 / k)
+
+
 class LaserTracker:
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, config, rng: np.random.Generator,
                  head_site: str = "tracker_head", body: str = "tracker"):
@@ -51,10 +60,7 @@ class LaserTracker:
         self.T_world_head = T_from_mujoco(data.site_xpos[self.site], data.site_xmat[self.site])
 
     def sigmas(self, rho: float, elevation: float) -> np.ndarray:
-        c = self.config
-        k = c.mpe_coverage_k
-        s_r = (c.radial_mpe_um + c.radial_mpe_um_per_m * rho) * 1e-6 / k
-        s_t = (c.transverse_mpe_um + c.transverse_mpe_um_per_m * rho) * 1e-6 / k
+        s_r, s_t = mpe_sigmas(self.config, rho)
         return np.array([s_r, s_t / (rho * np.cos(elevation)), s_t / rho])
 
     def measure(self, smr_body: int, smr_radius: float, name: str = "smr", *,

@@ -16,6 +16,7 @@ import dataclasses
 import numpy as np
 
 from twin.cell.aileron import build_aileron
+from twin.instruments.tracker import mpe_sigmas
 from twin.kernel.transforms import inv_T, transform_points
 from twin.solvers import dents
 
@@ -49,9 +50,7 @@ def normal_sigma(tracker, head: np.ndarray, points: np.ndarray, normals: np.ndar
     along the beam, its transverse MPE across it (both /k, at the point's range)."""
     d = points - head
     rho = np.linalg.norm(d, axis=1)
-    k = tracker.mpe_coverage_k
-    s_r = (tracker.radial_mpe_um + tracker.radial_mpe_um_per_m * rho) * 1e-6 / k
-    s_t = (tracker.transverse_mpe_um + tracker.transverse_mpe_um_per_m * rho) * 1e-6 / k
+    s_r, s_t = mpe_sigmas(tracker, rho)
     c2 = np.einsum("ij,ij->i", d / rho[:, None], normals) ** 2
     return np.sqrt(c2 * s_r ** 2 + (1.0 - c2) * s_t ** 2)
 
@@ -118,7 +117,8 @@ def detect(rule: Rule, u: np.ndarray, measured: np.ndarray, xy: np.ndarray) -> d
                     "kind": "dent" if c.z < 0 else "bump"})
     return {"rule": f"each feature line's robust degree-{dents.DEGREE} polynomial (Huber, then Tukey); a point's "
                     "residual over its stated σ against the largest of defect-free parts",
-            "false_call_rate": rule.false_call_rate, "null_parts": rule.null_parts, "threshold": rule.tau,
+            "false_call_rate": rule.false_call_rate, "null_parts": rule.null_parts, "null_seed": NULL_SEED,
+            "threshold": rule.tau,
             "calls": out}
 
 
