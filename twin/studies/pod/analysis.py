@@ -45,9 +45,9 @@ def fit(a: np.ndarray, hit: np.ndarray) -> dict:
     from statsmodels.tools.sm_exceptions import PerfectSeparationWarning
 
     if a[hit > 0].min() > a[hit == 0].max():   # every hit larger than every miss: no slope to fit
-        return out | {"fitted": False, "why": f"hits and misses separate by size (every dent above "
-                      f"{a[hit == 0].max():.1f} mm found, none below {a[hit > 0].min():.1f} mm): more dents "
-                      "between the two are needed"}
+        return out | {"fitted": False, "why": f"hits and misses separate by size (every dent of "
+                      f"{a[hit > 0].min():.1f} mm or more found, none of {a[hit == 0].max():.1f} mm or less): more "
+                      "dents between the two are needed"}
     X = sm.add_constant(np.log(a))
     with warnings.catch_warnings():
         warnings.simplefilter("error", PerfectSeparationWarning)
