@@ -20,12 +20,14 @@ def headline(r: dict) -> str:
         return f"POD of {what}: not fitted ({p.get('why')}); {p['found']} of {p['n']} found."
     if p.get("a90_mm") is None:
         return f"POD of {what}: {p.get('why')}; {p['found']} of {p['n']} found."
-    beyond = "" if p.get("a90_95_within_sizes") else f" (beyond the largest tested, {p['sizes_mm'][1]:.0f} mm)"
-    a9095 = _mm(p["a90_95_mm"]) + beyond if p["a90_95_mm"] is not None else "not reached"
+    beyond = f" (beyond the largest tested, {p['sizes_mm'][1]:.0f} mm: the logit model's extrapolation)"
+    a90 = _mm(p["a90_mm"]) + ("" if p.get("a90_within_sizes") else beyond)
+    a9095 = (_mm(p["a90_95_mm"]) + ("" if p.get("a90_95_within_sizes") else beyond)) if p["a90_95_mm"] is not None \
+        else "not reached"
     fc = r["false_calls"]["defect_free"]
     fcs = (f"; false calls on {fc['parts']} defect-free parts {_pct(fc['rate'])} [{_pct(fc['ci95'][0])}, "
            f"{_pct(fc['ci95'][1])}]") if fc["parts"] else ""
-    return f"POD of {what}: a90 {_mm(p['a90_mm'])}, a90/95 {a9095} (footprint radius){fcs}."
+    return f"POD of {what}: a90 {a90}, a90/95 {a9095} (footprint radius){fcs}."
 
 
 def markdown(r: dict) -> str:

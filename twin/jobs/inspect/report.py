@@ -22,6 +22,9 @@ from twin.solvers import surface
 from twin.kernel.transforms import inv_T, pose_error, transform_points
 
 BAND_LABELS = ["0–0.2", "0.2–0.4", "0.4–0.6", "0.6–0.8", ">0.8"]
+#: A call this many footprint radii from a defect is the defect's, not a false call (a Gaussian
+#: dent's own depth there is 1 % of its deepest: what is called there is the fit's answer to it).
+OWN_RADII = 1.5
 
 
 def post_process(run, results) -> dict:
@@ -119,11 +122,12 @@ def _detection(run, results, ok, me, proj_true) -> dict:
             [("planted", d[0], d[1], d[2], 2.0 * d[3]) for d in a.defects]   # a planted Gaussian's footprint: 2σ
     defects, owned = [], set()
     for kind, x, y, depth, radius in truth:
-        near = [k for k, call in enumerate(found["calls"])
-                if any(np.hypot(*(true_xy[i] - (x, y))) <= radius for i in call["point_indices"])]
-        owned.update(near)   # a call inside a footprint is the defect's, of either sign: not a false one
-        # found: by a call of its own sign (a line's fit may answer a dent with a bump beside it)
-        same = [k for k in near if (found["calls"][k]["z"] < 0) == (depth < 0)]
+        dist = [min(np.hypot(*(true_xy[i] - (x, y))) for i in call["point_indices"]) for call in found["calls"]]
+        # found: by a call of its own sign inside its footprint
+        same = [k for k, dk in enumerate(dist) if dk <= radius and (found["calls"][k]["z"] < 0) == (depth < 0)]
+        # the defect's too, not false: any call within OWN_RADII footprints (a line's robust fit answers a dent
+        # with a bump beside it, 1.2–1.4 footprints out in the paper's plan)
+        owned.update(k for k, dk in enumerate(dist) if dk <= OWN_RADII * radius)
         defects.append({"kind": kind, "x_mm": float(x * 1e3), "y_mm": float(y * 1e3), "depth_mm": float(depth * 1e3),
                         "radius_mm": float(radius * 1e3), "found": bool(same)})
     for k, call in enumerate(found["calls"]):
