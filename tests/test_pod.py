@@ -145,3 +145,24 @@ def test_pod_refuses_a_scenario_it_cannot_study_and_leaves_nothing(tmp_path, cap
         assert msg in capsys.readouterr().err and not out.exists()
     assert main(["pod", str(POD_SCENARIO), "--out", str(tmp_path / "x"), "--require", "0"]) == 2
     assert not (tmp_path / "x").exists()
+
+
+def test_the_design_takes_the_cheapest_plan_that_meets_the_requirement(tmp_path):
+    """Predicted without physics (240 dents a study, as `twin pod`'s default), on two candidates:
+    twice the feature lines find smaller dents (a90/95 12 lines ≈ 270 mm, 24 lines ≈ 60 mm, both
+    at least 2× apart); a requirement between them takes the 24 lines, one the 12 lines meet takes
+    the 12 (the cheaper), one neither meets names the closest and takes none; the chosen plan's
+    overlay is a scenario with that plan."""
+    s = load_scenario(POD_SCENARIO)
+    kw = dict(dents_in_study=240, seed=45, lines=(12, 24), points=(17,))
+    mid = design.choose(s, 120.0, **kw)
+    p12, p24 = mid["candidates"]
+    assert (p12["feature_lines"], p24["feature_lines"]) == (12, 24) and p24["a90_95_mm"] * 2 < p12["a90_95_mm"]
+    assert mid["chosen"]["feature_lines"] == 24 and p24["minutes"] == pytest.approx(2 * p12["minutes"])
+    assert design.choose(s, 1000.0, **kw)["chosen"]["feature_lines"] == 12
+    none = design.choose(s, 1.0, **kw)
+    assert none["chosen"] is None and none["closest"]["feature_lines"] == 24
+    path = tmp_path / "design.toml"
+    path.write_text(design.overlay_text(str(POD_SCENARIO), tmp_path, mid["chosen"], 120.0))
+    planned = load_scenario(path)
+    assert (planned.plan.feature_lines, planned.plan.points_per_line, planned.dents.count) == (24, 17, 6)

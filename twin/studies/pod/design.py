@@ -103,16 +103,14 @@ def _median(values: list) -> float | None:
 
 
 def choose(s, require_mm: float, dents_in_study: int, seed: int, seconds_per_point: float = SECONDS_PER_POINT,
-           progress=None) -> dict:
-    """The candidates in order of their time, each predicted, until the first whose predicted
-    a90/95 meets `require_mm`: the plan chosen (or none, the closest named)."""
-    cands = sorted(((L, P) for L in LINES for P in POINTS), key=lambda c: (c[0] * c[1], c[0]))
+           lines: tuple = LINES, points: tuple = POINTS) -> dict:
+    """The candidates (`lines` × `points`) in order of their time, each predicted, until the first
+    whose predicted a90/95 meets `require_mm`: the plan chosen (or none, the closest named)."""
+    cands = sorted(((L, P) for L in lines for P in points), key=lambda c: (c[0] * c[1], c[0]))
     seen = []
     for L, P in cands:
         c = predict(s, L, P, dents_in_study, seed, seconds_per_point)
         seen.append(c)
-        if progress:
-            progress(f"plan {L} × {P}: predicted a90/95 {c.a90_95_mm if c.a90_95_mm is None else round(c.a90_95_mm, 1)} mm")
         if c.a90_95_mm is not None and c.a90_95_mm <= require_mm:
             return {"require_a90_95_mm": require_mm, "chosen": dataclasses.asdict(c),
                     "candidates": [dataclasses.asdict(x) for x in seen]}

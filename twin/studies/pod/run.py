@@ -96,7 +96,7 @@ def run_pod_design(scenario: str, *, require_mm: float, trials: int, clean: int,
     if not require_mm > 0:
         raise TwinError(f"--require {require_mm!r} is not valid (valid: a footprint radius above 0 mm)")
     make_out_dir(out)
-    choice = design.choose(s, require_mm, trials * s.dents.count, seed, progress=progress)
+    choice = design.choose(s, require_mm, trials * s.dents.count, seed)
     result = {"scenario": str(scenario), "seed": seed, **choice, "studies": {}}
     if choice["chosen"] is not None:
         (out / "design.toml").write_text(design.overlay_text(scenario, out, choice["chosen"], require_mm))
