@@ -61,6 +61,7 @@ def _gather(values: np.ndarray, lines: Lines, fill: float) -> np.ndarray:
 
 
 def chord_coordinate(cad, xy: np.ndarray) -> np.ndarray:
+    """Each point's place along its chord, 0 at the leading edge and 1 at the trailing edge."""
     return xy[:, 1] / cad.chord(xy[:, 0])
 
 
@@ -106,7 +107,7 @@ def make_rule(part, deviation, tracker, head, xy: np.ndarray, points: np.ndarray
 
 def detect(rule: Rule, u: np.ndarray, measured: np.ndarray, xy: np.ndarray) -> dict:
     """The calls of a run: each with its line, its points' names, where its peak is (product
-    frame, as the registration puts it) and its scaled z."""
+    frame, as the registration puts it) and its z."""
     z = rule.statistics(u, measured)
     out = []
     for c in dents.calls(z, rule.tau):
@@ -123,4 +124,5 @@ def detect(rule: Rule, u: np.ndarray, measured: np.ndarray, xy: np.ndarray) -> d
 
 
 def product_xy(T_world_product: np.ndarray, world: np.ndarray) -> np.ndarray:
+    """World points (n, 3) in the product frame `T_world_product` puts them, x and y [m]."""
     return transform_points(inv_T(T_world_product), world)[:, :2]
