@@ -1,15 +1,18 @@
 """A plan designed to a required a90/95 (issue 45, item 4): the feature lines and points a line that
 meet it in the least inspection time, by prediction, proven afterwards by POD studies of the
-design and the scenario's own plan on common seeds (`run_design`).
+design and the scenario's own plan on common seeds (`run.run_pod_design`).
 
 The prediction simulates no mechanism. It draws the scenario's stated product (its smooth form
 error) with the scenario's [dents], reads them at a candidate plan's points as the SMR would (a
-ball of the SMR's radius lowered onto the skin touches a dent's rim before its floor: the reading
-is the ball's lowest reach, found along the line through the dent's centre) with the tracker's
-stated noise, and calls them by the cell's own rule (`jobs.inspect.detect`, its null drawn for
-that plan). Its hit/miss data, as many dents as the proving study will have, give the predicted
-a90/95 by the same GLM; the median over `REPLICATES` such studies is the prediction. A plan's time
-is its points at the scenario's measured rate (`SECONDS_PER_POINT` unless a study measured it)."""
+ball of the SMR's radius lowered onto the skin; over a dent narrower than its curvature it rests
+on the rim: the reading is the ball's lowest reach, found along the line through the dent's
+centre) with the tracker's stated noise, and calls them by the cell's own rule
+(`jobs.inspect.detect`, its null drawn for that plan). Its hit/miss data, as many dents as the
+proving study will have, give the predicted a90/95 by the same GLM; the median over `REPLICATES`
+such studies is the prediction (issue 45's proof: one study scatters about it, 34-67 mm for the
+plan it chose). Every candidate is predicted from the same seed (common random numbers: the
+candidates are compared on the same parts and dents). A plan's time is its points at the paper's
+plan's measured rate (`SECONDS_PER_POINT`; it over-predicts a denser plan, 9.4 against 7.9 min)."""
 
 from __future__ import annotations
 
