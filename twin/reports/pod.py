@@ -35,8 +35,8 @@ def markdown(r: dict) -> str:
     out = ["# Probability of detection", "", headline(r), "",
            f"Scenario `{r['scenario']}` (sha256 {r['scenario_sha256'][:12]}…), study seed {r['seed']}: "
            f"{r['inspected']['dented']} of {r['trials']} parts with {r['dents']['count']} dents each inspected, "
-           f"{r['inspected']['clean']} of {r['clean']} of the same parts without dents (common seeds). "
-           f"A part takes {r['minutes_per_part']:.1f} min of simulated inspection." if r["minutes_per_part"] else "",
+           f"{r['inspected']['clean']} of {r['clean']} of the same parts without dents (common seeds)."
+           + (f" A part takes {r['minutes_per_part']:.1f} min of simulated inspection." if r["minutes_per_part"] else ""),
            "",
            "A dent is found when the cell calls a point inside its footprint (the truth's, for the count "
            "only). The cell calls a point whose residual from its feature line's robust polynomial, over its "

@@ -99,11 +99,11 @@ def _detection(run, results, ok, me, proj_true) -> dict:
     local defect of the skin found or missed (a call of its sign with a point inside its
     footprint), and each call that is no defect's (a false call)."""
     s, c = run.s, run.cell
-    xy_plan = detect.product_xy(run.T_world_product_est, np.array([r.nominal for r in results]))
+    nominal = np.array([r.nominal for r in results])
+    xy_plan = detect.product_xy(run.T_world_product_est, nominal)
     try:
         rule = detect.make_rule(s.part, s.deviation, s.tracker, run.tracker.T_world_head[:3, 3], xy_plan,
-                                np.array([r.nominal for r in results]), np.array([r.normal for r in results]),
-                                [r.name for r in results])
+                                nominal, np.array([r.normal for r in results]), [r.name for r in results])
     except SolverError as exc:   # a plan too sparse to judge: said, and nothing called
         rule = None
         why = str(exc)

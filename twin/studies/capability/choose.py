@@ -16,6 +16,7 @@ from pathlib import Path
 from twin.instruments.catalogue import of_kind
 from twin.studies.capability.analysis import TUR_CAPABLE
 from twin.kernel.jsonable import plain
+from twin.kernel.outdir import make_out_dir
 from twin.studies.capability.run import check_arguments, run_capability
 
 
@@ -46,7 +47,7 @@ def choose(scenario: str, kind: str, *, out: Path, **study) -> dict:
     entries = of_kind(kind)
     for e in entries:   # every entry a valid scenario first: one clear line before any run
         load_scenario(scenario, e.keys)
-    out.mkdir(parents=True, exist_ok=True)
+    make_out_dir(out)
     rated = []
     for e in entries:
         r = run_capability(scenario, out=out / e.name, overrides=e.keys, **study)

@@ -14,7 +14,9 @@ import warnings
 import numpy as np
 from scipy.optimize import brentq
 from scipy.special import expit
-from scipy.stats import binomtest, norm
+
+from twin.studies.montecarlo import share_ci
+from scipy.stats import norm
 
 #: The POD a90 is read at, and the confidence of a90/95's bound (one-sided).
 POD_LEVEL, CONFIDENCE = 0.90, 0.95
@@ -92,9 +94,8 @@ def binned(a: np.ndarray, hit: np.ndarray, bins: int = 6) -> list[dict]:
     for lo, hi in zip(edges[:-1], edges[1:]):
         m = (a >= lo) & (a < hi)
         if m.any():
-            ci = binomtest(int(hit[m].sum()), int(m.sum())).proportion_ci(0.95, method="exact")
             out.append({"lo_mm": float(lo), "hi_mm": float(hi), "n": int(m.sum()), "found": int(hit[m].sum()),
-                        "pod": float(hit[m].mean()), "ci95": [float(ci.low), float(ci.high)]})
+                        "pod": float(hit[m].mean()), "ci95": list(share_ci(int(hit[m].sum()), int(m.sum())))})
     return out
 
 
@@ -104,5 +105,4 @@ def false_call_rate(rows: list[dict]) -> dict:
     called = sum(r["calls"] > 0 for r in n)
     if not n:
         return {"parts": 0, "called": 0, "rate": None, "ci95": None}
-    ci = binomtest(called, len(n)).proportion_ci(0.95, method="exact")
-    return {"parts": len(n), "called": called, "rate": called / len(n), "ci95": [float(ci.low), float(ci.high)]}
+    return {"parts": len(n), "called": called, "rate": called / len(n), "ci95": list(share_ci(called, len(n)))}

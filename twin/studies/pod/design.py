@@ -87,7 +87,7 @@ def predict(s, lines: int, per_line: int, dents_in_study: int, seed: int, second
                 u[near] -= ball_reading(lambda q: depth * dent_profile(q / r, s.dents.shape), rho[near],
                                         s.gantry.smr_radius)
             found = detect.detect(rule, u, np.ones(len(xy), bool), xy)["calls"]
-            called = {i for c in found if c["z"] < 0 for i in (names.index(n) for n in c["points"])}   # a dent's sign
+            called = {i for c in found if c["z"] < 0 for i in c["point_indices"]}   # a dent's sign
             for x, y, depth, r in dents:
                 a.append(r * 1e3)
                 hit.append(any(np.hypot(xy[i, 0] - x, xy[i, 1] - y) <= r for i in called))
